@@ -1,0 +1,147 @@
+"""Reading and writing the DESIGN.md tables (IMU increments, trajectories) as CSV or Parquet.
+
+Every problem with a file is reported as an :class:`InputError` whose message
+is one line naming the file and the problem, so a command line can print it
+as it is.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .strapdown import NAV_COLUMNS, NavSolution
+
+IMU_COLUMNS = ("t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad",
+               "dv_x_mps", "dv_y_mps", "dv_z_mps")
+SUFFIXES = (".csv", ".parquet")
+
+
+class InputError(ValueError):
+    """Bad input data: the message is a one-line description for the user."""
+
+
+@dataclass
+class ImuRecord:
+    """IMU increments over (t[k-1], t[k]], b-frame.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        End time of each interval [s].
+    dtheta : ndarray, shape (n, 3)
+        Angle increments [rad].
+    dv : ndarray, shape (n, 3)
+        Velocity increments [m/s].
+    """
+
+    t: np.ndarray
+    dtheta: np.ndarray
+    dv: np.ndarray
+
+    def __len__(self):
+        return len(self.t)
+
+    @property
+    def dt(self):
+        """Interval lengths [s]; the first one is taken equal to the second."""
+        d = np.diff(self.t)
+        return np.concatenate([d[:1], d])
+
+    @property
+    def t0(self):
+        """Start time of the first interval [s]."""
+        return self.t[0] - self.dt[0]
+
+    def to_frame(self):
+        data = {"t_s": self.t}
+        for i, axis in enumerate("xyz"):
+            data[f"dtheta_{axis}_rad"] = self.dtheta[:, i]
+        for i, axis in enumerate("xyz"):
+            data[f"dv_{axis}_mps"] = self.dv[:, i]
+        return pd.DataFrame(data)
+
+    def slice_time(self, t_start, t_end):
+        """The increments whose intervals end in (t_start, t_end]."""
+        k = (self.t > t_start) & (self.t <= t_end)
+        return ImuRecord(self.t[k], self.dtheta[k], self.dv[k])
+
+
+def read_table(path, what="table"):
+    """A CSV or Parquet file as a DataFrame, or an InputError saying why not."""
+    path = Path(path)
+    if path.suffix.lower() not in SUFFIXES:
+        raise InputError(f"{what} file {path}: unsupported type '{path.suffix}' (use .csv or .parquet)")
+    if not path.is_file():
+        raise InputError(f"{what} file {path} does not exist")
+    try:
+        if path.suffix.lower() == ".csv":
+            df = pd.read_csv(path)
+        else:
+            df = pd.read_parquet(path)
+    except Exception as exc:  # pandas/pyarrow raise many types for a corrupt file
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InputError(f"{what} file {path} is unreadable: {reason}") from None
+    if len(df) == 0:
+        raise InputError(f"{what} file {path} has no rows")
+    return df
+
+
+def _numeric(df, columns, path, what):
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise InputError(f"{what} file {path} lacks column(s) {', '.join(missing)}")
+    out = {}
+    for c in columns:
+        try:
+            values = pd.to_numeric(df[c], errors="raise").to_numpy(dtype=float)
+        except (ValueError, TypeError):
+            raise InputError(f"{what} file {path}: column {c} is not numeric") from None
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise InputError(f"{what} file {path}: column {c} has NaN or infinite values "
+                             f"({bad.size} rows, first at row {bad[0]})")
+        out[c] = values
+    t = out["t_s"]
+    step = np.flatnonzero(np.diff(t) <= 0)
+    if step.size:
+        k = step[0] + 1
+        raise InputError(f"{what} file {path}: t_s does not increase at row {k} "
+                         f"({t[k - 1]!r} then {t[k]!r})")
+    return out
+
+
+def read_imu(path, min_rows=2):
+    """An IMU file of DESIGN.md §4 as an :class:`ImuRecord` (validated)."""
+    df = read_table(path, "IMU")
+    a = _numeric(df, IMU_COLUMNS, path, "IMU")
+    if len(df) < min_rows:
+        raise InputError(f"IMU file {path} has {len(df)} rows; at least {min_rows} are needed")
+    dtheta = np.column_stack([a[f"dtheta_{x}_rad"] for x in "xyz"])
+    dv = np.column_stack([a[f"dv_{x}_mps"] for x in "xyz"])
+    return ImuRecord(a["t_s"], dtheta, dv)
+
+
+def read_nav(path):
+    """A trajectory / navigation-solution file as a :class:`NavSolution` (validated)."""
+    df = read_table(path, "trajectory")
+    a = _numeric(df, NAV_COLUMNS, path, "trajectory")
+    if np.any(np.abs(a["lat_deg"]) > 90.0):
+        raise InputError(f"trajectory file {path}: lat_deg outside [-90, 90]")
+    return NavSolution.from_frame(pd.DataFrame(a))
+
+
+def write_table(df, path):
+    """Write a DataFrame as CSV or Parquet (by extension), atomically."""
+    path = Path(path)
+    if path.suffix.lower() not in SUFFIXES:
+        raise InputError(f"output file {path}: unsupported type '{path.suffix}' (use .csv or .parquet)")
+    tmp = path.with_name(path.name + ".tmp")
+    if path.suffix.lower() == ".csv":
+        df.to_csv(tmp, index=False, float_format="%.17g")
+    else:
+        df.to_parquet(tmp, index=False)
+    tmp.replace(path)
