@@ -1,0 +1,18 @@
+"""What to fly: scenario specifications (TOML) and the manoeuvre controllers.
+
+Public API: :class:`ScenarioSpec`, :func:`load_scenario`, :func:`apply_overrides`,
+:func:`list_builtin`, :class:`ScenarioError`.
+"""
+
+from .spec import (
+    MANOEUVRES,
+    ScenarioError,
+    ScenarioSpec,
+    apply_overrides,
+    list_builtin,
+    load_scenario,
+)
+from .envelope import bundled_aircraft
+
+__all__ = ["MANOEUVRES", "ScenarioError", "ScenarioSpec", "apply_overrides", "list_builtin",
+           "load_scenario", "bundled_aircraft"]
