@@ -50,8 +50,7 @@ from scipy.spatial.transform import Rotation
 
 from . import earth
 from .rotations import dcm_to_euler, orthonormalize
-from .strapdown import _prefix_product, _quat_from_rotvec, _quat_to_dcm, _Rz
-from .strapdown import coning_rotvec, sculling_dv
+from .strapdown import Rz, body_frame_integrals
 
 #: Above this latitude [deg] the horizontal Earth rate Omega cos L is too small to find north.
 MAX_LAT_DEG = 89.0
@@ -239,31 +238,6 @@ def double_vector(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
     return _result(rec, rot.as_matrix())
 
 
-def body_frame_integrals(dtheta, dv):
-    """Body attitude and integrated specific force relative to the body frame at t0.
-
-    The body frame at the record start, b0, is frozen in inertial space. With the
-    strapdown's coning and sculling corrections (so that, on the data of
-    :func:`~sinsalign.strapdown.increments_from_trajectory`, the result is exact):
-
-    Parameters
-    ----------
-    dtheta, dv : ndarray, shape (n, 3)
-        Angle [rad] and velocity [m/s] increments.
-
-    Returns
-    -------
-    C_b0b : ndarray, shape (n + 1, 3, 3)
-        ``C_b^b0`` at t0 (identity) and at every sample.
-    dV_b0 : ndarray, shape (n, 3)
-        Specific-force velocity increment of every interval in b0 [m/s].
-    """
-    q = _prefix_product(_quat_from_rotvec(coning_rotvec(dtheta)))
-    C_b0b = np.concatenate([np.eye(3)[None], _quat_to_dcm(q)])
-    dV_b0 = np.einsum("kij,kj->ki", C_b0b[:-1], sculling_dv(dtheta, dv))
-    return C_b0b, dV_b0
-
-
 def _earth_rotation_integral(tau):
     """int_0^tau Rz(Omega s) ds, shape (m, 3, 3) [s]: maps a fixed ECEF vector to its i0 integral."""
     a = earth.OMEGA_IE * tau
@@ -304,5 +278,5 @@ def inertial_frame(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
     rot, _ = Rotation.align_vectors(V_e0, V_b0)
     C_b0e0 = rot.as_matrix()
     C_bn0 = C_ne.T @ C_b0e0
-    C_bn = C_ne.T @ _Rz(-earth.OMEGA_IE * tau[-1]) @ C_b0e0 @ C_b0b[-1]
+    C_bn = C_ne.T @ Rz(-earth.OMEGA_IE * tau[-1]) @ C_b0e0 @ C_b0b[-1]
     return CoarseResult(C_bn, C_bn0, rec.t0, float(rec.t[-1]), rec.f_b, rec.omega_ib_b)

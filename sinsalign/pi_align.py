@@ -53,9 +53,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import earth
-from .coarse import body_frame_integrals, check_increments, check_latitude
+from .coarse import check_increments, check_latitude
 from .rotations import dcm_to_euler, orthonormalize, rotvec_to_dcm
-from .strapdown import _Rz
+from .strapdown import Rz, body_frame_integrals
 
 
 @dataclass(frozen=True)
@@ -139,10 +139,10 @@ def static_velocity(t, dtheta, dv, C_bn0, lat, lon=0.0, h=0.0, gravity="j2"):
     # The n-frame turns against e0 at the Earth rate; rotating each interval's
     # increment at its midpoint keeps the error O((Omega dt)^2).
     tau_mid = 0.5 * (tau[:-1] + tau[1:])
-    dV_n = np.einsum("ij,kjl,lm,km->ki", C_ne.T, _Rz(-earth.OMEGA_IE * tau_mid), C_bi0, dV_b0)
+    dV_n = np.einsum("ij,kjl,lm,km->ki", C_ne.T, Rz(-earth.OMEGA_IE * tau_mid), C_bi0, dV_b0)
     g_n = earth.gravity_n(lat, lon, h, gravity)
     V_n = np.concatenate([np.zeros((1, 3)), np.cumsum(dV_n, axis=0)]) + np.outer(tau, g_n)
-    C_bn = C_ne.T @ _Rz(-earth.OMEGA_IE * tau[-1]) @ C_bi0 @ C_b0b[-1]
+    C_bn = C_ne.T @ Rz(-earth.OMEGA_IE * tau[-1]) @ C_bi0 @ C_b0b[-1]
     return tau, V_n, C_bn
 
 

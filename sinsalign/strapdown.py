@@ -139,7 +139,8 @@ def _rot_z(v, angle):
     return np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1], v[:, 2]])
 
 
-def _Rz(angle):
+def Rz(angle):
+    """Rotation matrices about z by ``angle`` (the Earth's rotation), shape (..., 3, 3)."""
     c, s = np.cos(angle), np.sin(angle)
     z, o = np.zeros_like(c), np.ones_like(c)
     return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1),
@@ -162,6 +163,30 @@ def sculling_dv(dtheta, dv):
     """Specific-force velocity increments in the b-frame at the interval start, shape (n, 3)."""
     return (dv + 0.5 * np.cross(dtheta, dv)
             + (np.cross(_previous(dtheta), dv) + np.cross(_previous(dv), dtheta)) / 12.0)
+
+
+def body_frame_integrals(dtheta, dv):
+    """Body attitude and specific-force increments relative to the body frame at the start.
+
+    The start body frame b0 is frozen in inertial space; coning and sculling are
+    compensated as in :func:`strapdown`.
+
+    Parameters
+    ----------
+    dtheta, dv : ndarray, shape (n, 3)
+        Angle [rad] and velocity [m/s] increments.
+
+    Returns
+    -------
+    C_b0b : ndarray, shape (n + 1, 3, 3)
+        ``C_b^b0`` at the start (identity) and at every sample.
+    dV_b0 : ndarray, shape (n, 3)
+        Specific-force velocity increment of every interval, in b0 [m/s].
+    """
+    q = _prefix_product(_quat_from_rotvec(coning_rotvec(dtheta)))
+    C_b0b = np.concatenate([np.eye(3)[None], _quat_to_dcm(q)])
+    dV_b0 = np.einsum("kij,kj->ki", C_b0b[:-1], sculling_dv(dtheta, dv))
+    return C_b0b, dV_b0
 
 
 def _gravitation_i(r_i, tau, model):
@@ -231,9 +256,10 @@ def strapdown(t, dtheta, dv, init, gravity="j2", chunk_s=60.0):
     omega = np.array([0.0, 0.0, earth.OMEGA_IE])
     v_i0 = C_ne0 @ init.v_n + np.cross(omega, r_e0)
 
-    q = _prefix_product(_quat_from_rotvec(coning_rotvec(dtheta)))
-    C_bi = np.concatenate([C_ne0 @ init.C_bn[None], C_ne0 @ init.C_bn @ _quat_to_dcm(q)])
-    dV_i = np.einsum("kij,kj->ki", C_bi[:-1], sculling_dv(dtheta, dv))
+    C_b0b, dV_b0 = body_frame_integrals(dtheta, dv)
+    C_bi0 = C_ne0 @ init.C_bn
+    C_bi = C_bi0 @ C_b0b
+    dV_i = dV_b0 @ C_bi0.T
 
     r_i, v_i = _integrate_translation(tau, dV_i, r_e0, v_i0, gravity, chunk_s)
     return _inertial_to_nav(init.t + tau, tau, r_i, v_i, C_bi)
@@ -247,7 +273,7 @@ def _inertial_to_nav(t, tau, r_i, v_i, C_bi):
     lat, lon, h = earth.ecef_to_geodetic(r_e)
     C_en = np.swapaxes(earth.C_ne(lat, lon), -1, -2)
     v_n = np.einsum("kij,kj->ki", C_en, v_e)
-    C_bn = C_en @ _Rz(angle) @ C_bi
+    C_bn = C_en @ Rz(angle) @ C_bi
     return NavSolution(t, lat, lon, h, v_n, C_bn)
 
 
@@ -261,7 +287,7 @@ def _nav_to_inertial(nav):
     omega = np.array([0.0, 0.0, earth.OMEGA_IE])
     r_i = _rot_z(r_e, angle)
     v_i = _rot_z(v_e + np.cross(omega, r_e), angle)
-    C_bi = _Rz(angle) @ C_ne @ nav.C_bn
+    C_bi = Rz(angle) @ C_ne @ nav.C_bn
     return tau, r_i, v_i, C_bi
 
 
