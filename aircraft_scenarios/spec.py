@@ -172,14 +172,16 @@ class Flexure(_Model):
     Attributes
     ----------
     bending_rad_per_g : (3,) float
-        Quasi-static bending angle per g of load factor above 1 g, rad/g.
+        Quasi-static bending rotation vector per g of load factor above 1 g, master
+        body axes (RFU), rad/g. A right-wing station (lever arm x > 0) whose tip
+        bends up under load rotates negatively about y (forward): hence the default.
     sigma_arcmin : (3,) float
         Standard deviation of the dynamic flexure angle, arcmin.
     tau_s : (3,) float
         Correlation time of the dynamic flexure (second-order Markov), s.
     """
 
-    bending_rad_per_g: Vec3 = (0.0, 1.0e-3, 0.0)
+    bending_rad_per_g: Vec3 = (0.0, -1.0e-3, 0.0)
     sigma_arcmin: Vec3 = (1.0, 2.0, 1.0)
     tau_s: Vec3 = (0.5, 0.5, 0.5)
 

@@ -262,10 +262,14 @@ def strapdown(t, dtheta, dv, init, gravity="j2", chunk_s=60.0):
     dV_i = dV_b0 @ C_bi0.T
 
     r_i, v_i = _integrate_translation(tau, dV_i, r_e0, v_i0, gravity, chunk_s)
-    return _inertial_to_nav(init.t + tau, tau, r_i, v_i, C_bi)
+    return inertial_to_nav(init.t + tau, tau, r_i, v_i, C_bi)
 
 
-def _inertial_to_nav(t, tau, r_i, v_i, C_bi):
+def inertial_to_nav(t, tau, r_i, v_i, C_bi):
+    """Inverse of :func:`nav_to_inertial`: states in the start-time inertial frame to a NavSolution.
+
+    ``tau`` is the time since the inertial frame was frozen (ECEF at tau = 0).
+    """
     angle = -earth.OMEGA_IE * tau
     r_e = _rot_z(r_i, angle)
     omega = np.array([0.0, 0.0, earth.OMEGA_IE])
@@ -277,8 +281,18 @@ def _inertial_to_nav(t, tau, r_i, v_i, C_bi):
     return NavSolution(t, lat, lon, h, v_n, C_bn)
 
 
-def _nav_to_inertial(nav):
-    """Positions, velocities and attitudes of a trajectory in the frame of its first sample."""
+def nav_to_inertial(nav):
+    """A trajectory in the inertial frame frozen at its first sample (ECEF then).
+
+    Returns
+    -------
+    tau : ndarray, shape (n,)
+        Time since the first sample [s].
+    r_i, v_i : ndarray, shape (n, 3)
+        Inertial position [m] and velocity [m/s].
+    C_bi : ndarray, shape (n, 3, 3)
+        Body-to-inertial attitude.
+    """
     tau = nav.t - nav.t[0]
     angle = earth.OMEGA_IE * tau
     r_e = earth.geodetic_to_ecef(nav.lat, nav.lon, nav.h)
@@ -337,7 +351,7 @@ def increments_from_trajectory(nav, gravity="j2"):
     dtheta, dv : ndarray, shape (n, 3)
         Angle [rad] and velocity [m/s] increments, b-frame.
     """
-    tau, r_i, v_i, C_bi = _nav_to_inertial(nav)
+    tau, r_i, v_i, C_bi = nav_to_inertial(nav)
 
     # Attitude: phi_k = log(C_bi[k-1]^T C_bi[k]); then undo the coning term.
     phi = dcm_to_rotvec(np.swapaxes(C_bi[:-1], -1, -2) @ C_bi[1:])
