@@ -347,8 +347,9 @@ def plot_flight(run_dir, png_path=None):
     ax = fig.subplots(4, 2)
     ax[0, 0].plot(east, north)
     ax[0, 0].plot(east[:1], north[:1], "o", label="start")
-    ax[0, 0].set(xlabel="east [km]", ylabel="north [km]", title="ground track (master IMU)",
-                 aspect="equal")
+    ax[0, 0].set(xlabel="east [km]", ylabel="north [km]", title="ground track (master IMU)")
+    # Equal scales by widening the data limits, so a straight track keeps a usable box.
+    ax[0, 0].set_aspect("equal", adjustable="datalim")
     ax[0, 0].legend()
     ax[0, 1].plot(t, tm["h_m"].to_numpy()[::step])
     ax[0, 1].set(ylabel="height above ellipsoid [m]", title="height")
