@@ -180,12 +180,13 @@ def update(x, P, z, H, R):
     PHt = P @ H.T
     S = H @ PHt + R
     y = z - H @ x
-    # One solve gives both the gain (S^-1 H P) and S^-1 y for the NIS.
-    sol = np.linalg.solve(S, np.column_stack([PHt.T, y]))
-    K = sol[:, :-1].T
+    # S is small (p x p) and well conditioned; its inverse serves both the gain and the
+    # NIS, and costs less per call than a solve (this runs tens of thousands of times).
+    S_inv = np.linalg.inv(S)
+    K = PHt @ S_inv
     A = np.eye(len(x)) - K @ H
     P = A @ P @ A.T + K @ R @ K.T
-    return x + K @ y, 0.5 * (P + P.T), Innovation(y, S, float(y @ sol[:, -1]))
+    return x + K @ y, 0.5 * (P + P.T), Innovation(y, S, float(y @ S_inv @ y))
 
 
 class KalmanFilter:

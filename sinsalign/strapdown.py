@@ -203,7 +203,8 @@ def _integrate_translation(tau, dV_i, r0, v0, model, chunk_s, tol_m=1e-7, max_it
     r_i[0], v_i[0] = r0, v0
     start = 0
     while start < n - 1:
-        stop = int(np.searchsorted(tau, tau[start] + chunk_s, side="right"))
+        # |tau| grows in either time direction (a backward pass has tau decreasing).
+        stop = int(np.searchsorted(np.abs(tau), abs(tau[start]) + chunk_s, side="right"))
         stop = max(min(stop, n), start + 2)
         seg = slice(start, stop)
         dt = np.diff(tau[seg])
@@ -231,11 +232,14 @@ def strapdown(t, dtheta, dv, init, gravity="j2", chunk_s=60.0):
     Parameters
     ----------
     t : ndarray, shape (n,)
-        End time of each increment's interval [s], increasing.
+        End time of each increment's interval [s], monotonic: increasing, or
+        decreasing for a backward (reverse-time) pass over stored data, whose
+        increments are then the recorded ones reversed in order and negated.
     dtheta, dv : ndarray, shape (n, 3)
         Angle [rad] and velocity [m/s] increments, b-frame (RFU).
     init : NavSolution
-        State at the start time ``init.t`` (scalars; ``init.t < t[0]``).
+        State at the start time ``init.t`` (scalars), one interval before ``t[0]``
+        in the direction of integration.
     gravity : {"j2", "somigliana"}
         Gravity model of the mechanisation.
     chunk_s : float

@@ -26,12 +26,22 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _cmd_list(args):
-    from aircraft_scenarios import list_aircraft, list_builtin
+    from aircraft_scenarios import list_builtin
+    from aircraft_scenarios.envelope import ENVELOPES
     from sinsalign.sensors import GRADES
 
-    print("scenarios:", ", ".join(list_builtin()))
-    print("aircraft: ", ", ".join(list_aircraft()))
-    print("IMU grades:", ", ".join(GRADES))
+    print("scenarios:")
+    for s in list_builtin():
+        print(f"  {s['name']:14s} {s['aircraft']:6s} {s['description']}")
+    print("aircraft:")
+    for e in ENVELOPES.values():
+        where = " and ".join(w for w, ok in (("in flight", e.airborne), ("on the ground", e.ground)) if ok)
+        print(f"  {e.name:6s} {where}")
+    print("IMU grades:")
+    for g in GRADES.values():
+        print(f"  {g.name:11s} gyro bias {g.gyro_bias_dph:g} deg/h, accel bias "
+              f"{g.accel_bias_ug:g} ug, ARW {g.arw_deg_rth:g} deg/sqrt(h), "
+              f"VRW {g.vrw_ug_rthz:g} ug/sqrt(Hz)")
     print("alignment methods (align): coarse, pi, kf")
     return 0
 
@@ -53,18 +63,65 @@ def _cmd_fly(args):
     from testbed.fly import run_fly
 
     spec = apply_overrides(load_scenario(args.scenario), args.set or [])
-    summary = run_fly(spec, args.out)
-    print(json.dumps(summary, default=str)[:2000])
+    summary = run_fly(spec, args.out, overwrite=args.overwrite)
+    print(json.dumps(summary, default=str))
+    print(f"wrote {args.out}")
+    return 0
+
+def _cmd_campaign(args):
+    from testbed.campaign import load_campaign
+    from testbed.runner import run_campaign
+
+    result = run_campaign(load_campaign(args.campaign), args.out, workers=args.workers,
+                          cluster=args.cluster)
+    print(f"{result.total} runs: {result.skipped} already done, {result.ok} ok, "
+          f"{result.failed} failed")
     print(f"wrote {args.out}")
     return 0
 
 
-def _cmd_demo(args):
-    from testbed.demo import run_static_demo
+def _cmd_study(args):
+    from testbed.studies import run_study
 
-    report = run_static_demo(args.out, seed=args.seed)
-    print(f"wrote {report}")
+    for path in run_study(args.name, args.out, quick=args.quick, workers=args.workers,
+                          cluster=args.cluster):
+        print(f"wrote {path / 'report.html'} and {path / 'report.pdf'}")
     return 0
+
+
+def _cmd_report(args):
+    from reports import write_report
+
+    html, pdf = write_report(args.dir)
+    print(f"wrote {html} and {pdf}")
+    return 0
+
+
+def _add_campaign_commands(sub):
+    """The ``campaign``, ``study`` and ``report`` sub-commands (DESIGN.md section 5)."""
+    from testbed.studies import STUDIES
+
+    def execution(s):
+        s.add_argument("--out", required=True, help="campaign / study directory (reused to resume)")
+        s.add_argument("--workers", type=int, default=None,
+                       help="local worker processes (default: all cores)")
+        s.add_argument("--cluster", default=None, metavar="ADDR",
+                       help="run on the Dask scheduler at ADDR (e.g. tcp://host:8786)")
+
+    s = sub.add_parser("campaign", help="run a campaign file (resumable)")
+    s.add_argument("campaign", help="campaign TOML file")
+    execution(s)
+    s.set_defaults(func=_cmd_campaign)
+
+    s = sub.add_parser("study", help="run a built-in study and write its report")
+    s.add_argument("name", help=f"study name ({', '.join(STUDIES)}) or 'all'")
+    s.add_argument("--quick", action="store_true", help="small size (seconds, not minutes)")
+    execution(s)
+    s.set_defaults(func=_cmd_study)
+
+    s = sub.add_parser("report", help="report.html and report.pdf of stored results")
+    s.add_argument("dir", help="study or campaign directory")
+    s.set_defaults(func=_cmd_report)
 
 
 def build_parser():
@@ -91,18 +148,19 @@ def build_parser():
     s.add_argument("--out", required=True, help="run directory to write")
     s.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a scenario field (repeatable), e.g. duration_s=60")
+    s.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
     s.set_defaults(func=_cmd_fly)
 
-    s = sub.add_parser("demo", help="static-alignment demo on simulated data, with a report")
-    s.add_argument("--out", required=True, help="output directory")
-    s.add_argument("--seed", type=int, default=1)
-    s.set_defaults(func=_cmd_demo)
+    _add_campaign_commands(sub)
     return p
 
 
 def main(argv=None):
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, or a usage error already printed in one line
+        return exc.code
     try:
         return args.func(args)
     except ValidationError as exc:

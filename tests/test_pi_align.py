@@ -103,8 +103,8 @@ def test_pi_heading_noise_stays_near_the_angle_random_walk_limit(static_300s):
     # leaves about 1.8x (noise-only, 30 seeds: 102" rms; these 20 seeds: 111.5" = 1.95x).
     # Bound: 1.8x plus 3 sigma of a 20-seed rms (16 % each) = 2.6x -> 2.5x. Reading the
     # heading at t0 as the slides do gives 4.1x and fails.
-    # TODO(lead): once sinsalign.fine_kf exists, run it on the same (d, v) and assert
-    # rms(PI heading error) <= 1.5 * rms(KF heading error) over these seeds.
+    # The comparison with the Kalman filter on the same data is in
+    # test_static_alignment_limits.py.
     nav, (t, dtheta, dv) = static_300s
     C = nav.C_bn[0]
     errs = []

@@ -139,3 +139,19 @@ def test_static_increments_are_earth_rate_and_gravity():
                                rtol=0, atol=1e-13)  # rounding of log(C^T C) / dt
     np.testing.assert_allclose(dv / 0.01, np.tile(-C.T @ earth.gravity_n(LAT, LON, H), (1000, 1)),
                                rtol=0, atol=2e-8)
+
+
+def test_backward_pass_over_stored_data_retraces_the_trajectory():
+    # Reverse-time mechanisation (forward-backward alignment): the recorded increments
+    # reversed and negated, time decreasing, over several Picard chunks.
+    truth = _manoeuvring_truth(T=150.0, rate=100.0)
+    t, dtheta, dv = increments_from_trajectory(truth)
+    t_back = truth.t[-2::-1]
+    nav = strapdown(t_back, -dtheta[::-1], -dv[::-1], truth.at(len(truth) - 1), chunk_s=40.0)
+    R_M, _ = earth.radii(LAT)
+    assert np.max(np.abs(nav.lat - truth.lat[::-1])) * R_M < 1e-3
+    assert np.max(np.abs(nav.v_n - truth.v_n[::-1])) < 1e-5
+    # Backwards, the coning term pairs each increment with its forward-time successor, so
+    # the pass is not the exact inverse: the two-sample residual of this 20 deg, 0.5 Hz
+    # roll at 100 Hz is 0.002 arcsec over 150 s.
+    assert np.max(np.abs(misalignment(truth.C_bn[::-1], nav.C_bn))) < 0.01 * ARCSEC
