@@ -29,6 +29,7 @@ def _cmd_list(args):
     from aircraft_scenarios import list_builtin
     from aircraft_scenarios.envelope import ENVELOPES
     from sinsalign.sensors import GRADES
+    from testbed.studies import STUDIES
 
     print("scenarios:")
     for s in list_builtin():
@@ -43,6 +44,7 @@ def _cmd_list(args):
               f"{g.accel_bias_ug:g} ug, ARW {g.arw_deg_rth:g} deg/sqrt(h), "
               f"VRW {g.vrw_ug_rthz:g} ug/sqrt(Hz)")
     print("alignment methods (align): coarse, pi, kf")
+    print("studies:", ", ".join(STUDIES))
     return 0
 
 
@@ -125,7 +127,9 @@ def _add_campaign_commands(sub):
 
 
 def build_parser():
-    p = _Parser(prog="sins-testbed", description=__doc__.splitlines()[0])
+    p = _Parser(prog="sins-testbed",
+                description="Strapdown INS alignment testbed: JSBSim flights, IMU synthesis, "
+                            "static and transfer alignment, study reports.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     s = sub.add_parser("list", help="built-in scenarios, aircraft, IMU grades, methods")

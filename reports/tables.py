@@ -1,0 +1,59 @@
+"""Statistics tables: mean, std, RMS and percentiles across Monte-Carlo seeds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+STAT_COLUMNS = ("n", "mean", "std", "RMS", "p5", "p50", "p95")
+
+
+def fmt(value):
+    """A number for a table: 3 significant digits, '-' for missing."""
+    if isinstance(value, str):
+        return value
+    if value is None or (isinstance(value, float) and not np.isfinite(value)):
+        return "-"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    return f"{value:.3g}"
+
+
+def stats(values):
+    """n, mean, std, RMS, 5/50/95th percentiles of the finite values (NaN when none)."""
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return dict(zip(STAT_COLUMNS, [0] + [np.nan] * 6))
+    p5, p50, p95 = np.percentile(x, [5, 50, 95])
+    return {"n": len(x), "mean": x.mean(), "std": x.std(ddof=1) if len(x) > 1 else np.nan,
+            "RMS": float(np.sqrt(np.mean(x**2))), "p5": p5, "p50": p50, "p95": p95}
+
+
+def formatted(df):
+    """Every cell of ``df`` as a string (see :func:`fmt`)."""
+    return df.apply(lambda col: col.map(fmt)) if len(df) else df.astype(str)
+
+
+def stats_table(frame, group, columns, scale=None):
+    """Rows (group, quantity) with the statistics of each column over the group's rows.
+
+    Parameters
+    ----------
+    frame : DataFrame
+    group : str
+        Column holding the configuration label.
+    columns : dict of str -> str
+        Column name -> displayed quantity (with its unit).
+    scale : dict of str -> float, optional
+        Column name -> factor applied before the statistics (unit changes).
+    """
+    scale = scale or {}
+    rows = []
+    for label, sub in frame.groupby(group, sort=False):
+        for col, shown in columns.items():
+            rows.append({"configuration": label, "quantity": shown,
+                         **stats(sub[col].to_numpy(dtype=float) * scale.get(col, 1.0))})
+    return formatted(pd.DataFrame(rows, columns=["configuration", "quantity", *STAT_COLUMNS]))

@@ -1,0 +1,336 @@
+"""Measurement models of transfer alignment: every matching scheme's z, H and R.
+
+Frames and errors (DESIGN.md): master m, slave s, ENU n. The truth is
+``C_sn = C_mn C_sm`` with ``C_sm = exp([a x])``, ``a = mu + theta`` (mounting
+misalignment plus flexure, master-body axes). The slave SINS computes
+``C_sn_hat = exp(-[phi x]) C_sn``; the master's computed quantities are taken as
+true, their errors go into R. The filter keeps a running estimate
+``C_sm_hat = exp([mu_hat x])`` (fed back like the sensor biases); the models
+here are written for the residual ``da`` in ``C_sm = C_sm_hat exp([da x])``
+(slave axes), which the filter maps to its master-axis states
+(:func:`sinsalign.transfer` notes: ``da = C_ms_hat (d_mu + theta)``).
+
+The slave's reference from the master (lever arm r, master-body axes):
+
+* position  ``p_s = p_m + C_mn r`` (converted to latitude / longitude offsets);
+* velocity  ``v_s = v_m + C_mn (omega_em^m x r)`` with
+  ``omega_em^m = omega_im^m - C_nm omega_ie^n`` (the time derivative of the
+  Earth-fixed offset ``C_me r``; the transport rate is part of omega_em);
+* attitude  ``C_ref = C_mn C_sm_hat``.
+
+Measurements (``z = computed slave - reference``) and their linearisation:
+
+position
+    ``z = [L_s - L_ref, lambda_s - lambda_ref]`` = ``[dL, dlambda]`` (the
+    vertical is held by the height reset of the filter, see transfer.py).
+velocity
+    ``z = v_s_hat - v_ref = dv``.
+attitude-matrix
+    ``C_ref^T C_sn_hat = C_ref^T (I - [phi x]) C_ref (I + [da x])`` so
+    ``z = log(C_ref^T C_sn_hat) = -C_ref^T phi + da`` (slave-body axes).
+    H is evaluated at the master-derived ``C_ref``, not at the slave's own
+    ``C_sn_hat``: both agree to first order, but only ``C_ref`` keeps the
+    exactly unobservable direction (``phi = C_mn da`` gives ``z = 0`` whatever
+    the motion) unobservable in the model; ``C_sn_hat`` would let the
+    second-order difference ``[da x] phi`` pass for information.
+attitude (Euler-angle difference)
+    With ``C_sn_hat = (I - [e x]) C_ref``, ``e = phi - C_ref da``, and the n-frame
+    small rotation ``-e = M [d_pitch, d_roll, d_yaw]`` of
+    ``C = Rz(yaw) Rx(pitch) Ry(roll)`` (the columns of M are the n-frame
+    axes of the pitch, roll and yaw rotations: ``Rz e_x``, ``Rz Rx e_y``, ``e_z``)::
+
+        M = [[cos y, -sin y cos p, 0], [sin y, cos y cos p, 0], [0, sin p, 1]]
+        M^-1 = [[cos y, sin y, 0],
+                [-sin y / cos p, cos y / cos p, 0],
+                [tan p sin y, -tan p cos y, 1]]
+
+    with ``cos p = sqrt(1 - T32^2)``, ``cos y = T22 / cos p``,
+    ``sin y = -T12 / cos p``. So ``z = -M^-1 phi + M^-1 C_ref da`` (singular at
+    pitch +-90 deg; M^-1 evaluated at C_ref).
+angular-rate
+    ``omega_is^s = C_ms omega_im^m + theta_dot``, ``C_ms = (I - [da x]) C_ms_hat``:
+    ``z = omega_s - C_ms_hat omega_m = [omega x] da + theta_dot + eps``, from the
+    increments summed over the window (observable only with rotation).
+acceleration
+    ``f_s = C_ms f_lev``, ``f_lev = f_m + omega_dot x r + omega x (omega x r)``
+    (``omega = omega_im^m``): ``z = f_s - C_ms_hat f_lev = [f x] da + nabla``;
+    over a window ``int omega_dot x r dt = (omega_end - omega_start) x r``.
+
+Windows: a measurement is formed either by averaging over the filter period
+(samples / increments of ``(t_{k-1}, t_k]``) or by sampling its end (the last
+sample, or the last IMU increment). An averaged measurement refers to the
+state at the window's mean time, a lag ``tau`` before the filter epoch; each
+row reports its lag so the filter uses ``H (I - F tau)``.
+
+R collects what the state does not model: master errors (``sigma_*`` of
+:class:`MatchNoise`), the white sensor noise of both IMUs averaged over the
+window (rate and specific-force schemes) and, when flexure is treated as
+measurement noise, its white-equivalent variance.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from . import earth
+from .rotations import dcm_to_euler, dcm_to_rotvec, skew
+
+COMPONENTS = ("position", "velocity", "angular-rate", "acceleration", "attitude",
+              "attitude-matrix")
+SCHEMES = COMPONENTS + ("velocity+attitude", "velocity+angular-rate",
+                        "velocity+attitude-matrix")
+#: Components that need the mounting misalignment in the state.
+NEEDS_MU = frozenset({"angular-rate", "acceleration", "attitude", "attitude-matrix"})
+#: Rows of each component.
+SIZE = {"position": 2, "velocity": 3, "angular-rate": 3, "acceleration": 3, "attitude": 3,
+        "attitude-matrix": 3}
+
+
+def parse_scheme(name):
+    """The components of a matching scheme name, e.g. ``("velocity", "attitude")``.
+
+    Raises
+    ------
+    ValueError
+        For a name not in :data:`SCHEMES`.
+    """
+    if name not in SCHEMES:
+        raise ValueError(f"unknown matching scheme {name!r}; use one of {', '.join(SCHEMES)}")
+    return tuple(name.split("+"))
+
+
+class MatchNoise(NamedTuple):
+    """Measurement-noise sources (1 sigma, SI).
+
+    Attributes
+    ----------
+    sigma_pos_m, sigma_v_mps : float
+        Master position [m] and velocity [m/s] error (plus lever-arm error).
+    sigma_att_rad : float
+        Master attitude error per axis [rad].
+    sigma_rate_rad_s, sigma_f_mps2 : float
+        Extra rate [rad/s] and specific-force [m/s^2] noise (vibration).
+    arw, vrw : float
+        Combined white noise of both IMUs [rad/sqrt(s)], [(m/s)/sqrt(s)].
+    flex_var_rad2 : ndarray, shape (3,)
+        White-equivalent flexure-angle variance per filter period [rad^2]
+        (zeros when flexure is modelled as states or absent).
+    flex_rate_var : ndarray, shape (3,)
+        Variance of the flexure rate [rad^2/s^2] (zeros likewise).
+    """
+
+    sigma_pos_m: float
+    sigma_v_mps: float
+    sigma_att_rad: float
+    sigma_rate_rad_s: float
+    sigma_f_mps2: float
+    arw: float
+    vrw: float
+    flex_var_rad2: np.ndarray
+    flex_rate_var: np.ndarray
+
+
+class SegmentData(NamedTuple):
+    """What the measurements of one segment are made of (local sample indices 0..n).
+
+    Attributes
+    ----------
+    lat, lon, v_n, C_sn : slave mechanisation at the samples, shapes (n+1,), (n+1, 3), (n+1, 3, 3)
+    lat_ref, lon_ref, h_ref, v_ref : master reference of the slave (lever arm applied)
+    C_mn : ndarray, shape (n+1, 3, 3)
+        Master attitude.
+    omega_m : ndarray, shape (n+1, 3)
+        Master inertial rate at the samples [rad/s].
+    dtheta_s, dv_s, dtheta_m, dv_m : ndarray, shape (n, 3)
+        Slave (bias-compensated) and master increments ending at samples 1..n.
+    dt : ndarray, shape (n,)
+        Increment intervals [s].
+    C_sm_hat : ndarray, shape (3, 3)
+        Current mounting estimate ``exp([mu_hat x])``.
+    lever_arm : ndarray, shape (3,)
+        r [m], master-body axes.
+    """
+
+    lat: np.ndarray
+    lon: np.ndarray
+    v_n: np.ndarray
+    C_sn: np.ndarray
+    lat_ref: np.ndarray
+    lon_ref: np.ndarray
+    h_ref: np.ndarray
+    v_ref: np.ndarray
+    C_mn: np.ndarray
+    omega_m: np.ndarray
+    dtheta_s: np.ndarray
+    dv_s: np.ndarray
+    dtheta_m: np.ndarray
+    dv_m: np.ndarray
+    dt: np.ndarray
+    C_sm_hat: np.ndarray
+    lever_arm: np.ndarray
+
+
+class Measurement(NamedTuple):
+    """One component's measurements over m windows.
+
+    Attributes
+    ----------
+    z : ndarray, shape (m, p)
+    blocks : dict
+        State group (``phi, dv, pos, eps, nabla, a, theta_dot``) -> H block (m, p, k);
+        ``a`` multiplies both the residual mu and the flexure angle.
+    R : ndarray, shape (m, p, p)
+    lag : ndarray, shape (m,)
+        Time from the window's mean to the filter epoch [s].
+    """
+
+    z: np.ndarray
+    blocks: dict
+    R: np.ndarray
+    lag: np.ndarray
+
+
+def _mean_samples(q, w0, w1):
+    """Mean of q over samples w0+1..w1 of each window (q has a leading sample axis)."""
+    cum = np.concatenate([np.zeros((1,) + q.shape[1:]), np.cumsum(q, axis=0)])
+    n = (w1 - w0).reshape((-1,) + (1,) * (q.ndim - 1))
+    return (cum[w1 + 1] - cum[w0 + 1]) / n
+
+
+def _sum_increments(q, w0, w1):
+    """Sum of per-interval q over the intervals ending at samples w0+1..w1."""
+    cum = np.concatenate([np.zeros((1,) + q.shape[1:]), np.cumsum(q, axis=0)])
+    return cum[w1] - cum[w0]
+
+
+def _sample_lag(seg, w0, w1):
+    cum_t = np.concatenate([[0.0], np.cumsum(seg.dt)])
+    return cum_t[w1] - _mean_samples(cum_t, w0, w1)
+
+
+def _increment_lag(seg, w0, w1):
+    return 0.5 * _sum_increments(seg.dt, w0, w1)
+
+
+def _eye(m, p):
+    return np.broadcast_to(np.eye(p), (m, p, p))
+
+
+def position(seg, w0, w1, noise):
+    """Horizontal position matching: ``z = [dL, dlambda]`` [rad]."""
+    d = np.column_stack([seg.lat - seg.lat_ref, seg.lon - seg.lon_ref])
+    z = _mean_samples(d, w0, w1)
+    lat = seg.lat_ref[w1]
+    R_M, R_N = earth.radii(lat)
+    h = seg.h_ref[w1]
+    var = np.column_stack([(noise.sigma_pos_m / (R_M + h)) ** 2,
+                           (noise.sigma_pos_m / ((R_N + h) * np.cos(lat))) ** 2])
+    R = var[:, :, None] * np.eye(2)
+    return Measurement(z, {"pos": _eye(len(z), 2)}, R, _sample_lag(seg, w0, w1))
+
+
+def velocity(seg, w0, w1, noise):
+    """Velocity matching with lever-arm compensation: ``z = dv`` [m/s]."""
+    z = _mean_samples(seg.v_n - seg.v_ref, w0, w1)
+    R = _eye(len(z), 3) * noise.sigma_v_mps**2
+    return Measurement(z, {"dv": _eye(len(z), 3)}, R, _sample_lag(seg, w0, w1))
+
+
+def attitude_matrix(seg, w0, w1, noise):
+    """DCM matching: ``z = log(C_ref^T C_sn_hat) = -C_ref^T phi + da`` [rad, body axes]."""
+    C_ref = seg.C_mn @ seg.C_sm_hat
+    z = _mean_samples(dcm_to_rotvec(np.swapaxes(C_ref, -1, -2) @ seg.C_sn), w0, w1)
+    H_phi = -_mean_samples(np.swapaxes(C_ref, -1, -2), w0, w1)
+    m = len(z)
+    R = _eye(m, 3) * noise.sigma_att_rad**2 + noise.flex_var_rad2[:, None] * np.eye(3)
+    return Measurement(z, {"phi": H_phi, "a": _eye(m, 3)}, R, _sample_lag(seg, w0, w1))
+
+
+def euler_jacobian(C_bn):
+    """``M^-1``: Euler-angle errors [pitch, roll, yaw] of ``(I - [e x]) C_bn`` are ``-M^-1 e``.
+
+    Parameters
+    ----------
+    C_bn : ndarray, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    T12, T22, T32 = C_bn[..., 0, 1], C_bn[..., 1, 1], C_bn[..., 2, 1]
+    cp = np.sqrt(1.0 - T32**2)
+    cy, sy, tp = T22 / cp, -T12 / cp, T32 / cp
+    z, o = np.zeros_like(cp), np.ones_like(cp)
+    return np.stack([np.stack([cy, sy, z], -1),
+                     np.stack([-sy / cp, cy / cp, z], -1),
+                     np.stack([tp * sy, -tp * cy, o], -1)], axis=-2)
+
+
+def _wrap(angle):
+    return (angle + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def attitude(seg, w0, w1, noise):
+    """Euler-angle matching: ``z = euler(C_sn_hat) - euler(C_ref) = -M^-1 phi + M^-1 C_ref da``."""
+    C_ref = seg.C_mn @ seg.C_sm_hat
+    d = _wrap(np.stack(dcm_to_euler(seg.C_sn), -1) - np.stack(dcm_to_euler(C_ref), -1))
+    Minv = euler_jacobian(C_ref)
+    A = Minv @ C_ref
+    z = _mean_samples(d, w0, w1)
+    H_phi = -_mean_samples(Minv, w0, w1)
+    H_a = _mean_samples(A, w0, w1)
+    # Isotropic master attitude noise and body-axis flexure noise, mapped to Euler angles.
+    Rs = (noise.sigma_att_rad**2 * Minv @ np.swapaxes(Minv, -1, -2)
+          + (A * noise.flex_var_rad2) @ np.swapaxes(A, -1, -2))
+    return Measurement(z, {"phi": H_phi, "a": H_a}, Rs[w1], _sample_lag(seg, w0, w1))
+
+
+def _window_increment_noise(seg, w0, w1, white, extra_var):
+    T = _sum_increments(seg.dt, w0, w1)
+    return (white**2 / T)[:, None, None] * np.eye(3) + extra_var * np.eye(3), T
+
+
+def _flex_angle_noise(omega_or_f, var):
+    """Covariance of [w x] theta for white-equivalent flexure variance var (3,)."""
+    S = skew(omega_or_f)
+    return (S * var) @ np.swapaxes(S, -1, -2)
+
+
+def angular_rate(seg, w0, w1, noise):
+    """Rate matching: ``z = omega_s - C_ms_hat omega_m = [omega x] da + theta_dot + eps``."""
+    C_ms = seg.C_sm_hat.T
+    R, T = _window_increment_noise(seg, w0, w1, noise.arw, noise.sigma_rate_rad_s**2)
+    w_m = _sum_increments(seg.dtheta_m, w0, w1) @ C_ms.T / T[:, None]
+    z = _sum_increments(seg.dtheta_s, w0, w1) / T[:, None] - w_m
+    R = R + noise.flex_rate_var * np.eye(3) + _flex_angle_noise(w_m, noise.flex_var_rad2)
+    m = len(z)
+    blocks = {"a": skew(w_m), "theta_dot": _eye(m, 3), "eps": _eye(m, 3)}
+    return Measurement(z, blocks, R, _increment_lag(seg, w0, w1))
+
+
+def _lever_arm_dv(seg, w0, w1):
+    """int (omega_dot x r + omega x (omega x r)) dt over each window [m/s], master axes."""
+    r = seg.lever_arm
+    dth = seg.dtheta_m
+    centripetal = np.cross(dth, np.cross(dth, r)) / seg.dt[:, None]
+    return (np.cross(seg.omega_m[w1] - seg.omega_m[w0], r)
+            + _sum_increments(centripetal, w0, w1))
+
+
+def acceleration(seg, w0, w1, noise):
+    """Specific-force matching: ``z = f_s - C_ms_hat f_lev = [f x] da + nabla``."""
+    C_ms = seg.C_sm_hat.T
+    R, T = _window_increment_noise(seg, w0, w1, noise.vrw, noise.sigma_f_mps2**2)
+    dv_lev = _sum_increments(seg.dv_m, w0, w1) + _lever_arm_dv(seg, w0, w1)
+    f = dv_lev @ C_ms.T / T[:, None]
+    z = _sum_increments(seg.dv_s, w0, w1) / T[:, None] - f
+    R = R + _flex_angle_noise(f, noise.flex_var_rad2)
+    blocks = {"a": skew(f), "nabla": _eye(len(z), 3)}
+    return Measurement(z, blocks, R, _increment_lag(seg, w0, w1))
+
+
+MODELS = {"position": position, "velocity": velocity, "angular-rate": angular_rate,
+          "acceleration": acceleration, "attitude": attitude,
+          "attitude-matrix": attitude_matrix}
