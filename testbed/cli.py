@@ -28,6 +28,7 @@ class _Parser(argparse.ArgumentParser):
 def _cmd_list(args):
     from aircraft_scenarios import list_builtin
     from aircraft_scenarios.envelope import ENVELOPES
+    from sinsalign.matching import SCHEMES
     from sinsalign.sensors import GRADES
     from testbed.studies import STUDIES
 
@@ -44,6 +45,7 @@ def _cmd_list(args):
               f"{g.accel_bias_ug:g} ug, ARW {g.arw_deg_rth:g} deg/sqrt(h), "
               f"VRW {g.vrw_ug_rthz:g} ug/sqrt(Hz)")
     print("alignment methods (align): coarse, pi, kf")
+    print("matching schemes (transfer):", ", ".join(SCHEMES))
     print("studies:", ", ".join(STUDIES))
     return 0
 
@@ -69,6 +71,53 @@ def _cmd_fly(args):
     print(json.dumps(summary, default=str))
     print(f"wrote {args.out}")
     return 0
+
+
+def _vec3(text):
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 3:
+        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers X,Y,Z, got {text!r}")
+    return values
+
+
+def _cmd_transfer(args):
+    from testbed import transfer_run as tr
+
+    files = (args.master_nav, args.master_imu, args.slave_imu)
+    if args.run_dir is not None:
+        if any(f is not None for f in files) or args.lever_arm_m is not None:
+            raise InputError("give either RUN_DIR or --master-nav/--master-imu/--slave-imu/"
+                             "--lever-arm-m, not both")
+        inputs = tr.inputs_from_run_dir(args.run_dir)
+        if args.grade is not None:
+            inputs.slave_grade = args.grade
+    else:
+        missing = [n for n, v in zip(("--master-nav", "--master-imu", "--slave-imu",
+                                      "--lever-arm-m"), (*files, args.lever_arm_m)) if v is None]
+        if missing:
+            raise InputError(f"missing {', '.join(missing)} (or give a fly RUN_DIR)")
+        inputs = tr.inputs_from_files(*files, args.lever_arm_m, args.grade or "tactical",
+                                      args.master_grade)
+    if (args.flexure_sigma_arcmin is None) != (args.flexure_tau_s is None):
+        raise InputError("give both --flexure-sigma-arcmin and --flexure-tau-s, or neither")
+    if args.flexure_sigma_arcmin is not None:
+        inputs.flexure = tr.flexure_model(args.flexure_sigma_arcmin, args.flexure_tau_s)
+    if args.flexure != "none" and inputs.flexure is None and args.run_dir is None:
+        raise InputError(f"--flexure {args.flexure} needs the flexure statistics: give "
+                         "--flexure-sigma-arcmin and --flexure-tau-s, or --flexure none")
+    result = tr.run_transfer(inputs, args.scheme, args.filter_period_s,
+                             flexure_handling=args.flexure, measurement=args.measurement)
+    options = {"scheme": args.scheme, "filter_period_s": args.filter_period_s,
+               "flexure": args.flexure, "measurement": args.measurement}
+    summary = tr.write_transfer(result, inputs, args.out, options)
+    keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin")
+    print(json.dumps({k: summary[k] for k in keys if k in summary}))
+    print(f"wrote {args.out}")
+    return 0
+
 
 def _cmd_campaign(args):
     from testbed.campaign import load_campaign
@@ -146,6 +195,30 @@ def build_parser():
                    help="Kalman filter period [s] (kf only; default 0.1 s)")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_align)
+
+    s = sub.add_parser("transfer", help="transfer alignment of a slave IMU to a master INS")
+    s.add_argument("run_dir", nargs="?", default=None,
+                   help="a fly run directory (instead of the four file options)")
+    s.add_argument("--master-nav", help="master navigation solution (trajectory format)")
+    s.add_argument("--master-imu", help="master IMU increments")
+    s.add_argument("--slave-imu", help="slave IMU increments")
+    s.add_argument("--lever-arm-m", type=_vec3, metavar="X,Y,Z",
+                   help="master to slave lever arm, master-body axes [m]")
+    s.add_argument("--scheme", required=True, help="matching scheme (see `list`)")
+    s.add_argument("--filter-period-s", type=float, required=True, help="filter period [s]")
+    s.add_argument("--grade", default=None,
+                   help="slave IMU grade of the filter model (default: the run's, or tactical)")
+    s.add_argument("--master-grade", default="navigation", help="master IMU grade")
+    s.add_argument("--flexure", choices=("none", "noise", "states"), default="noise",
+                   help="flexure as measurement noise (default), as states, or ignored")
+    s.add_argument("--flexure-sigma-arcmin", type=_vec3, metavar="X,Y,Z",
+                   help="dynamic flexure sigma per master-body axis [arcmin] (default: the run's)")
+    s.add_argument("--flexure-tau-s", type=_vec3, metavar="X,Y,Z",
+                   help="flexure correlation time per axis [s]")
+    s.add_argument("--measurement", choices=("average", "sample"), default="average",
+                   help="measurements averaged over the filter period or sampled")
+    s.add_argument("--out", required=True, help="output directory")
+    s.set_defaults(func=_cmd_transfer)
 
     s = sub.add_parser("fly", help="fly a scenario and synthesise its IMU data")
     s.add_argument("scenario", help="TOML file or built-in name (see `list`)")
