@@ -242,7 +242,9 @@ def write_transfer(result, inputs, out_dir, options):
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary = {"scheme": result.scheme, "model": result.model,
-               "filter_period_s": result.filter_period_s, **result.summary()}
+               **result.summary(),
+               # A whole number of IMU intervals; drop the rounding noise of the sum.
+               "filter_period_s": round(result.filter_period_s, 9)}
     write_table(history_frame(result), out / "transfer_history.parquet")
     write_manifest(out, command="transfer", inputs={**inputs.source, **options,
                                                     "lever_arm_m": inputs.lever_arm_m.tolist(),
