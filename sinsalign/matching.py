@@ -49,11 +49,13 @@ attitude (Euler-angle difference)
     pitch +-90 deg; M^-1 evaluated at C_ref).
 angular-rate
     ``omega_is^s = C_ms omega_im^m + theta_dot``, ``C_ms = (I - [da x]) C_ms_hat``:
-    ``z = omega_s - C_ms_hat omega_m = [omega x] da + theta_dot + eps``, from the
-    increments summed over the window (observable only with rotation).
+    ``z = omega_s - C_ms_hat omega_m = [omega x] da + theta_dot + eps + K_g omega_s``,
+    from the increments summed over the window (observable only with rotation);
+    ``K_g = S_g + M_g`` are the slave gyros' residual scale-factor and
+    non-orthogonality errors, ``K omega = kron(I, omega^T) vec(K)`` (row-major vec).
 acceleration
     ``f_s = C_ms f_lev``, ``f_lev = f_m + omega_dot x r + omega x (omega x r)``
-    (``omega = omega_im^m``): ``z = f_s - C_ms_hat f_lev = [f x] da + nabla``;
+    (``omega = omega_im^m``): ``z = f_s - C_ms_hat f_lev = [f x] da + nabla + K_a f_s``;
     over a window ``int omega_dot x r dt = (omega_end - omega_start) x r``.
 
 Windows: a measurement is formed either by averaging over the filter period
@@ -64,8 +66,10 @@ row reports its lag so the filter uses ``H (I - F tau)``.
 
 R collects what the state does not model: master errors (``sigma_*`` of
 :class:`MatchNoise`), the white sensor noise of both IMUs averaged over the
-window (rate and specific-force schemes) and, when flexure is treated as
-measurement noise, its white-equivalent variance.
+window (rate and specific-force schemes), the master gyro noise that the
+lever-arm term ``(omega_end - omega_start) x r`` carries into the specific-force
+reference and, when flexure is treated as measurement noise, its
+white-equivalent variance.
 """
 
 from __future__ import annotations
@@ -119,6 +123,8 @@ class MatchNoise(NamedTuple):
         (zeros when flexure is modelled as states or absent).
     flex_rate_var : ndarray, shape (3,)
         Variance of the flexure rate [rad^2/s^2] (zeros likewise).
+    master_arw : float
+        Master angle random walk alone [rad/sqrt(s)] (the lever-arm reference's noise).
     """
 
     sigma_pos_m: float
@@ -130,6 +136,7 @@ class MatchNoise(NamedTuple):
     vrw: float
     flex_var_rad2: np.ndarray
     flex_rate_var: np.ndarray
+    master_arw: float = 0.0
 
 
 class SegmentData(NamedTuple):
@@ -179,8 +186,9 @@ class Measurement(NamedTuple):
     ----------
     z : ndarray, shape (m, p)
     blocks : dict
-        State group (``phi, dv, pos, eps, nabla, a, theta_dot``) -> H block (m, p, k);
-        ``a`` multiplies both the residual mu and the flexure angle.
+        State group (``phi, dv, pos, eps, nabla, a, theta_dot, kg, ka``) -> H block
+        (m, p, k); ``a`` multiplies both the residual mu and the flexure angle, ``kg`` /
+        ``ka`` the row-major 9-vectors of the slave gyro / accelerometer matrices ``S + M``.
     R : ndarray, shape (m, p, p)
     lag : ndarray, shape (m,)
         Time from the window's mean to the filter epoch [s].
@@ -292,6 +300,15 @@ def _window_increment_noise(seg, w0, w1, white, extra_var):
     return (white**2 / T)[:, None, None] * np.eye(3) + extra_var * np.eye(3), T
 
 
+def scale_block(u):
+    """``K u = scale_block(u) vec(K)`` for row-major vec(K): ``kron(I, u^T)``, shape (..., 3, 9)."""
+    u = np.asarray(u, dtype=float)
+    out = np.zeros(u.shape[:-1] + (3, 9))
+    for i in range(3):
+        out[..., i, 3 * i:3 * i + 3] = u
+    return out
+
+
 def _flex_angle_noise(omega_or_f, var):
     """Covariance of [w x] theta for white-equivalent flexure variance var (3,)."""
     S = skew(omega_or_f)
@@ -299,14 +316,16 @@ def _flex_angle_noise(omega_or_f, var):
 
 
 def angular_rate(seg, w0, w1, noise):
-    """Rate matching: ``z = omega_s - C_ms_hat omega_m = [omega x] da + theta_dot + eps``."""
+    """Rate matching: ``z = omega_s - C_ms_hat omega_m = [omega x] da + theta_dot + eps + K w``."""
     C_ms = seg.C_sm_hat.T
     R, T = _window_increment_noise(seg, w0, w1, noise.arw, noise.sigma_rate_rad_s**2)
     w_m = _sum_increments(seg.dtheta_m, w0, w1) @ C_ms.T / T[:, None]
-    z = _sum_increments(seg.dtheta_s, w0, w1) / T[:, None] - w_m
+    w_s = _sum_increments(seg.dtheta_s, w0, w1) / T[:, None]
+    z = w_s - w_m
     R = R + noise.flex_rate_var * np.eye(3) + _flex_angle_noise(w_m, noise.flex_var_rad2)
     m = len(z)
-    blocks = {"a": skew(w_m), "theta_dot": _eye(m, 3), "eps": _eye(m, 3)}
+    blocks = {"a": skew(w_m), "theta_dot": _eye(m, 3), "eps": _eye(m, 3),
+              "kg": scale_block(w_s)}
     return Measurement(z, blocks, R, _increment_lag(seg, w0, w1))
 
 
@@ -319,15 +338,36 @@ def _lever_arm_dv(seg, w0, w1):
             + _sum_increments(centripetal, w0, w1))
 
 
+#: Autocorrelation of the fourth-order rate stencil ``(-1, 7, 7, -1) / 12`` at lags 0..3.
+_STENCIL_AUTOCORR = np.array([100.0, 35.0, -14.0, 1.0]) / 144.0
+
+
+def _lever_arm_rate_noise(seg, w0, w1, master_arw):
+    """Covariance (m, 3, 3) of ``(omega_end - omega_start) x r / T`` from master gyro noise.
+
+    The sample rates are stencils of interval rates with white noise of variance
+    ``arw^2 / dt``; two samples ``l`` intervals apart differ by noise of variance
+    ``2 (c(0) - c(l)) arw^2 / dt`` (c the stencil's autocorrelation, 0 beyond lag 3).
+    """
+    lag = w1 - w0
+    c = np.where(lag < 4, _STENCIL_AUTOCORR[np.minimum(lag, 3)], 0.0)
+    T = _sum_increments(seg.dt, w0, w1)
+    var = 2.0 * (_STENCIL_AUTOCORR[0] - c) * master_arw**2 * lag / T**3
+    r = seg.lever_arm
+    return var[:, None, None] * (r @ r * np.eye(3) - np.outer(r, r))
+
+
 def acceleration(seg, w0, w1, noise):
-    """Specific-force matching: ``z = f_s - C_ms_hat f_lev = [f x] da + nabla``."""
+    """Specific-force matching: ``z = f_s - C_ms_hat f_lev = [f x] da + nabla + K_a f_s``."""
     C_ms = seg.C_sm_hat.T
     R, T = _window_increment_noise(seg, w0, w1, noise.vrw, noise.sigma_f_mps2**2)
     dv_lev = _sum_increments(seg.dv_m, w0, w1) + _lever_arm_dv(seg, w0, w1)
     f = dv_lev @ C_ms.T / T[:, None]
-    z = _sum_increments(seg.dv_s, w0, w1) / T[:, None] - f
-    R = R + _flex_angle_noise(f, noise.flex_var_rad2)
-    blocks = {"a": skew(f), "nabla": _eye(len(z), 3)}
+    f_s = _sum_increments(seg.dv_s, w0, w1) / T[:, None]
+    z = f_s - f
+    R = (R + _flex_angle_noise(f, noise.flex_var_rad2)
+         + C_ms @ _lever_arm_rate_noise(seg, w0, w1, noise.master_arw) @ C_ms.T)
+    blocks = {"a": skew(f), "nabla": _eye(len(z), 3), "ka": scale_block(f_s)}
     return Measurement(z, blocks, R, _increment_lag(seg, w0, w1))
 
 

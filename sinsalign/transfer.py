@@ -20,6 +20,17 @@ One error-state Kalman filter serves every matching scheme of
     second-order Gauss-Markov model ``theta'' = -beta^2 theta - 2 beta theta' + w``,
     ``beta = 2.146 / tau``, PSD of w ``4 beta^3 sigma^2`` (stationary std sigma).
 
+Each model optionally (``sensor_errors="bias+scale"``, or ``"auto"`` with non-zero
+scale priors) appends 18 constant states: the slave gyros' and accelerometers'
+scale-factor / non-orthogonality matrices ``K = S + M`` (row-major, slave-body
+axes), driving ``phi' += -C_sn K_g omega_ib^s`` and ``dv' += C_sn K_a f^s`` (F
+from the step means of ``C_sn kron(I, u^T)`` over the compensated increments u),
+with the rate / specific-force matching rows ``+ K omega`` / ``+ K f``. A common
+rotation of both triads' non-orthogonality looks exactly like a change of mu,
+so mu's sigma cannot fall below the prior of that rotation (~10-15 arcsec for a
+20 arcsec grade). Without these states a fast-rotating slave (1.1 rad/s wing
+rock) leaves mu biased by ~0.3 arcmin while the filter claims ~0.05 arcmin.
+
 Dynamics: :func:`sinsalign.errormodel.nav_error_F` without the height error
 (rows and columns of ``dh`` dropped), ``phi' += -C_sn eps``,
 ``dv' += C_sn nabla``, random-walk biases, constant mu.
@@ -33,8 +44,9 @@ Closed loop in segments (as :mod:`sinsalign.fine_kf`): the slave increments
 are mechanised by :func:`sinsalign.strapdown.strapdown` over ``segment_s``; the
 filter runs over the segment's filter steps (Phi, Q and H built for all of them
 at once); at the segment's end phi, dv, dL, dlambda are fed back into the
-slave's state, the bias and mu estimates are accumulated (the next segment's
-increments are compensated, its measurements use ``C_sm_hat``)
+slave's state, the bias, K and mu estimates are accumulated (the next segment's
+increments are compensated, ``(I + K_hat)^-1 (d - b_hat dt)``, its measurements use
+``C_sm_hat``)
 and those states zeroed; theta is not fed back. Both attitude-like errors
 are left (reference-axis) perturbations -- ``C_sn = exp([phi x]) C_sn_hat``,
 ``C_sm = exp([d_mu x]) C_sm_hat`` -- so a feedback keeps the unobservable
@@ -57,11 +69,12 @@ import numpy as np
 from . import earth, kalman, matching
 from .errormodel import nav_error_F
 from .io import ImuRecord, InputError
-from .rotations import ARCMIN, DPH, dcm_to_rotvec, misalignment, rotvec_to_dcm
+from .rotations import ARCMIN, ARCSEC, DPH, dcm_to_rotvec, misalignment, rotvec_to_dcm
 from .sensors import UG
 from .strapdown import NavSolution, strapdown
 
 MODELS = ("nav", "mu", "flexure")
+SENSOR_ERRORS = ("auto", "bias", "bias+scale")
 MEASUREMENTS = ("average", "sample")
 #: beta * tau of the second-order Gauss-Markov flexure model (1/e correlation at lag tau).
 BETA_PER_TAU = 2.146
@@ -75,6 +88,41 @@ STATE_NAMES = ("phi_E", "phi_N", "phi_U", "dv_E", "dv_N", "dv_U", "dL", "dlambda
                "mu_x", "mu_y", "mu_z", "theta_x", "theta_y", "theta_z",
                "theta_dot_x", "theta_dot_y", "theta_dot_z")
 N_STATES = {"nav": 14, "mu": 17, "flexure": 23}
+#: The 18 scale-factor / non-orthogonality states appended by ``sensor_errors="bias+scale"``:
+#: row-major ``K = S + M`` of the slave gyros (kg) and accelerometers (ka), slave-body axes.
+SCALE_STATE_NAMES = tuple(f"{s}_{i}{j}" for s in ("kg", "ka") for i in "xyz" for j in "xyz")
+N_SCALE = len(SCALE_STATE_NAMES)
+
+
+class _Layout(NamedTuple):
+    """Which states a run carries: the model's, plus the scale states if ``scale``."""
+
+    model: str
+    scale: bool
+
+    @property
+    def n_base(self):
+        return N_STATES[self.model]
+
+    @property
+    def n(self):
+        return self.n_base + N_SCALE * self.scale
+
+    @property
+    def has_mu(self):
+        return self.model != "nav"
+
+    @property
+    def has_flex(self):
+        return self.model == "flexure"
+
+    @property
+    def KG(self):
+        return slice(self.n_base, self.n_base + 9)
+
+    @property
+    def KA(self):
+        return slice(self.n_base + 9, self.n_base + 18)
 #: Largest |F T| (infinity norm) handed to the series discretisation.
 _SERIES_NORM = 0.5
 
@@ -142,6 +190,11 @@ class TransferPriors:
         Master position error [m].
     sigma_rate, sigma_f : float
         Extra rate [rad/s] / specific-force [m/s^2] noise (unmodelled vibration).
+    sigma_gyro_scale, sigma_accel_scale : float
+        Slave scale-factor errors [-] (diagonal of ``K = S + M``).
+    sigma_gyro_misalign, sigma_accel_misalign : float
+        Slave non-orthogonality errors [rad] (each off-diagonal element of ``K``).
+        Any of the four non-zero makes ``sensor_errors="auto"`` carry the scale states.
     """
 
     sigma_mu0: np.ndarray
@@ -158,6 +211,10 @@ class TransferPriors:
     sigma_pos_master_m: float = 1.0
     sigma_rate: float = 0.0
     sigma_f: float = 0.0
+    sigma_gyro_scale: float = 0.0
+    sigma_gyro_misalign: float = 0.0
+    sigma_accel_scale: float = 0.0
+    sigma_accel_misalign: float = 0.0
 
     def __post_init__(self):
         object.__setattr__(self, "sigma_mu0", np.broadcast_to(
@@ -165,11 +222,28 @@ class TransferPriors:
         values = np.concatenate([self.sigma_mu0, [
             self.sigma_eps0, self.sigma_nabla0, self.arw, self.vrw, self.eps_rw, self.nabla_rw,
             self.master_arw, self.master_vrw, self.sigma_att_master, self.sigma_v_master,
-            self.sigma_pos_master_m, self.sigma_rate, self.sigma_f]])
+            self.sigma_pos_master_m, self.sigma_rate, self.sigma_f, *self._scale_sigmas]])
         if not np.all(np.isfinite(values)) or np.any(values < 0):
             raise ValueError("transfer priors must be finite and >= 0")
         if np.any(self.sigma_mu0 == 0) or self.sigma_v_master == 0 or self.sigma_pos_master_m == 0:
             raise ValueError("sigma_mu0, sigma_v_master and sigma_pos_master_m must be > 0")
+
+    @property
+    def _scale_sigmas(self):
+        return (self.sigma_gyro_scale, self.sigma_gyro_misalign, self.sigma_accel_scale,
+                self.sigma_accel_misalign)
+
+    @property
+    def has_scale_errors(self):
+        """True if any scale-factor / non-orthogonality sigma is non-zero."""
+        return any(v > 0 for v in self._scale_sigmas)
+
+    def scale_variances(self):
+        """Prior variances of the 18 scale states (row-major gyro K, then accelerometer K)."""
+        def block(scale, misalign):
+            return np.where(np.eye(3, dtype=bool), scale**2, misalign**2).ravel()
+        return np.concatenate([block(self.sigma_gyro_scale, self.sigma_gyro_misalign),
+                               block(self.sigma_accel_scale, self.sigma_accel_misalign)])
 
     @classmethod
     def from_grade(cls, slave, master=None, sigma_mu0_arcmin=60.0, **changes):
@@ -177,7 +251,8 @@ class TransferPriors:
 
         The bias sigma combines turn-on bias and instability; the instability
         (Gauss-Markov, correlation time tau) becomes a random walk of density
-        ``sigma sqrt(2 / tau)``. ``changes`` override any other field.
+        ``sigma sqrt(2 / tau)``; the scale-factor and non-orthogonality sigmas are
+        the grade's. ``changes`` override any other field.
         """
         bi_g, bi_a = slave.gyro_instability_rad_s, slave.accel_instability_mps2
         fields = dict(
@@ -189,6 +264,10 @@ class TransferPriors:
             nabla_rw=bi_a * np.sqrt(2.0 / slave.accel_bias_corr_s),
             master_arw=0.0 if master is None else master.arw_rad_rts,
             master_vrw=0.0 if master is None else master.vrw_mps_rts,
+            sigma_gyro_scale=slave.gyro_scale_ppm * 1e-6,
+            sigma_gyro_misalign=slave.gyro_misalign_arcsec * ARCSEC,
+            sigma_accel_scale=slave.accel_scale_ppm * 1e-6,
+            sigma_accel_misalign=slave.accel_misalign_arcsec * ARCSEC,
         )
         fields.update(changes)
         return cls(**fields)
@@ -245,6 +324,12 @@ class TransferResult:
     P : ndarray, shape (n_states, n_states)
         Final covariance.
     truth : TransferTruth or None
+    sensor_errors : {"bias", "bias+scale"}
+        The slave sensor-error states carried (``"auto"`` resolved).
+    gyro_matrix, accel_matrix : ndarray, shape (m, 3, 3) or None
+        Slave ``K = S + M`` estimates (scale factors on the diagonal), ``"bias+scale"`` only.
+    sigma_gyro_matrix, sigma_accel_matrix : ndarray, shape (m, 3, 3) or None
+        Their sigmas.
     """
 
     scheme: str
@@ -267,10 +352,16 @@ class TransferResult:
     sigma0: np.ndarray
     P: np.ndarray
     truth: TransferTruth | None = None
+    sensor_errors: str = "bias"
+    gyro_matrix: np.ndarray | None = None
+    sigma_gyro_matrix: np.ndarray | None = None
+    accel_matrix: np.ndarray | None = None
+    sigma_accel_matrix: np.ndarray | None = None
 
     @property
     def state_names(self):
-        return STATE_NAMES[:len(self.sigma0)]
+        names = STATE_NAMES[:N_STATES[self.model]]
+        return names + SCALE_STATE_NAMES if self.sensor_errors == "bias+scale" else names
 
     def _truth_at_epochs(self, values):
         k = np.clip(np.searchsorted(self.truth.t, self.t - 1e-9), 0, len(self.truth.t) - 1)
@@ -335,7 +426,9 @@ class TransferResult:
         last epoch (what the last feedback corrects); ``theta_flex_arcmin``: the
         flexure angle (model ``"flexure"``); ``t_1mrad_s``, ``t_1arcmin_s``: when
         each mu axis's 1-sigma got below the threshold for good (None: never);
-        ``converged``: per state, see :meth:`converged`. With truth also the
+        ``converged``: per state, see :meth:`converged`; with ``"bias+scale"``
+        ``gyro_scale_ppm``, ``gyro_misalign_arcsec`` and the accelerometer's (and
+        their ``sigma_``). With truth also the
         errors ``mu_error_arcmin``, ``phi_error_arcmin`` (corrected slave attitude),
         ``theta_flex_error_arcmin`` and the error-based times ``t_1*_error_s``.
         """
@@ -355,6 +448,10 @@ class TransferResult:
         if self.theta is not None:
             out["theta_flex_arcmin"] = _list(self.theta[-1] / ARCMIN)
             out["sigma_theta_flex_arcmin"] = _list(self.sigma_theta[-1] / ARCMIN)
+        if self.gyro_matrix is not None:
+            out.update(_scale_summary("gyro", self.gyro_matrix[-1], self.sigma_gyro_matrix[-1]))
+            out.update(_scale_summary("accel", self.accel_matrix[-1],
+                                      self.sigma_accel_matrix[-1]))
         if self.truth is not None:
             out["mu_error_arcmin"] = _list(self.mu_error[-1] / ARCMIN)
             out["t_1mrad_error_s"] = _list(self.time_to_reach(MRAD, "error"))
@@ -364,6 +461,16 @@ class TransferResult:
             if self.theta_error is not None:
                 out["theta_flex_error_arcmin"] = _list(self.theta_error[-1] / ARCMIN)
         return out
+
+
+def _scale_summary(sensor, K, sigma):
+    """Scale factors [ppm] (diagonal) and non-orthogonality [arcsec] (row-major xy, xz,
+    yx, yz, zx, zy) of one sensor triad's K, with sigmas."""
+    off = ~np.eye(3, dtype=bool)
+    return {f"{sensor}_scale_ppm": _list(np.diag(K) * 1e6),
+            f"sigma_{sensor}_scale_ppm": _list(np.diag(sigma) * 1e6),
+            f"{sensor}_misalign_arcsec": _list(K[off] / ARCSEC),
+            f"sigma_{sensor}_misalign_arcsec": _list(sigma[off] / ARCSEC)}
 
 
 def _list(a):
@@ -503,32 +610,41 @@ def _step_means(q, bounds):
     return _step_sums(0.5 * (q[1:] + q[:-1]), bounds) / n
 
 
-def _state_F(nav, dv, bounds, n_states, flexure):
+def _scale_coupling(C_bn, u, bounds, T):
+    """Step means (m, 3, 9) of ``C_bn kron(I, u_b^T)`` from per-interval increments u (n, 3)."""
+    per_interval = np.einsum("kai,kj->kaij", C_bn[:-1], u).reshape(len(u), 3, 9)
+    return _step_sums(per_interval, bounds) / T[:, None, None]
+
+
+def _state_F(nav, dth, dv, bounds, layout, flexure):
     """F (m, N, N) of every filter step from the slave mechanisation's step means.
 
-    Returns F and the step lengths T (m,) [s]; dv (n, 3) are the increments used.
+    Returns F and the step lengths T (m,) [s]; dth, dv (n, 3) are the increments used.
     """
     T = _step_sums(np.diff(nav.t), bounds)
     C_sn = _step_means(nav.C_bn, bounds)
     f_n = _step_sums(np.einsum("kij,kj->ki", nav.C_bn[:-1], dv), bounds) / T[:, None]
     F9 = nav_error_F(_step_means(nav.lat, bounds), _step_means(nav.h, bounds),
                      _step_means(nav.v_n, bounds), f_n)
-    F = np.zeros((len(T), n_states, n_states))
+    F = np.zeros((len(T), layout.n, layout.n))
     F[:, :8, :8] = F9[:, :8, :8]
     F[:, PHI, EPS] = -C_sn
     F[:, DV, NABLA] = C_sn
-    if n_states == 23:
+    if layout.has_flex:
         F[:, THETA, THETA_DOT] = np.eye(3)
         F[:, THETA_DOT, THETA] = -np.diag(flexure.beta**2)
         F[:, THETA_DOT, THETA_DOT] = -np.diag(2.0 * flexure.beta)
+    if layout.scale:
+        F[:, PHI, layout.KG] = -_scale_coupling(nav.C_bn, dth, bounds, T)
+        F[:, DV, layout.KA] = _scale_coupling(nav.C_bn, dv, bounds, T)
     return F, T
 
 
-def _GQG(priors, n_states, flexure):
-    q = np.zeros(n_states)
+def _GQG(priors, layout, flexure):
+    q = np.zeros(layout.n)
     q[PHI], q[DV] = priors.arw**2, priors.vrw**2
     q[EPS], q[NABLA] = priors.eps_rw**2, priors.nabla_rw**2
-    if n_states == 23:
+    if layout.has_flex:
         q[THETA_DOT] = 4.0 * flexure.beta**3 * flexure.sigma_rad**2
     return np.diag(q)
 
@@ -544,7 +660,7 @@ def _discretize(F, GQG, T):
     return Phi, Q
 
 
-def _P0(priors, n_states, flexure, C, lat_h):
+def _P0(priors, layout, flexure, C, lat_h):
     """Initial covariance with phi_0 = C_mn (mu + theta_0) + phi_master.
 
     C is the master attitude C_mn and lat_h the slave's latitude and height at the start.
@@ -552,7 +668,7 @@ def _P0(priors, n_states, flexure, C, lat_h):
     lat, h = lat_h
     P_mu = np.diag(priors.sigma_mu0**2)
     P_th = np.zeros((3, 3)) if flexure is None else np.diag(flexure.sigma_rad**2)
-    P = np.zeros((n_states, n_states))
+    P = np.zeros((layout.n, layout.n))
     P[PHI, PHI] = C @ (P_mu + P_th) @ C.T + np.eye(3) * priors.sigma_att_master**2
     P[DV, DV] = np.eye(3) * priors.sigma_v_master**2
     R_M, R_N = earth.radii(lat)
@@ -560,15 +676,18 @@ def _P0(priors, n_states, flexure, C, lat_h):
     P[7, 7] = (priors.sigma_pos_master_m / ((R_N + h) * np.cos(lat))) ** 2
     P[EPS, EPS] = np.eye(3) * priors.sigma_eps0**2
     P[NABLA, NABLA] = np.eye(3) * priors.sigma_nabla0**2
-    if n_states >= 17:
+    if layout.has_mu:
         P[MU, MU] = P_mu
         P[PHI, MU] = C @ P_mu
         P[MU, PHI] = P[PHI, MU].T
-    if n_states == 23:
+    if layout.has_flex:
         P[THETA, THETA] = P_th
         P[THETA_DOT, THETA_DOT] = np.diag(flexure.rate_var)
         P[PHI, THETA] = C @ P_th
         P[THETA, PHI] = P[PHI, THETA].T
+    if layout.scale:
+        k = np.arange(layout.n_base, layout.n)
+        P[k, k] = priors.scale_variances()
     return P
 
 
@@ -582,40 +701,47 @@ def _noise(priors, flexure, model, T):
         arw=float(np.hypot(priors.arw, priors.master_arw)),
         vrw=float(np.hypot(priors.vrw, priors.master_vrw)),
         flex_var_rad2=flexure.white_equivalent_var(T) if as_noise else zero,
-        flex_rate_var=flexure.rate_var if as_noise else zero)
+        flex_rate_var=flexure.rate_var if as_noise else zero,
+        master_arw=priors.master_arw)
 
 
-_GROUP_COLUMNS = {"phi": PHI, "dv": DV, "pos": POS, "eps": EPS, "nabla": NABLA}
+def _group_columns(layout):
+    """State columns of each measurement-block group the layout carries."""
+    cols = {"phi": [PHI], "dv": [DV], "pos": [POS], "eps": [EPS], "nabla": [NABLA]}
+    if layout.has_mu:
+        cols["a"] = [MU, THETA] if layout.has_flex else [MU]
+    if layout.has_flex:
+        cols["theta_dot"] = [THETA_DOT]
+    if layout.scale:
+        cols["kg"], cols["ka"] = [layout.KG], [layout.KA]
+    return cols
 
 
-def _assemble(measurements, n_states, F, C_sm_hat):
+def _assemble(measurements, layout, F, C_sm_hat):
     """Stack components into z (m, p), H (m, p, N) with the lag correction, R (m, p, p).
 
     The matching models give the ``a`` blocks for the slave-axis perturbation
     ``da`` of ``C_sm = C_sm_hat exp([da x])``; the states ``d_mu`` (and theta)
     are master-axis (left) perturbations, ``C_sm = exp([(d_mu + theta) x]) C_sm_hat``,
-    so ``da = C_ms_hat (d_mu + theta)``.
+    so ``da = C_ms_hat (d_mu + theta)``. Blocks of states the layout does not carry
+    are dropped.
     """
     C_ms = C_sm_hat.T
     z = np.concatenate([mm.z for mm in measurements], axis=1)
     m, p = z.shape
-    H = np.zeros((m, p, n_states))
+    H = np.zeros((m, p, layout.n))
     R = np.zeros((m, p, p))
     lag = np.zeros((m, p))
+    columns = _group_columns(layout)
     row = 0
     for mm in measurements:
         k = mm.z.shape[1]
         rows = slice(row, row + k)
         for group, block in mm.blocks.items():
             if group == "a":
-                H[:, rows, MU] += block @ C_ms
-                if n_states == 23:
-                    H[:, rows, THETA] += block @ C_ms
-            elif group == "theta_dot":
-                if n_states == 23:
-                    H[:, rows, THETA_DOT] += block
-            else:
-                H[:, rows, _GROUP_COLUMNS[group]] += block
+                block = block @ C_ms
+            for cols in columns.get(group, ()):
+                H[:, rows, cols] += block
         R[:, rows, rows] = mm.R
         lag[:, rows] = mm.lag[:, None]
         row += k
@@ -637,7 +763,7 @@ class _Data(NamedTuple):
 
 
 class _Context(NamedTuple):
-    n_states: int
+    layout: _Layout
     GQG: np.ndarray
     noise: matching.MatchNoise
     components: tuple
@@ -652,6 +778,8 @@ class _SlaveState(NamedTuple):
     eps: np.ndarray            # accumulated gyro bias estimate [rad/s]
     nabla: np.ndarray          # accumulated accelerometer bias estimate [m/s^2]
     C_sm_hat: np.ndarray       # mounting estimate, exp([mu_hat x])
+    K_g: np.ndarray            # accumulated gyro S + M estimate (3, 3)
+    K_a: np.ndarray            # accumulated accelerometer S + M estimate (3, 3)
 
 
 def _measurements(data, ctx, nav, a, b, local, F, dth, dvc, C_sm_hat):
@@ -665,23 +793,36 @@ def _measurements(data, ctx, nav, a, b, local, F, dth, dvc, C_sm_hat):
         ref[4][s], data.omega_m[s], dth, dvc, data.master.dtheta[a:b],
         data.master.dv[a:b], np.diff(data.ts[s]), C_sm_hat, ctx.lever_arm)
     return _assemble([matching.MODELS[c](seg, w0, w1, ctx.noise) for c in ctx.components],
-                     ctx.n_states, F, C_sm_hat)
+                     ctx.layout, F, C_sm_hat)
+
+
+def _compensate(d, dt, bias, K):
+    """Increments with the estimated bias and ``K = S + M`` removed: ``(I + K)^-1 (d - b dt)``."""
+    return np.linalg.solve(np.eye(3) + K, (d - np.outer(dt, bias)).T).T
+
+
+def _fed_back(x, layout):
+    """The error state after feedback: only the flexure states are kept."""
+    out = np.zeros_like(x)
+    if layout.has_flex:
+        out[THETA], out[THETA_DOT] = x[THETA], x[THETA_DOT]
+    return out
 
 
 def _segment(a, b, bounds, data, ctx, state, x, P):
     """Mechanise samples a..b, filter their steps; histories and the fed-back state."""
-    ts = data.ts
+    ts, layout = data.ts, ctx.layout
     dt = np.diff(ts[a:b + 1])
-    dth = data.slave.dtheta[a:b] - np.outer(dt, state.eps)
-    dvc = data.slave.dv[a:b] - np.outer(dt, state.nabla)
+    dth = _compensate(data.slave.dtheta[a:b], dt, state.eps, state.K_g)
+    dvc = _compensate(data.slave.dv[a:b], dt, state.nabla, state.K_a)
     nav = strapdown(ts[a + 1:b + 1], dth, dvc, state.nav0, gravity=ctx.gravity,
                     chunk_s=2.0 * (ts[b] - ts[a]) + 1.0)
     local = bounds - a
-    F, T = _state_F(nav, dvc, local, ctx.n_states, ctx.flexure)
+    F, T = _state_F(nav, dth, dvc, local, layout, ctx.flexure)
     Phi, Q = _discretize(F, ctx.GQG, T)
     z, H, R = _measurements(data, ctx, nav, a, b, local, F, dth, dvc, state.C_sm_hat)
     m = len(T)
-    xs, var, nis = np.empty((m, ctx.n_states)), np.empty((m, ctx.n_states)), np.empty(m)
+    xs, var, nis = np.empty((m, layout.n)), np.empty((m, layout.n)), np.empty(m)
     P_phi = np.empty((m, 3, 3))
     for k in range(m):
         x, P = kalman.predict(x, P, Phi[k], Q[k])
@@ -689,16 +830,17 @@ def _segment(a, b, bounds, data, ctx, state, x, P):
         xs[k], var[k], nis[k], P_phi[k] = x, np.diag(P), inn.nis, P[PHI, PHI]
     C_fb = rotvec_to_dcm(xs[:, PHI]) @ nav.C_bn[local[1:]]
     hist = (ts[bounds[1:]], xs, var, P_phi, C_fb, nis, np.broadcast_to(state.eps, (m, 3)),
-            np.broadcast_to(state.nabla, (m, 3)), np.broadcast_to(state.C_sm_hat, (m, 3, 3)))
-    has_mu = ctx.n_states >= 17
+            np.broadcast_to(state.nabla, (m, 3)), np.broadcast_to(state.C_sm_hat, (m, 3, 3)),
+            np.broadcast_to(state.K_g, (m, 3, 3)), np.broadcast_to(state.K_a, (m, 3, 3)))
+    scale = layout.scale
     new = _SlaveState(
         NavSolution(ts[b], nav.lat[-1] - x[6], nav.lon[-1] - x[7], data.ref[2][b],
                     nav.v_n[-1] - x[DV], C_fb[-1]),
         state.eps + x[EPS], state.nabla + x[NABLA],
-        rotvec_to_dcm(x[MU]) @ state.C_sm_hat if has_mu else state.C_sm_hat)
-    x = x.copy()
-    x[:17 if has_mu else 14] = 0.0
-    return new, x, P, hist
+        rotvec_to_dcm(x[MU]) @ state.C_sm_hat if layout.has_mu else state.C_sm_hat,
+        state.K_g + x[layout.KG].reshape(3, 3) if scale else state.K_g,
+        state.K_a + x[layout.KA].reshape(3, 3) if scale else state.K_a)
+    return new, _fed_back(x, layout), P, hist
 
 
 def _epoch_bounds(n, n_per, n_seg):
@@ -709,10 +851,24 @@ def _epoch_bounds(n, n_per, n_seg):
     return bounds, list(range(0, len(bounds) - 1, n_seg)) + [len(bounds) - 1]
 
 
+def _scale_result(xs, sig, K_g, K_a, layout):
+    """Histories of the slave K estimates and sigmas (m, 3, 3), or Nones."""
+    if not layout.scale:
+        return dict.fromkeys(("gyro_matrix", "sigma_gyro_matrix", "accel_matrix",
+                              "sigma_accel_matrix"))
+    m = len(xs)
+    return dict(gyro_matrix=K_g + xs[:, layout.KG].reshape(m, 3, 3),
+                sigma_gyro_matrix=sig[:, layout.KG].reshape(m, 3, 3),
+                accel_matrix=K_a + xs[:, layout.KA].reshape(m, 3, 3),
+                sigma_accel_matrix=sig[:, layout.KA].reshape(m, 3, 3))
+
+
 def _result(hist, ctx, data, P, sigma0, priors):
-    t, xs, var, P_phi, C_fb, nis, eps, nabla, C_sm = (np.concatenate(h) for h in zip(*hist))
+    t, xs, var, P_phi, C_fb, nis, eps, nabla, C_sm, K_g, K_a = (np.concatenate(h)
+                                                                 for h in zip(*hist))
     sig = np.sqrt(var)
-    if ctx.n_states >= 17:
+    layout = ctx.layout
+    if layout.has_mu:
         mu, sigma_mu = dcm_to_rotvec(rotvec_to_dcm(xs[:, MU]) @ C_sm), sig[:, MU]
     else:
         # mu read off the aligned slave: log(C_mn^T C_sn), error C_nm dphi (+ master error).
@@ -721,17 +877,28 @@ def _result(hist, ctx, data, P, sigma0, priors):
         mu = dcm_to_rotvec(C_nm @ C_fb)
         P_mu = C_nm @ P_phi @ np.swapaxes(C_nm, -1, -2)
         sigma_mu = np.sqrt(np.diagonal(P_mu, axis1=1, axis2=2) + priors.sigma_att_master**2)
-    flex = ctx.n_states == 23
+    flex = layout.has_flex
     return dict(t=t, mu=mu, sigma_mu=sigma_mu, phi=xs[:, PHI], sigma_phi=sig[:, PHI],
                 gyro_bias=eps + xs[:, EPS], sigma_gyro_bias=sig[:, EPS],
                 accel_bias=nabla + xs[:, NABLA], sigma_accel_bias=sig[:, NABLA],
                 theta=xs[:, THETA] if flex else None, sigma_theta=sig[:, THETA] if flex else None,
-                C_sn=C_fb, nis=nis, sigma0=sigma0, P=P)
+                C_sn=C_fb, nis=nis, sigma0=sigma0, P=P,
+                sensor_errors="bias+scale" if layout.scale else "bias",
+                **_scale_result(xs, sig, K_g, K_a, layout))
+
+
+def _layout(model, sensor_errors, priors):
+    if sensor_errors not in SENSOR_ERRORS:
+        raise ValueError(f"sensor_errors must be one of {', '.join(SENSOR_ERRORS)}, "
+                         f"got {sensor_errors!r}")
+    if sensor_errors == "auto":
+        return _Layout(model, priors.has_scale_errors)
+    return _Layout(model, sensor_errors == "bias+scale")
 
 
 def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, priors, *,
                    model="mu", flexure=None, filter_period_s=0.1, measurement="average",
-                   segment_s=5.0, gravity="j2", truth=None):
+                   segment_s=5.0, gravity="j2", truth=None, sensor_errors="auto"):
     """Transfer alignment of a slave SINS to a master INS.
 
     Parameters
@@ -761,6 +928,15 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
         Gravity model of the slave mechanisation.
     truth : TransferTruth, optional
         Known truth; the result then reports errors.
+    sensor_errors : {"auto", "bias", "bias+scale"}
+        Slave sensor-error states: the biases only, or also the 18 scale-factor /
+        non-orthogonality states ``K = S + M`` of both triads (``phi' += -C_sn K_g
+        omega_ib^s``, ``dv' += C_sn K_a f^s``; constant, priors from
+        ``priors.sigma_*_scale`` / ``sigma_*_misalign``). ``"auto"`` carries them
+        when any of those priors is non-zero (as :meth:`TransferPriors.from_grade`
+        sets them): without them the filter is over-confident whenever the slave
+        rotates fast (under 1.1 rad/s wing rock a 20 arcsec gyro non-orthogonality
+        looks like a mounting misalignment).
 
     Returns
     -------
@@ -778,18 +954,19 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     omega_m = _sample_rates(master_imu.dtheta, np.diff(ts))
     ref = _reference(nav_m, omega_m, r)
     data = _Data(ts, slave_imu, master_imu, nav_m, ref, omega_m)
-    n_states = N_STATES[model]
+    layout = _layout(model, sensor_errors, priors)
     T_filter = n_per * dt_imu
-    ctx = _Context(n_states, _GQG(priors, n_states, flexure),
+    ctx = _Context(layout, _GQG(priors, layout, flexure),
                    _noise(priors, flexure, model, T_filter), components,
                    measurement == "sample", gravity, r, flexure)
-    P = _P0(priors, n_states, flexure, ref[4][0], (ref[0][0], ref[2][0]))
+    P = _P0(priors, layout, flexure, ref[4][0], (ref[0][0], ref[2][0]))
     sigma0 = np.sqrt(np.diag(P))
     state = _SlaveState(NavSolution(ts[0], ref[0][0], ref[1][0], ref[2][0], ref[3][0],
-                                    ref[4][0]), np.zeros(3), np.zeros(3), np.eye(3))
+                                    ref[4][0]), np.zeros(3), np.zeros(3), np.eye(3),
+                         np.zeros((3, 3)), np.zeros((3, 3)))
     bounds, seg_ends = _epoch_bounds(len(slave_imu), n_per,
                                      max(1, int(round(segment_s / T_filter))))
-    x = np.zeros(n_states)
+    x = np.zeros(layout.n)
     hist = []
     for i, j in zip(seg_ends[:-1], seg_ends[1:]):
         state, x, P, h = _segment(bounds[i], bounds[j], bounds[i:j + 1], data, ctx, state, x, P)

@@ -8,8 +8,9 @@ DESIGN.md: position ``p_m + C_mn r`` (exact, through ECEF), velocity
 r = [5, 0, 0] m, mu = [10, 20, 30] arcmin and optionally a second-order
 Gauss-Markov flexure theta. Error-free increments come from
 ``increments_from_trajectory``; the slave is corrupted with a tactical IMU's
-biases (10 deg/h, 1000 ug) and random processes, the master with a navigation
-IMU; the master navigation is the truth.
+biases (10 deg/h, 1000 ug) and random processes (or its full error set, scale
+factors and non-orthogonality included), the master with a navigation IMU; the
+master navigation is the truth.
 """
 
 import json
@@ -17,7 +18,7 @@ import json
 import numpy as np
 import pytest
 
-from sinsalign import earth, kalman, matching, sensors
+from sinsalign import earth, kalman, matching, sensors, transfer
 from sinsalign.io import ImuRecord, InputError
 from sinsalign.rotations import (ARCMIN, apply_misalignment, dcm_to_euler, euler_to_dcm,
                                  rotvec_to_dcm)
@@ -88,7 +89,8 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight)
     """Slave IMU, master IMU, master navigation and truth of one synthetic flight.
 
     slave_errors: "bias" (constant biases + random processes of the tactical
-    grade), "none" (error-free) or "all" (also scale factors and misalignments).
+    grade), "none" (error-free), "all" (also scale factors and misalignments) or
+    "scale" (only the drawn scale factors and misalignments, no noise).
     """
     rng = np.random.default_rng(seed)
     master, w_nm = master_flight(duration_s, **flight)
@@ -99,16 +101,32 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight)
     errors = TACTICAL.draw(rng)
     if slave_errors == "bias":
         errors = sensors.ImuErrors.biases_only(errors.gyro_bias, errors.accel_bias)
+    if slave_errors == "scale":
+        errors = sensors.ImuErrors(gyro_scale=errors.gyro_scale, accel_scale=errors.accel_scale,
+                                   gyro_misalign=errors.gyro_misalign,
+                                   accel_misalign=errors.accel_misalign)
     if slave_errors != "none":
-        dth_s, dv_s = sensors.corrupt(t, dth_s, dv_s, errors, TACTICAL, rng, t0=0.0)
+        dth_s, dv_s = sensors.corrupt(t, dth_s, dv_s, errors, TACTICAL, rng,
+                                      noise=slave_errors != "scale", t0=0.0)
     dth_m, dv_m = sensors.corrupt(t, dth_m, dv_m, NAVIGATION.draw(rng), NAVIGATION, rng, t0=0.0)
     truth = TransferTruth(MU, master.t, theta, slave.C_bn)
     return ImuRecord(t, dth_s, dv_s), ImuRecord(t, dth_m, dv_m), master, truth
 
 
-def priors(**changes):
-    """Tactical slave, navigation master; the master is the truth, so small master errors."""
+#: Priors telling the filter the slave has no scale-factor / non-orthogonality errors.
+NO_SCALE_ERRORS = dict(sigma_gyro_scale=0.0, sigma_gyro_misalign=0.0, sigma_accel_scale=0.0,
+                       sigma_accel_misalign=0.0)
+
+
+def priors(scale_errors=False, **changes):
+    """Tactical slave, navigation master; the master is the truth, so small master errors.
+
+    Without ``scale_errors`` (the ``"bias"`` runs) the scale priors are zero, so
+    ``sensor_errors="auto"`` keeps the bias-only state model.
+    """
     fields = dict(sigma_att_master=0.1 * ARCMIN, sigma_v_master=0.01)
+    if not scale_errors:
+        fields.update(NO_SCALE_ERRORS)
     fields.update(changes)
     return TransferPriors.from_grade(TACTICAL, NAVIGATION, sigma_mu0_arcmin=60.0, **fields)
 
@@ -183,6 +201,7 @@ def test_lever_arm_reference_reproduces_the_slave_truth():
     (dict(model="flexure"), "needs a FlexureModel"),
     (dict(model="nav"), "needs the mounting misalignment"),
     (dict(scheme="attitude+velocity"), "unknown matching scheme"),
+    (dict(sensor_errors="scale"), "sensor_errors must be one of"),
 ])
 def test_bad_options_are_rejected(weave_run, kwargs, message):
     scheme = kwargs.pop("scheme", "velocity+attitude")
@@ -319,9 +338,70 @@ def test_summary_has_the_design_keys_and_is_json(weave_run):
     json.dumps(s)
 
 
-@pytest.mark.xfail(strict=True, reason="slave scale-factor / non-orthogonality errors are not "
-                   "modelled: under 1.1 rad/s wing rock they bias mu by ~0.3 arcmin while the "
-                   "filter claims 0.04 arcmin (needs scale-factor states)")
-def test_full_tactical_error_set_inside_sigma():
-    res = align(make_run(0, slave_errors="all", **WEAVE))
+# --- slave scale-factor / non-orthogonality errors ----------------------------------------
+
+def test_lever_arm_rate_noise_matches_monte_carlo():
+    """R of (omega_end - omega_start) x r / T from master gyro white noise, through the stencil."""
+    rng = np.random.default_rng(2)
+    n, dt, arw, r = 4000, 0.01, 1e-3, np.array([5.0, -1.0, 0.5])
+    seg = matching.SegmentData(*([None] * 10), None, None, None, None, np.full(n, dt), None, r)
+    for lag in (1, 2, 3, 10):
+        w1 = np.arange(lag + 4, n - 4, lag)
+        w0 = w1 - lag
+        samples = []
+        for _ in range(100):
+            omega = _sample_rates(rng.normal(0.0, arw * np.sqrt(dt), (n, 3)), np.full(n, dt))
+            samples.append(np.cross(omega[w1] - omega[w0], r) / (lag * dt))
+        cov = np.cov(np.concatenate(samples).T)
+        model = matching._lever_arm_rate_noise(seg, w0[:1], w1[:1], arw)[0]
+        np.testing.assert_allclose(cov, model, rtol=0, atol=0.05 * np.max(model))
+
+
+def test_scale_states_estimate_the_slave_scale_factors():
+    """Noise-free slave with only S + M errors: every K element inside 3 sigma; the roll-axis
+    gyro (1.1 rad/s wing rock) and the x accelerometer (g sin(roll)) well observed."""
+    run = make_run(5, slave_errors="scale", **WEAVE)
+    drawn = TACTICAL.draw(np.random.default_rng(5))      # make_run's draw (no flexure)
+    res = align(run, priors=priors(scale_errors=True))
+    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 17 + 18
+    assert res.state_names[17:] == transfer.SCALE_STATE_NAMES
+    for K, K_hat, sigma, prior in (
+            (drawn.gyro_matrix, res.gyro_matrix[-1], res.sigma_gyro_matrix[-1], 100e-6),
+            (drawn.accel_matrix, res.accel_matrix[-1], res.sigma_accel_matrix[-1], 300e-6)):
+        assert np.all(np.abs(K_hat - K) < 3.0 * sigma), (K_hat - K) / sigma
+    assert res.sigma_gyro_matrix[-1, 1, 1] < 0.2 * 100e-6
+    assert res.sigma_accel_matrix[-1, 0, 0] < 0.2 * 300e-6
     assert np.all(np.abs(res.mu_error[-1]) < 3.0 * res.sigma_mu[-1])
+    s = res.summary()
+    assert len(s["gyro_scale_ppm"]) == 3 and len(s["accel_misalign_arcsec"]) == 6
+    json.dumps(s)
+
+
+def test_auto_sensor_errors_follow_the_priors(weave_run):
+    assert align(weave_run).sensor_errors == "bias"                      # zero scale priors
+    assert len(align(weave_run, model="nav", scheme="velocity").sigma0) == 14
+    graded = TransferPriors.from_grade(TACTICAL, NAVIGATION)
+    assert graded.sigma_gyro_scale == pytest.approx(100e-6)
+    assert graded.sigma_accel_misalign == pytest.approx(20.0 * ARCMIN / 60.0)
+    res = align(weave_run, model="flexure", flexure=LIGHT_FLEX, priors=priors(scale_errors=True))
+    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 23 + 18
+
+
+def test_full_tactical_error_set_inside_sigma():
+    """Bias, 100 ppm / 20 arcsec gyros, 300 ppm / 20 arcsec accelerometers, instability.
+
+    With the scale states the final mu errors sit inside 3 sigma (measured: all 60;
+    normalised rms 0.86) at 0.18-0.23 arcmin rms per axis, sigma ~0.25 arcmin -- a floor
+    set by the common rotation of both triads' non-orthogonality, which no measurement
+    separates from mu. Bias states alone claim 0.04-0.11 arcmin: half the errors outside.
+    """
+    runs = [make_run(seed, slave_errors="all", **WEAVE) for seed in range(20)]
+    full = [align(run, priors=priors(scale_errors=True)) for run in runs]
+    fraction, rms = _inside_3_sigma(full)
+    assert fraction >= 0.95
+    assert 0.3 < rms < 1.5
+    rms_error = np.sqrt(np.mean([r.mu_error[-1] ** 2 for r in full], axis=0))
+    assert np.all(rms_error < 0.3 * ARCMIN), rms_error / ARCMIN
+    bias_only, _ = _inside_3_sigma([align(run, priors=priors(scale_errors=True),
+                                          sensor_errors="bias") for run in runs])
+    assert bias_only < 0.8
