@@ -17,9 +17,11 @@ from .data import load
 from .document import Report
 from .generic import failed_section, generic_sections
 from .static import observability_sections, static_sections
+from .transfer import transfer_sections
 
 #: Run kind -> function(CampaignData) -> list of Section.
-SECTION_BUILDERS = {"static": static_sections, "observability": observability_sections}
+SECTION_BUILDERS = {"static": static_sections, "observability": observability_sections,
+                    "transfer": transfer_sections}
 
 
 def build_report(directory):

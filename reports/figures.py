@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
@@ -11,6 +12,11 @@ import numpy as np  # noqa: E402
 COLORS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
 #: Size of one figure [inch]: fits an A4 page with margins.
 FIGSIZE = (8.0, 6.0)
+
+
+def _tall(n_panels):
+    """Figure size for n stacked panels: the A4 width, up to 2.6 inch per panel."""
+    return (FIGSIZE[0], min(10.5, max(FIGSIZE[1], 1.0 + 2.6 * n_panels)))
 
 
 def envelopes(title, t, panels, xlabel="time since start [s]"):
@@ -22,19 +28,26 @@ def envelopes(title, t, panels, xlabel="time since start [s]"):
     t : ndarray, shape (m,)
         Common time axis.
     panels : list of dict
-        One subplot each: ``ylabel``; ``curves``: list of ``(label, Y)`` with
-        Y of shape (n_seeds, m); optional ``sigma`` (m,): the filter's mean
-        1-sigma, drawn as +-3 sigma around zero; optional ``band``: half-width
-        of a tolerance band around zero.
+        One subplot each: ``ylabel``; ``curves``: list of ``(label, Y)`` or
+        ``(label, Y, S)`` with Y of shape (n_seeds, m) and S the filter's 1-sigma
+        per seed (drawn as +-3 x its mean over seeds, dashed, in the curve's
+        colour); optional ``sigma`` (m,): one filter mean 1-sigma for the panel,
+        drawn as +-3 sigma around zero; optional ``band``: half-width of a
+        tolerance band around zero.
     """
-    fig, axes = plt.subplots(len(panels), 1, figsize=FIGSIZE, sharex=True, squeeze=False)
+    fig, axes = plt.subplots(len(panels), 1, figsize=_tall(len(panels)), sharex=True,
+                             squeeze=False)
     for ax, panel in zip(axes[:, 0], panels):
-        for color, (label, Y) in zip(COLORS, panel["curves"]):
+        for color, (label, Y, *S) in zip(COLORS, panel["curves"]):
             mean, std = Y.mean(axis=0), Y.std(axis=0, ddof=1) if len(Y) > 1 else 0.0 * Y[0]
             ax.plot(t, Y.T, color=color, lw=0.5, alpha=0.3)
             ax.fill_between(t, mean - 3 * std, mean + 3 * std, color=color, alpha=0.2,
                             label=f"{label}: mean ± 3σ over {len(Y)} seeds")
             ax.plot(t, mean, color=color, lw=1.5)
+            if S:  # explained by the caption: one legend entry per curve
+                s3 = 3 * S[0].mean(axis=0)
+                ax.plot(t, s3, color=color, ls="--", lw=0.9)
+                ax.plot(t, -s3, color=color, ls="--", lw=0.9)
         if panel.get("sigma") is not None:
             s = 3 * panel["sigma"]
             ax.plot(t, s, "k--", lw=1.0, label="filter ± 3σ (mean over seeds)")
@@ -42,10 +55,10 @@ def envelopes(title, t, panels, xlabel="time since start [s]"):
         if panel.get("band") is not None:
             ax.axhspan(-panel["band"], panel["band"], color="0.5", alpha=0.15,
                        label=f"tolerance ± {panel['band']:g}")
-        _robust_ylim(ax, t, [Y for _, Y in panel["curves"]], panel)
+        _robust_ylim(ax, t, [c[1] for c in panel["curves"]], panel)
         ax.set_ylabel(panel["ylabel"])
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+    axes[0, 0].legend(fontsize=7, loc="upper right", ncol=2 if len(panel["curves"]) > 2 else 1)
     axes[-1, 0].set_xlabel(xlabel)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
@@ -125,6 +138,121 @@ def histories(title, panels, xlabel="time since start [s]"):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     axes[-1, 0].set_xlabel(xlabel)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def log_norms(title, panels, xlabel="time since start [s]"):
+    """Error and sigma magnitudes vs time on a log axis, one subplot per panel.
+
+    Parameters
+    ----------
+    panels : list of dict
+        ``title``, ``ylabel``; ``curves``: list of ``(label, t, error, sigma)``
+        (solid: the error, dashed: the sigma, same colour); ``lines``: dict
+        label -> level drawn as a grey horizontal line.
+    """
+    fig, axes = plt.subplots(len(panels), 1, figsize=_tall(len(panels)), sharex=True,
+                             squeeze=False)
+    for ax, panel in zip(axes[:, 0], panels):
+        for i, (label, t, err, sig) in enumerate(panel["curves"]):
+            color = COLORS[i % len(COLORS)]
+            ax.plot(t, err, color=color, lw=1.2, label=label)
+            ax.plot(t, sig, color=color, lw=0.9, ls="--")
+        for j, (label, level) in enumerate(panel.get("lines", {}).items()):
+            ax.axhline(level, color="0.4", lw=0.8, ls=(0, (1, 2 + 2 * j)))
+            ax.annotate(label, (1.0, level), xycoords=("axes fraction", "data"), fontsize=7,
+                        ha="right", va="bottom", color="0.3")
+        ax.set_yscale("log")
+        ax.set_ylabel(panel["ylabel"])
+        ax.set_title(panel["title"], fontsize=9)
+        ax.grid(True, which="both", alpha=0.25)
+    axes[0, 0].legend(fontsize=6.5, ncol=3, loc="upper right")
+    axes[-1, 0].set_xlabel(xlabel)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def versus(title, panels, xlabel, xlog=False):
+    """Curves of a statistic against a parameter, one subplot per panel.
+
+    Parameters
+    ----------
+    panels : list of dict
+        ``ylabel``; ``curves``: list of ``(label, x, y)`` (NaN or inf y: not
+        drawn; an inf is marked with an 'x' at the top of the axis);
+        ``vlines``: list of ``(x, label)`` drawn as dotted vertical lines;
+        optional ``log`` for a log y axis.
+    """
+    fig, axes = plt.subplots(len(panels), 1, figsize=_tall(len(panels)), sharex=True,
+                             squeeze=False)
+    for ax, panel in zip(axes[:, 0], panels):
+        for i, (label, x, y) in enumerate(panel["curves"]):
+            y = np.asarray(y, dtype=float)
+            shown = np.where(np.isfinite(y), y, np.nan)
+            ax.plot(x, shown, "o-", ms=3, color=COLORS[i % len(COLORS)], label=label)
+            never = np.isinf(y)  # one row of markers per curve along the top edge
+            ax.plot(np.asarray(x)[never], np.full(never.sum(), 1.0 - 0.035 * i), "x", ms=5,
+                    color=COLORS[i % len(COLORS)], transform=ax.get_xaxis_transform())
+        if panel.get("log"):
+            ax.set_yscale("log")
+            ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+            ax.yaxis.set_minor_formatter(matplotlib.ticker.LogFormatterSciNotation(
+                labelOnlyBase=False, minor_thresholds=(2, 0.4)))
+        for x, label in panel.get("vlines", []):
+            ax.axvline(x, color="0.3", ls=":", lw=1.0)
+            ax.annotate(label, (x, 0.02), xycoords=("data", "axes fraction"), fontsize=6.5,
+                        rotation=90, ha="right", va="bottom", color="0.3")
+        if xlog:
+            ax.set_xscale("log")
+        ax.set_ylabel(panel["ylabel"])
+        ax.grid(True, which="both", alpha=0.25)
+    axes[0, 0].legend(fontsize=6.5, ncol=2)
+    axes[-1, 0].set_xlabel(xlabel)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def flight(title, table):
+    """One flight: ground track, height, pitch and roll, heading, load factor, flexure.
+
+    Parameters
+    ----------
+    table : DataFrame
+        ``t_s, east_km, north_km, h_m, pitch_deg, roll_deg, heading_deg,
+        load_factor_g, theta_flex_{x,y,z}_arcmin`` (the ``transfer`` run's
+        ``flight`` table).
+    """
+    fig, ax = plt.subplots(3, 2, figsize=FIGSIZE)
+    t = table["t_s"]
+    ax[0, 0].plot(table["east_km"], table["north_km"])
+    ax[0, 0].plot(table["east_km"][:1], table["north_km"][:1], "o", label="start")
+    ax[0, 0].set(xlabel="east [km]", ylabel="north [km]", title="ground track")
+    ax[0, 0].set_aspect("equal", adjustable="datalim")
+    ax[0, 0].legend(fontsize=7)
+    ax[0, 1].plot(t, table["h_m"])
+    ax[0, 1].set(ylabel="height [m]", title="height above the ellipsoid")
+    ax[0, 1].ticklabel_format(axis="y", useOffset=False)
+    for col in ("pitch_deg", "roll_deg"):
+        ax[1, 0].plot(t, table[col], label=col.split("_")[0])
+    ax[1, 0].set(ylabel="angle [deg]", title="pitch and roll")
+    ax[1, 0].legend(fontsize=7)
+    ax[1, 1].plot(t, table["heading_deg"])
+    ax[1, 1].set(ylabel="heading [deg]", title="heading (clockwise from north)")
+    ax[2, 0].plot(t, table["load_factor_g"])
+    ax[2, 0].set(ylabel="load factor [g]", title="load factor")
+    for axis in "xyz":
+        ax[2, 1].plot(t, table[f"theta_flex_{axis}_arcmin"], lw=0.7, label=axis)
+    ax[2, 1].set(ylabel="θ flex [arcmin]", title="flexure angle (truth, one seed)")
+    ax[2, 1].legend(fontsize=7, ncol=3)
+    for a in ax.flat[1:]:
+        a.set_xlabel("time since start [s]")
+    for a in ax.flat:
+        a.grid(True, alpha=0.3)
+        a.title.set_fontsize(9)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     return fig
