@@ -18,13 +18,22 @@ The slave's reference from the master (lever arm r, master-body axes):
   Earth-fixed offset ``C_me r``; the transport rate is part of omega_em);
 * attitude  ``C_ref = C_mn C_sm_hat``.
 
+The flexure also displaces the slave from ``r``, by ``d = k (theta x r)`` (``k`` the
+span factor of :class:`sinsalign.transfer.FlexureModel`, 0.75 for the testbed's
+uniformly loaded cantilever), so the true slave is at ``p_m + C_mn (r + d)`` moving at
+``v_m + C_mn (omega x (r + d) + d_dot)``. The reference leaves ``d`` out; the
+position and velocity rows carry it as ``-k C_mn [r x] theta`` and
+``-k C_mn ([r x] theta_dot + [omega x][r x] theta)`` (:func:`displacement_jacobians`),
+on the flexure states where the filter has them, otherwise in R.
+
 Measurements (``z = computed slave - reference``) and their linearisation:
 
 position
-    ``z = [L_s - L_ref, lambda_s - lambda_ref]`` = ``[dL, dlambda]`` (the
-    vertical is held by the height reset of the filter, see transfer.py).
+    ``z = [L_s - L_ref, lambda_s - lambda_ref]`` = ``[dL, dlambda] + D C_mn d``
+    (``D`` the north / east metres to latitude / longitude; the vertical is held by
+    the height reset of the filter, see transfer.py).
 velocity
-    ``z = v_s_hat - v_ref = dv``.
+    ``z = v_s_hat - v_ref = dv + C_mn (omega x d + d_dot)``.
 attitude-matrix
     ``C_ref^T C_sn_hat = C_ref^T (I - [phi x]) C_ref (I + [da x])`` so
     ``z = log(C_ref^T C_sn_hat) = -C_ref^T phi + da`` (slave-body axes).
@@ -69,7 +78,9 @@ R collects what the state does not model: master errors (``sigma_*`` of
 window (rate and specific-force schemes), the master gyro noise that the
 lever-arm term ``(omega_end - omega_start) x r`` carries into the specific-force
 reference and, when flexure is treated as measurement noise, its
-white-equivalent variance.
+white-equivalent variance (angles; the displacement in position rows) or its
+variance (rates; the displacement rate in velocity rows, that of its mean over the
+window's samples, :func:`mean_gm2_rate_var`).
 """
 
 from __future__ import annotations
@@ -125,6 +136,9 @@ class MatchNoise(NamedTuple):
         Variance of the flexure rate [rad^2/s^2] (zeros likewise).
     master_arw : float
         Master angle random walk alone [rad/sqrt(s)] (the lever-arm reference's noise).
+    flex_sigma_rad, flex_beta : ndarray, shape (3,)
+        Stationary std [rad] and damping rate [1/s] of the flexure treated as noise
+        (zeros when it is modelled as states or absent): the displacement's statistics.
     """
 
     sigma_pos_m: float
@@ -137,6 +151,8 @@ class MatchNoise(NamedTuple):
     flex_var_rad2: np.ndarray
     flex_rate_var: np.ndarray
     master_arw: float = 0.0
+    flex_sigma_rad: np.ndarray = np.zeros(3)
+    flex_beta: np.ndarray = np.zeros(3)
 
 
 class SegmentData(NamedTuple):
@@ -158,6 +174,8 @@ class SegmentData(NamedTuple):
         Current mounting estimate ``exp([mu_hat x])``.
     lever_arm : ndarray, shape (3,)
         r [m], master-body axes.
+    span_factor : float
+        k of the flexure displacement ``d = k (theta x r)`` (0: rigid).
     """
 
     lat: np.ndarray
@@ -177,6 +195,7 @@ class SegmentData(NamedTuple):
     dt: np.ndarray
     C_sm_hat: np.ndarray
     lever_arm: np.ndarray
+    span_factor: float = 0.0
 
 
 class Measurement(NamedTuple):
@@ -186,8 +205,9 @@ class Measurement(NamedTuple):
     ----------
     z : ndarray, shape (m, p)
     blocks : dict
-        State group (``phi, dv, pos, eps, nabla, a, theta_dot, kg, ka``) -> H block
-        (m, p, k); ``a`` multiplies both the residual mu and the flexure angle, ``kg`` /
+        State group (``phi, dv, pos, eps, nabla, a, theta, theta_dot, kg, ka``) -> H block
+        (m, p, k); ``a`` multiplies both the residual mu and the flexure angle (slave
+        axes), ``theta`` the flexure angle alone (master axes, the displacement), ``kg`` /
         ``ka`` the row-major 9-vectors of the slave gyro / accelerometer matrices ``S + M``.
     R : ndarray, shape (m, p, p)
     lag : ndarray, shape (m,)
@@ -226,24 +246,98 @@ def _eye(m, p):
     return np.broadcast_to(np.eye(p), (m, p, p))
 
 
+def displacement_jacobians(C_mn, omega, r, k):
+    """n-frame displacement ``C_mn d`` and its rate per flexure angle and rate.
+
+    With ``d = k (theta x r) = -k [r x] theta``:
+    ``C_mn d = G_theta_pos theta`` and
+    ``C_mn (omega x d + d_dot) = G_theta theta + G_theta_dot theta_dot``.
+
+    Parameters
+    ----------
+    C_mn : ndarray, shape (..., 3, 3)
+    omega : ndarray, shape (..., 3)
+        Master body rate [rad/s] (inertial; the Earth rate's part, 1e-4 of a
+        wing rock's, is left out).
+    r : ndarray, shape (3,)
+        Lever arm [m].
+    k : float
+        Span factor.
+
+    Returns
+    -------
+    G_theta_pos, G_theta, G_theta_dot : ndarray, shape (..., 3, 3)
+        [m/rad], [m/s/rad], [m/rad].
+    """
+    S_r = -k * skew(r)
+    G_pos = C_mn @ S_r
+    return G_pos, C_mn @ skew(omega) @ S_r, G_pos
+
+
+def mean_gm2_rate_var(sigma, beta, n, dt):
+    """Variance of the mean of n consecutive samples of a 2nd-order Gauss-Markov rate.
+
+    ``theta_dot`` has the autocovariance ``sigma^2 beta^2 exp(-beta l) (1 - beta l)``,
+    so the mean of n samples spaced dt has the variance
+    ``sum_{|j| < n} (n - |j|) R(j dt) / n^2``: ``(beta sigma)^2`` for one sample,
+    ``~ 2 sigma^2 / T^2`` for a window ``T = n dt >> 1 / beta``.
+
+    Parameters
+    ----------
+    sigma, beta : ndarray, shape (3,)
+    n : ndarray of int, shape (m,)
+    dt : ndarray, shape (m,)
+        Sample spacing of each window [s].
+
+    Returns
+    -------
+    ndarray, shape (m, 3)
+    """
+    j = np.arange(np.max(n))
+    weight = np.clip(n[:, None] - j, 0, None) * np.where(j == 0, 1.0, 2.0)   # (m, L)
+    x = beta * (j[None, :, None] * dt[:, None, None])                      # (m, L, 3)
+    R = (sigma * beta) ** 2 * np.exp(-x) * (1.0 - x)
+    return np.einsum("ml,mli->mi", weight, R) / n[:, None] ** 2
+
+
+def _sandwich(G, var):
+    """``G diag(var) G^T`` for G (m, p, 3) and var (3,) or (m, 3)."""
+    var = np.asarray(var)
+    return (G * var[..., None, :]) @ np.swapaxes(G, -1, -2)
+
+
+def _displacement(seg, w0, w1):
+    """Window means of the displacement Jacobians (see :func:`displacement_jacobians`)."""
+    G = displacement_jacobians(seg.C_mn, seg.omega_m, seg.lever_arm, seg.span_factor)
+    return tuple(_mean_samples(g, w0, w1) for g in G)
+
+
 def position(seg, w0, w1, noise):
-    """Horizontal position matching: ``z = [dL, dlambda]`` [rad]."""
+    """Horizontal position matching: ``z = [dL, dlambda] + D C_mn d`` [rad]."""
     d = np.column_stack([seg.lat - seg.lat_ref, seg.lon - seg.lon_ref])
     z = _mean_samples(d, w0, w1)
     lat = seg.lat_ref[w1]
     R_M, R_N = earth.radii(lat)
     h = seg.h_ref[w1]
-    var = np.column_stack([(noise.sigma_pos_m / (R_M + h)) ** 2,
-                           (noise.sigma_pos_m / ((R_N + h) * np.cos(lat))) ** 2])
-    R = var[:, :, None] * np.eye(2)
-    return Measurement(z, {"pos": _eye(len(z), 2)}, R, _sample_lag(seg, w0, w1))
+    # [dL, dlambda] per metre north / east
+    to_rad = np.column_stack([1.0 / (R_M + h), 1.0 / ((R_N + h) * np.cos(lat))])
+    var = (noise.sigma_pos_m * to_rad) ** 2
+    G = _displacement(seg, w0, w1)[0][:, [1, 0], :] * to_rad[:, :, None]
+    R = var[:, :, None] * np.eye(2) + _sandwich(G, noise.flex_var_rad2)
+    return Measurement(z, {"pos": _eye(len(z), 2), "theta": G}, R, _sample_lag(seg, w0, w1))
 
 
 def velocity(seg, w0, w1, noise):
-    """Velocity matching with lever-arm compensation: ``z = dv`` [m/s]."""
+    """Velocity matching with lever-arm compensation: ``z = dv + C_mn (omega x d + d_dot)``."""
     z = _mean_samples(seg.v_n - seg.v_ref, w0, w1)
-    R = _eye(len(z), 3) * noise.sigma_v_mps**2
-    return Measurement(z, {"dv": _eye(len(z), 3)}, R, _sample_lag(seg, w0, w1))
+    _, G, G_dot = _displacement(seg, w0, w1)
+    n = w1 - w0
+    dt = _sum_increments(seg.dt, w0, w1) / n
+    rate_var = mean_gm2_rate_var(noise.flex_sigma_rad, noise.flex_beta, n, dt)
+    R = (_eye(len(z), 3) * noise.sigma_v_mps**2 + _sandwich(G_dot, rate_var)
+         + _sandwich(G, noise.flex_sigma_rad**2))
+    return Measurement(z, {"dv": _eye(len(z), 3), "theta": G, "theta_dot": G_dot}, R,
+                       _sample_lag(seg, w0, w1))
 
 
 def attitude_matrix(seg, w0, w1, noise):

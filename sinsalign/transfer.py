@@ -14,11 +14,15 @@ One error-state Kalman filter serves every matching scheme of
     A given :class:`FlexureModel` is then treated as time-correlated
     measurement noise: R grows by its white-equivalent variance
     ``S_theta(0) / T = 4 sigma^2 / (beta T)`` (at least ``sigma^2``) and, for
-    rate matching, by the variance of the flexure rate.
+    rate matching, by the variance of the flexure rate; position and velocity R
+    grow likewise by the slave's flexure displacement ``d = k (theta x r)`` and by
+    its rate (the variance of its window mean, :func:`sinsalign.matching.mean_gm2_rate_var`).
 ``"flexure"`` (23)
     + the flexure angle and rate ``theta, theta_dot`` per axis, the
     second-order Gauss-Markov model ``theta'' = -beta^2 theta - 2 beta theta' + w``,
     ``beta = 2.146 / tau``, PSD of w ``4 beta^3 sigma^2`` (stationary std sigma).
+    The displacement ``d`` enters the position rows through theta and the velocity
+    rows through theta and theta_dot (:func:`sinsalign.matching.displacement_jacobians`).
 
 Each model optionally (``sensor_errors="bias+scale"``, or ``"auto"`` with non-zero
 scale priors) appends 18 constant states: the slave gyros' and accelerometers'
@@ -38,7 +42,10 @@ Dynamics: :func:`sinsalign.errormodel.nav_error_F` without the height error
 Initialisation: the slave starts from the master's attitude (``C_sm_hat = I``),
 its lever-arm-compensated velocity and position. Its initial misalignment is
 then ``phi_0 = C_mn (mu + theta_0) + phi_master``, so P0 carries the
-correlation ``P[phi, mu] = C_mn P_mu`` (and likewise for theta).
+correlation ``P[phi, mu] = C_mn P_mu`` (and likewise for theta); its velocity
+error ``dv_0 = -C_mn (omega x d_0 + d_dot_0)`` carries the displacement rate
+(``P[dv, theta_dot]``; the initial displacement itself, millimetres, is left out of
+the position prior).
 
 Closed loop in segments (as :mod:`sinsalign.fine_kf`): the slave increments
 are mechanised by :func:`sinsalign.strapdown.strapdown` over ``segment_s``; the
@@ -137,10 +144,17 @@ class FlexureModel:
         Stationary std of the flexure angle [rad].
     tau_s : ndarray, shape (3,)
         Correlation time [s] (``beta = 2.146 / tau``).
+    span_factor : float
+        k of the slave's displacement by the flexure, ``d = k (theta x r)`` (r the
+        lever arm): the tip deflection over tip slope times span. The default 0.75
+        is a uniformly loaded cantilever, the testbed's assumption
+        (``testbed.flexure.SPAN_FACTOR``); 1 is a rigid rotation of the lever arm,
+        0 leaves the displacement out.
     """
 
     sigma_rad: np.ndarray
     tau_s: np.ndarray
+    span_factor: float = 0.75
 
     def __post_init__(self):
         for name in ("sigma_rad", "tau_s"):
@@ -150,6 +164,9 @@ class FlexureModel:
             object.__setattr__(self, name, value)
         if np.any(self.tau_s == 0):
             raise ValueError("FlexureModel.tau_s must be > 0")
+        if not (np.isfinite(self.span_factor) and self.span_factor >= 0):
+            raise ValueError("FlexureModel.span_factor must be finite and >= 0")
+        object.__setattr__(self, "span_factor", float(self.span_factor))
 
     @property
     def beta(self):
@@ -660,10 +677,11 @@ def _discretize(F, GQG, T):
     return Phi, Q
 
 
-def _P0(priors, layout, flexure, C, lat_h):
+def _P0(priors, layout, flexure, C, lat_h, geometry):
     """Initial covariance with phi_0 = C_mn (mu + theta_0) + phi_master.
 
-    C is the master attitude C_mn and lat_h the slave's latitude and height at the start.
+    C is the master attitude C_mn, lat_h the slave's latitude and height and geometry
+    the master rate and the lever arm ``(omega, r)`` at the start.
     """
     lat, h = lat_h
     P_mu = np.diag(priors.sigma_mu0**2)
@@ -685,10 +703,27 @@ def _P0(priors, layout, flexure, C, lat_h):
         P[THETA_DOT, THETA_DOT] = np.diag(flexure.rate_var)
         P[PHI, THETA] = C @ P_th
         P[THETA, PHI] = P[PHI, THETA].T
+    if flexure is not None:
+        _displacement_P0(P, layout, flexure, C, geometry)
     if layout.scale:
         k = np.arange(layout.n_base, layout.n)
         P[k, k] = priors.scale_variances()
     return P
+
+
+def _displacement_P0(P, layout, flexure, C, geometry):
+    """Add ``dv_0 = -(G_theta theta_0 + G_theta_dot theta_dot_0)`` to P (in place).
+
+    theta_0 is also in phi_0 (``C_mn theta_0``), hence ``P[phi, dv]``.
+    """
+    _, G, G_dot = matching.displacement_jacobians(C, *geometry, flexure.span_factor)
+    P_th, P_thd = np.diag(flexure.sigma_rad**2), np.diag(flexure.rate_var)
+    P[DV, DV] += G @ P_th @ G.T + G_dot @ P_thd @ G_dot.T
+    P[PHI, DV] -= C @ P_th @ G.T
+    P[DV, PHI] = P[PHI, DV].T
+    if layout.has_flex:
+        P[DV, THETA], P[DV, THETA_DOT] = -G @ P_th, -G_dot @ P_thd
+        P[THETA, DV], P[THETA_DOT, DV] = P[DV, THETA].T, P[DV, THETA_DOT].T
 
 
 def _noise(priors, flexure, model, T):
@@ -702,7 +737,9 @@ def _noise(priors, flexure, model, T):
         vrw=float(np.hypot(priors.vrw, priors.master_vrw)),
         flex_var_rad2=flexure.white_equivalent_var(T) if as_noise else zero,
         flex_rate_var=flexure.rate_var if as_noise else zero,
-        master_arw=priors.master_arw)
+        master_arw=priors.master_arw,
+        flex_sigma_rad=flexure.sigma_rad if as_noise else zero,
+        flex_beta=flexure.beta if as_noise else zero)
 
 
 def _group_columns(layout):
@@ -711,7 +748,7 @@ def _group_columns(layout):
     if layout.has_mu:
         cols["a"] = [MU, THETA] if layout.has_flex else [MU]
     if layout.has_flex:
-        cols["theta_dot"] = [THETA_DOT]
+        cols["theta"], cols["theta_dot"] = [THETA], [THETA_DOT]
     if layout.scale:
         cols["kg"], cols["ka"] = [layout.KG], [layout.KA]
     return cols
@@ -791,7 +828,8 @@ def _measurements(data, ctx, nav, a, b, local, F, dth, dvc, C_sm_hat):
     seg = matching.SegmentData(
         nav.lat, nav.lon, nav.v_n, nav.C_bn, ref[0][s], ref[1][s], ref[2][s], ref[3][s],
         ref[4][s], data.omega_m[s], dth, dvc, data.master.dtheta[a:b],
-        data.master.dv[a:b], np.diff(data.ts[s]), C_sm_hat, ctx.lever_arm)
+        data.master.dv[a:b], np.diff(data.ts[s]), C_sm_hat, ctx.lever_arm,
+        0.0 if ctx.flexure is None else ctx.flexure.span_factor)
     return _assemble([matching.MODELS[c](seg, w0, w1, ctx.noise) for c in ctx.components],
                      ctx.layout, F, C_sm_hat)
 
@@ -916,7 +954,9 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     model : {"nav", "mu", "flexure"}
         State model (see the module notes).
     flexure : FlexureModel, optional
-        Flexure statistics: states for ``model="flexure"``, measurement noise otherwise.
+        Flexure statistics: states for ``model="flexure"``, measurement noise otherwise;
+        its ``span_factor`` sets the slave's displacement ``d = k (theta x r)`` seen by
+        position and velocity matching.
     filter_period_s : float
         Filter period, 0.01 to 2 s and not shorter than the IMU interval;
         rounded to a whole number of IMU intervals.
@@ -959,7 +999,7 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     ctx = _Context(layout, _GQG(priors, layout, flexure),
                    _noise(priors, flexure, model, T_filter), components,
                    measurement == "sample", gravity, r, flexure)
-    P = _P0(priors, layout, flexure, ref[4][0], (ref[0][0], ref[2][0]))
+    P = _P0(priors, layout, flexure, ref[4][0], (ref[0][0], ref[2][0]), (omega_m[0], r))
     sigma0 = np.sqrt(np.diag(P))
     state = _SlaveState(NavSolution(ts[0], ref[0][0], ref[1][0], ref[2][0], ref[3][0],
                                     ref[4][0]), np.zeros(3), np.zeros(3), np.eye(3),

@@ -6,11 +6,13 @@ sin(2 pi 0.1 t), the velocity turning with it). The slave truth follows from
 DESIGN.md: position ``p_m + C_mn r`` (exact, through ECEF), velocity
 ``v_m + C_mn (omega_em^m x r)``, attitude ``C_mn exp([(mu + theta) x])`` with
 r = [5, 0, 0] m, mu = [10, 20, 30] arcmin and optionally a second-order
-Gauss-Markov flexure theta. Error-free increments come from
-``increments_from_trajectory``; the slave is corrupted with a tactical IMU's
-biases (10 deg/h, 1000 ug) and random processes (or its full error set, scale
-factors and non-orthogonality included), the master with a navigation IMU; the
-master navigation is the truth.
+Gauss-Markov flexure theta, which also displaces the slave by
+``d = k (theta x r)`` (k the model's span factor, the testbed's 0.75): position
+``p_m + C_mn (r + d)``, velocity ``v_m + C_mn (omega_em^m x (r + d) + d_dot)``.
+Error-free increments come from ``increments_from_trajectory``; the slave is
+corrupted with a tactical IMU's biases (10 deg/h, 1000 ug) and random processes (or
+its full error set, scale factors and non-orthogonality included), the master with a
+navigation IMU; the master navigation is the truth.
 """
 
 import json
@@ -56,8 +58,11 @@ def master_flight(duration_s, roll_amp_deg=20.0, roll_hz=0.5, yaw_amp_deg=0.0, y
 
 
 def gm2_flexure(t, model, rng):
-    """theta'' + 2 beta theta' + beta^2 theta = w per axis, exact steps, started stationary."""
-    out = np.zeros((len(t), 3))
+    """theta'' + 2 beta theta' + beta^2 theta = w per axis, exact steps, started stationary.
+
+    Returns theta and theta_dot, shape (k, 3) each.
+    """
+    out = np.zeros((len(t), 3, 2))
     for i, (sigma, beta) in enumerate(zip(model.sigma_rad, model.beta)):
         F = np.array([[0.0, 1.0], [-beta**2, -2.0 * beta]])
         Phi, Q = kalman.van_loan(F, np.diag([0.0, 4.0 * beta**3 * sigma**2]), t[1] - t[0])
@@ -65,21 +70,26 @@ def gm2_flexure(t, model, rng):
         x = rng.normal(0.0, [sigma, beta * sigma])
         w = rng.standard_normal((len(t), 2)) @ L.T
         for k in range(len(t)):
-            out[k, i] = x[0]
+            out[k, i] = x
             x = Phi @ x + w[k]
-    return out
+    return out[..., 0], out[..., 1]
 
 
-def slave_truth(master, w_nm_b, theta):
-    """Slave trajectory: lever arm (master body), C_sm = exp([(mu + theta) x])."""
+def slave_truth(master, w_nm_b, theta, theta_dot=None, span_factor=0.0):
+    """Slave trajectory: lever arm (master body) plus the displacement
+    ``d = k (theta x r)``, C_sm = exp([(mu + theta) x])."""
+    theta_dot = np.zeros_like(theta) if theta_dot is None else theta_dot
+    rho = LEVER + span_factor * np.cross(theta, LEVER)
     C_ne_m = earth.C_ne(master.lat, master.lon)
-    r_e = earth.geodetic_to_ecef(master.lat, master.lon, master.h) + C_ne_m @ master.C_bn @ LEVER
+    r_e = (earth.geodetic_to_ecef(master.lat, master.lon, master.h)
+           + np.einsum("kij,kj->ki", C_ne_m @ master.C_bn, rho))
     lat, lon, h = earth.ecef_to_geodetic(r_e)
     C_nm = np.swapaxes(master.C_bn, -1, -2)
     w_em = w_nm_b + np.einsum("kij,kj->ki", C_nm,
                               earth.omega_en_n(master.lat, master.h, master.v_n))
+    rho_dot = np.cross(w_em, rho) + span_factor * np.cross(theta_dot, LEVER)
     v_e = np.einsum("kij,kj->ki", C_ne_m,
-                    master.v_n + np.einsum("kij,kj->ki", master.C_bn, np.cross(w_em, LEVER)))
+                    master.v_n + np.einsum("kij,kj->ki", master.C_bn, rho_dot))
     C_en_s = np.swapaxes(earth.C_ne(lat, lon), -1, -2)
     C_sn = C_en_s @ C_ne_m @ master.C_bn @ rotvec_to_dcm(MU + theta)
     return NavSolution(master.t, lat, lon, h, np.einsum("kij,kj->ki", C_en_s, v_e), C_sn)
@@ -94,8 +104,11 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight)
     """
     rng = np.random.default_rng(seed)
     master, w_nm = master_flight(duration_s, **flight)
-    theta = np.zeros((len(master), 3)) if flexure is None else gm2_flexure(master.t, flexure, rng)
-    slave = slave_truth(master, w_nm, theta)
+    theta = theta_dot = np.zeros((len(master), 3))
+    if flexure is not None:
+        theta, theta_dot = gm2_flexure(master.t, flexure, rng)
+    slave = slave_truth(master, w_nm, theta, theta_dot,
+                        0.0 if flexure is None else flexure.span_factor)
     t, dth_m, dv_m = increments_from_trajectory(master)
     _, dth_s, dv_s = increments_from_trajectory(slave)
     errors = TACTICAL.draw(rng)
@@ -336,6 +349,84 @@ def test_summary_has_the_design_keys_and_is_json(weave_run):
     assert len(s["mu_arcmin"]) == 3
     np.testing.assert_allclose(s["mu_arcmin"], MU / ARCMIN, atol=3.0)
     json.dumps(s)
+
+
+# --- flexure displacement of the slave --------------------------------------------------
+
+def test_flexure_displacement_jacobians_reproduce_the_displaced_slave_truth():
+    """The slave at p_m + C_mn (r + d), d = k (theta x r), moving at
+    v_m + C_mn (omega x (r + d) + d_dot): the rigid reference misses exactly
+    ``G_pos theta`` and ``G theta + G_dot theta_dot`` (sign and size)."""
+    flex = FlexureModel(np.full(3, 10.0 * ARCMIN), np.full(3, 0.5))
+    master, w_nm = master_flight(10.0, **WEAVE)
+    theta, theta_dot = gm2_flexure(master.t, flex, np.random.default_rng(7))
+    slave = slave_truth(master, w_nm, theta, theta_dot, flex.span_factor)
+    _, dtheta, _ = increments_from_trajectory(master)
+    omega = _sample_rates(dtheta, np.diff(master.t))
+    lat, lon, h, v, C_mn = _reference(master, omega, LEVER)
+    G_pos, G, G_dot = matching.displacement_jacobians(C_mn, omega, LEVER, flex.span_factor)
+    dv = np.einsum("kij,kj->ki", G, theta) + np.einsum("kij,kj->ki", G_dot, theta_dot)
+    assert np.sqrt(np.mean(dv**2)) > 0.03                                  # m/s
+    # rigid reference: 3e-5 m/s (rate stencils), second order in theta: 1e-5 m/s
+    assert np.max(np.abs(slave.v_n - v - dv)) < 5e-5
+    R_M, R_N = earth.radii(LAT0)
+    d_ne = np.column_stack([(slave.lon - lon) * R_N * np.cos(LAT0), (slave.lat - lat) * R_M])
+    d_pos = np.einsum("kij,kj->ki", G_pos, theta)
+    assert np.sqrt(np.mean(d_pos[:, :2] ** 2)) > 5e-3                    # m
+    assert np.max(np.abs(d_ne - d_pos[:, :2])) < 1e-4
+    assert np.max(np.abs(slave.h - h - d_pos[:, 2])) < 1e-4
+
+
+def test_mean_gm2_rate_var_limits():
+    """One sample: (beta sigma)^2; a long window of fine samples: the continuous
+    ``2 (sigma^2 - R_theta(T)) / T^2``, R_theta(T) = sigma^2 exp(-beta T)(1 + beta T)."""
+    sigma, beta = np.array([1.0, 2.0, 3.0]) * 1e-3, np.array([4.0, 1.0, 0.2])
+    one = matching.mean_gm2_rate_var(sigma, beta, np.array([1]), np.array([0.01]))
+    np.testing.assert_allclose(one[0], (beta * sigma) ** 2, rtol=1e-12)
+    n, dt = np.array([2000]), np.array([5e-4])
+    T = n[0] * dt[0]
+    cont = 2.0 * sigma**2 * (1.0 - np.exp(-beta * T) * (1.0 + beta * T)) / T**2
+    got = matching.mean_gm2_rate_var(sigma, beta, n, dt)[0]
+    np.testing.assert_allclose(got, cont, rtol=2e-3)
+
+
+def test_span_factor_is_validated():
+    with pytest.raises(ValueError, match="span_factor"):
+        FlexureModel(np.full(3, ARCMIN), np.full(3, 0.5), span_factor=-0.1)
+
+
+@pytest.fixture(scope="module")
+def displaced_runs():
+    return [make_run(300 + seed, flexure=LIGHT_FLEX, **WEAVE) for seed in range(20)]
+
+
+def _nis_per_row(results, rows=6):
+    return np.mean([np.mean(r.nis[50:]) for r in results]) / rows
+
+
+def test_displacement_left_out_makes_tight_velocity_matching_over_confident(displaced_runs):
+    """Light flexure (2.5', 0.5 s) moves the slave by ~0.01 m/s; with a master good to
+    0.002 m/s, a filter without the displacement (span_factor 0) sees NIS ~8 per row."""
+    tight = priors(sigma_v_master=0.002)
+    rigid = FlexureModel(LIGHT_FLEX.sigma_rad, LIGHT_FLEX.tau_s, span_factor=0.0)
+    results = [align(run, model="mu", flexure=rigid, priors=tight) for run in displaced_runs]
+    assert _nis_per_row(results) > 4.0
+
+
+@pytest.mark.parametrize("model, nis_range", [("mu", (0.2, 1.2)), ("flexure", (0.2, 1.2))])
+def test_displacement_in_the_model_keeps_tight_velocity_matching_honest(
+        displaced_runs, model, nis_range):
+    """With the displacement (R for "mu", H on theta / theta_dot for "flexure") the NIS
+    per row is ~0.5 and >= 95 % of mu errors lie inside 3 sigma; the flexure states
+    then observe the roll-axis mu through the displacement rate (mu_y sigma 0.18')."""
+    results = [align(run, model=model, flexure=LIGHT_FLEX, priors=priors(sigma_v_master=0.002))
+               for run in displaced_runs]
+    lo, hi = nis_range
+    assert lo < _nis_per_row(results) < hi
+    fraction, rms = _inside_3_sigma(results)
+    assert fraction >= 0.95 and rms < 1.5
+    if model == "flexure":
+        assert np.mean([r.sigma_mu[-1, 1] for r in results]) < 0.3 * ARCMIN
 
 
 # --- slave scale-factor / non-orthogonality errors ----------------------------------------
