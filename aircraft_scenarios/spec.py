@@ -24,7 +24,8 @@ from .envelope import ENVELOPES, bundled_aircraft, envelope_for
 
 __all__ = [
     "ScenarioError", "ScenarioSpec", "Wind", "Gusts", "Turbulence", "WingRock", "STurn",
-    "TaxiTurn", "Taxi", "AccelDecel", "Flexure", "VibrationMode", "Vibration", "Sensors",
+    "TaxiTurn", "Taxi", "AccelDecel", "Flexure", "VibrationMode", "Vibration", "EngineVibration",
+    "Sensors",
     "MANOEUVRES", "GROUND_MANOEUVRES", "load_scenario", "apply_overrides", "list_builtin",
     "builtin_path",
 ]
@@ -195,7 +196,8 @@ class Flexure(_Model):
 
 
 class VibrationMode(_Model):
-    """One sinusoidal structural/engine vibration mode seen by both IMUs.
+    """One sinusoidal vibration mode (of the wing, :class:`Vibration`, or of the airframe
+    driven by the engine, :class:`EngineVibration`).
 
     Attributes
     ----------
@@ -231,6 +233,29 @@ class Vibration(_Model):
     broadband_gyro_rms_dps: float = Field(0.0, ge=0.0, le=10.0)
 
 
+class EngineVibration(_Model):
+    """Airframe vibration driven by the running engine(s), at the master IMU.
+
+    A small rigid-body oscillation of the fuselage at the master IMU, angular and linear,
+    per master-body axis; the slave, on the wing attached to the fuselage, inherits it
+    (plus its own wing :class:`Vibration`). Off (no modes, no broadband) unless the scenario
+    sets it: the built-in scenarios carry their engine's values.
+
+    Attributes
+    ----------
+    modes : tuple of VibrationMode
+        Discrete modes, e.g. the propeller's 1P and 2P (blade-pass) frequencies.
+    broadband_accel_rms_mps2 : float
+        RMS of the broadband linear vibration per axis, m/s^2, 0..5.
+    broadband_gyro_rms_dps : float
+        RMS of the broadband angular-rate vibration per axis, deg/s, 0..1.
+    """
+
+    modes: tuple[VibrationMode, ...] = ()
+    broadband_accel_rms_mps2: float = Field(0.0, ge=0.0, le=5.0)
+    broadband_gyro_rms_dps: float = Field(0.0, ge=0.0, le=1.0)
+
+
 class Sensors(_Model):
     """Where the IMUs sit, how they are mounted, and what they are.
 
@@ -244,6 +269,9 @@ class Sensors(_Model):
         Constant mounting misalignment of slave vs master, [x, y, z], arcmin.
     flexure : Flexure
     vibration : Vibration
+        Wing vibration of the slave relative to the master.
+    engine_vibration : EngineVibration
+        Airframe (engine) vibration at the master, inherited by the slave.
     master_grade, slave_grade : {'navigation', 'tactical', 'mems'}
     imu_errors : bool
         Apply IMU error models (bias, noise, scale factor ...); False gives ideal IMUs.
@@ -256,6 +284,7 @@ class Sensors(_Model):
     mu_arcmin: Vec3 = (10.0, 20.0, 30.0)
     flexure: Flexure = Flexure()
     vibration: Vibration = Vibration()
+    engine_vibration: EngineVibration = EngineVibration()
     master_grade: Literal["navigation", "tactical", "mems"] = "navigation"
     slave_grade: Literal["navigation", "tactical", "mems"] = "tactical"
     imu_errors: bool = True

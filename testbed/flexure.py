@@ -23,6 +23,12 @@ random phase per axis; broadband vibration is a random-phase multisine of
 :data:`BROADBAND_TONES` tones per axis at random frequencies in :data:`BROADBAND_BAND_HZ`,
 with equal amplitudes giving the configured RMS (linear: acceleration; angular: rate).
 Everything is analytic in time, so it can be evaluated at any rate.
+
+The engine-driven **airframe vibration** at the master (:func:`airframe_vibration`, from a
+scenario's ``sensors.engine_vibration``) is built the same way -- the same mode and broadband
+multisines -- but as a rigid-body oscillation of the master: an angle ``alpha`` and a
+displacement ``d`` in master-body axes (:func:`testbed.slave.vibrated_truth`), which the
+slave inherits.
 """
 
 from __future__ import annotations
@@ -38,7 +44,8 @@ from sinsalign.rotations import ARCMIN, ARCSEC
 
 __all__ = ["SPAN_FACTOR", "BROADBAND_BAND_HZ", "BROADBAND_TONES", "BETA_PER_TAU",
            "FlexureMotion", "Multisine", "gm2_discrete", "gauss_markov2", "quasi_static",
-           "vibration_multisines", "flexure_motion", "vibration_max_freq_hz"]
+           "vibration_multisines", "flexure_motion", "vibration_max_freq_hz", "AirframeVibration",
+           "airframe_vibration"]
 
 #: Tip deflection / (tip slope * span) of a uniformly loaded cantilever (w L^4/8EI over
 #: w L^3/6EI times L): the bending displacement is this fraction of a rigid rotation's.
@@ -269,21 +276,22 @@ def _broadband(rng, rms):
 
 
 def vibration_multisines(rng, vibration):
-    """Angular and linear vibration of the slave from a scenario's ``sensors.vibration``.
+    """Angular and linear vibration from a scenario's ``sensors.vibration`` (or
+    ``sensors.engine_vibration``, which has the same fields).
 
     Parameters
     ----------
     rng : numpy.random.Generator
         Draws the phases and broadband frequencies (always the same number of draws for a
         given number of modes, so a seed means the same realisation whatever the amplitudes).
-    vibration : aircraft_scenarios.spec.Vibration
+    vibration : aircraft_scenarios.spec.Vibration or EngineVibration
         ``modes`` (``freq_hz``, ``accel_amplitude_mps2``, ``angular_amplitude_arcsec``),
         ``broadband_accel_rms_mps2``, ``broadband_gyro_rms_dps``.
 
     Returns
     -------
     angular : Multisine
-        Vibration angle [rad] (added to the flexure angle).
+        Vibration angle [rad].
     linear : Multisine
         Vibration displacement [m].
     """
@@ -345,3 +353,53 @@ def flexure_motion(t, t_nodes, load_factor_g, r_ms_m, flexure, vibration, rng_fl
         d=SPAN_FACTOR * np.cross(bend, r) + vl[0],
         d_dot=SPAN_FACTOR * np.cross(bend_dot, r) + vl[1],
     )
+
+
+# --- airframe (engine) vibration at the master -------------------------------------------
+
+@dataclass
+class AirframeVibration:
+    """Rigid-body vibration of the master IMU, master-body (RFU) axes, at times t.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Time [s].
+    alpha, alpha_dot : ndarray, shape (n, 3)
+        Vibration rotation vector [rad] (``C_vib = C_rigid exp([alpha x])``) and its rate.
+    d, d_dot : ndarray, shape (n, 3)
+        Vibration displacement of the IMU in the rigid body's axes [m] and its rate [m/s].
+    """
+
+    t: np.ndarray
+    alpha: np.ndarray
+    alpha_dot: np.ndarray
+    d: np.ndarray
+    d_dot: np.ndarray
+
+    def every(self, factor):
+        """The samples at every ``factor``-th time (bit for bit), an AirframeVibration."""
+        nodes = slice(None, None, int(factor))
+        return AirframeVibration(*(getattr(self, a)[nodes] for a in
+                                   ("t", "alpha", "alpha_dot", "d", "d_dot")))
+
+
+def airframe_vibration(t, engine_vibration, rng):
+    """Airframe vibration at the master from a scenario's ``sensors.engine_vibration``.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Uniformly spaced times [s].
+    engine_vibration : aircraft_scenarios.spec.EngineVibration
+        Modes and broadband RMS, as in :func:`vibration_multisines`.
+    rng : numpy.random.Generator
+        The ``engine_vibration`` stream (phases and broadband frequencies).
+
+    Returns
+    -------
+    AirframeVibration
+    """
+    ang, lin = vibration_multisines(rng, engine_vibration)
+    va, vl = ang.evaluate(t), lin.evaluate(t)
+    return AirframeVibration(np.asarray(t, dtype=float), va[0], va[1], vl[0], vl[1])

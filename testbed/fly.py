@@ -2,11 +2,14 @@
 
 :func:`run_fly` flies a scenario (:func:`testbed.flight.fly_truth`), builds
 
-* the master-IMU truth at ``sensors.master_offset_m`` from the CG (rigid body);
+* the master-IMU truth at ``sensors.master_offset_m`` from the CG (rigid body), vibrated by
+  the engine-driven airframe vibration ``sensors.engine_vibration``
+  (:func:`testbed.flexure.airframe_vibration`, :func:`testbed.slave.vibrated_truth`);
 * the slave truth at the lever arm ``sensors.lever_arm_m`` with the mounting misalignment
-  ``sensors.mu_arcmin``, wing flexure and vibration (:mod:`testbed.flexure`), sampled
-  ``factor`` times faster than JSBSim when the vibration needs it (at least
-  :data:`SAMPLES_PER_CYCLE` samples per cycle of the highest vibration frequency);
+  ``sensors.mu_arcmin``, wing flexure and vibration (:mod:`testbed.flexure`), on the
+  vibrating master, sampled ``factor`` times faster than JSBSim when the vibration needs it
+  (at least :data:`SAMPLES_PER_CYCLE` samples per cycle of the highest wing or airframe
+  vibration frequency);
 * both IMUs' increments (:mod:`testbed.imu_synth`) and the master INS
   (:mod:`testbed.master_ins`),
 
@@ -14,6 +17,13 @@ and writes the DESIGN.md run directory atomically (a temporary sibling directory
 the end): ``truth_master.parquet``, ``truth_slave.parquet`` (trajectory format at every JSBSim
 step, plus extra columns), ``imu_master.parquet`` (JSBSim rate), ``imu_slave.parquet`` (the
 slave rate), ``nav_master.parquet``, ``manifest.json`` and the picture ``flight.png``.
+
+The master stays at the JSBSim rate (its truth is the JSBSim record's, every step): the
+airframe vibration must have at least :data:`MASTER_SAMPLES_PER_CYCLE` master samples per
+cycle (:func:`check_master_vibration`), which keeps the master increments' departure from
+the exact integrals of the analytic vibration under 1 ug and 0.001 deg/h rms (see the
+constant). The error-free master IMU still integrates back to its truth at rounding level
+at any rate (the increments are the strapdown's exact inverse).
 
 With ``sensors.imu_errors = false`` both IMUs are error-free and the master INS starts from
 the exact truth.
@@ -37,20 +47,29 @@ from sinsalign import earth
 from sinsalign.rotations import ARCMIN, ARCSEC, euler_to_dcm
 from sinsalign.strapdown import NAV_COLUMNS, NavSolution
 
-from .flexure import (BROADBAND_BAND_HZ, BROADBAND_TONES, SPAN_FACTOR, FlexureMotion,
-                      flexure_motion, vibration_max_freq_hz)
+from .flexure import (BROADBAND_BAND_HZ, BROADBAND_TONES, SPAN_FACTOR, AirframeVibration,
+                      FlexureMotion, airframe_vibration, flexure_motion,
+                      vibration_max_freq_hz)
 from .imu_synth import STREAMS, SyntheticImu, imu_to_frame, sensor_rngs, synthesize_imu
 from .manifest import provenance
 from .master_ins import (InitialErrors, InitialErrorSigmas, draw_initial_errors, nav_errors,
                          run_master_ins)
-from .slave import fine_times, offset_truth, omega_ib_from_attitude, slave_truth
+from .slave import (fine_times, offset_truth, omega_ib_from_attitude, slave_truth,
+                    vibrated_truth)
 
-__all__ = ["SAMPLES_PER_CYCLE", "RUN_FILES", "FlyProducts", "run_fly", "synthesize_run",
-           "run_tables", "write_run", "plot_flight", "slave_rate_factor",
+__all__ = ["SAMPLES_PER_CYCLE", "MASTER_SAMPLES_PER_CYCLE", "RUN_FILES", "FlyProducts",
+           "run_fly", "synthesize_run", "run_tables", "write_run", "plot_flight",
+           "slave_rate_factor", "check_master_vibration",
            "cg_truth_from_frame", "synthetic_flight"]
 
 #: Minimum slave samples per cycle of the highest vibration frequency.
 SAMPLES_PER_CYCLE = 10
+#: Minimum master (JSBSim-rate) samples per cycle of the highest airframe vibration
+#: frequency (half the Nyquist frequency). Measured against the exact integrals of the
+#: analytic vibration (a 20 times finer record), the c172p idle modes (25.7 Hz, 0.1 m/s^2,
+#: 2") give master increments off by 0.12 ug / 1e-4 deg/h rms and 5e-4 ug / 1e-5 deg/h in
+#: the mean at 200 Hz (7.8 samples per cycle), 0.8 ug / 7e-4 deg/h rms at 100 Hz (3.9).
+MASTER_SAMPLES_PER_CYCLE = 4
 #: Files of a fly run directory.
 RUN_FILES = ("truth_master.parquet", "truth_slave.parquet", "imu_master.parquet",
              "imu_slave.parquet", "nav_master.parquet", "manifest.json", "flight.png")
@@ -80,6 +99,9 @@ class FlyProducts:
         Master INS, shape (n,) (the start, then every master IMU time).
     ins_errors : InitialErrors
         Initial errors of the master INS.
+    airframe : AirframeVibration or None
+        Airframe (engine) vibration of the master at the slave rate; None when there is
+        none (then the master truth is the rigid body's, bit for bit).
     """
 
     truth_master: NavSolution
@@ -92,6 +114,7 @@ class FlyProducts:
     imu_slave: SyntheticImu
     nav_master: NavSolution
     ins_errors: InitialErrors
+    airframe: AirframeVibration | None = None
 
 
 # --- inputs ------------------------------------------------------------------------------
@@ -122,9 +145,48 @@ def cg_truth_from_frame(df):
 
 
 def slave_rate_factor(spec):
-    """Slave samples per JSBSim step: >= SAMPLES_PER_CYCLE per cycle of the top vibration."""
-    f_max = vibration_max_freq_hz(spec.sensors.vibration)
+    """Slave samples per JSBSim step: >= SAMPLES_PER_CYCLE per cycle of the top vibration.
+
+    The slave sees its wing vibration and the airframe vibration it inherits.
+    """
+    s = spec.sensors
+    f_max = max(vibration_max_freq_hz(s.vibration), vibration_max_freq_hz(s.engine_vibration))
     return max(1, math.ceil(SAMPLES_PER_CYCLE * f_max / spec.rate_hz - 1e-9))
+
+
+def check_master_vibration(spec):
+    """Reject airframe vibration the JSBSim-rate master cannot carry.
+
+    Raises
+    ------
+    ValueError
+        Naming the field, when a mode (or the broadband band's top) has fewer than
+        :data:`MASTER_SAMPLES_PER_CYCLE` samples per cycle at ``rate_hz``.
+    """
+    ev = spec.sensors.engine_vibration
+    f_ok = spec.rate_hz / MASTER_SAMPLES_PER_CYCLE
+    why = (f"is above rate_hz / {MASTER_SAMPLES_PER_CYCLE} = {f_ok:g} Hz (the master IMU "
+           f"samples at the JSBSim rate {spec.rate_hz:g} Hz; raise rate_hz)")
+    for i, m in enumerate(ev.modes):
+        if m.freq_hz > f_ok and (m.accel_amplitude_mps2 > 0 or m.angular_amplitude_arcsec > 0):
+            raise ValueError(f"sensors.engine_vibration.modes.{i}.freq_hz: {m.freq_hz:g} Hz "
+                             f"{why}")
+    top = BROADBAND_BAND_HZ[1]
+    for name in ("broadband_accel_rms_mps2", "broadband_gyro_rms_dps"):
+        if getattr(ev, name) > 0 and top > f_ok:
+            raise ValueError(f"sensors.engine_vibration.{name}: the broadband band's top, "
+                             f"{top:g} Hz, {why}")
+
+
+def _master_truth(spec, rigid, omega, factor, rng):
+    """Master truth and rates at the JSBSim steps, and its airframe vibration at the slave
+    rate (None without: then the rigid truth itself)."""
+    ev = spec.sensors.engine_vibration
+    if vibration_max_freq_hz(ev) == 0.0:
+        return rigid, omega, None
+    check_master_vibration(spec)
+    vib = airframe_vibration(fine_times(rigid.t, factor), ev, rng)
+    return (*vibrated_truth(rigid, omega, vib.every(factor)), vib)
 
 
 def synthetic_flight(duration_s=120.0, rate_hz=200.0, lat_deg=45.0, lon_deg=10.0, h_m=3000.0,
@@ -190,20 +252,21 @@ def synthesize_run(spec, flight, factor=None):
     rngs = sensor_rngs(s.seed)
     nav_cg, omega, n_g = cg_truth_from_frame(flight)
     factor = slave_rate_factor(spec) if factor is None else factor
-    truth_m = offset_truth(nav_cg, omega, s.master_offset_m)
-    t_f = fine_times(truth_m.t, factor)
+    rigid = offset_truth(nav_cg, omega, s.master_offset_m)
+    truth_m, omega_m, vib = _master_truth(spec, rigid, omega, factor, rngs["engine_vibration"])
+    t_f = fine_times(rigid.t, factor)
     flex = flexure_motion(t_f, truth_m.t, n_g, s.lever_arm_m, s.flexure, s.vibration,
                           rngs["flexure"], rngs["vibration"])
-    truth_s = slave_truth(truth_m, omega, s.lever_arm_m, np.asarray(s.mu_arcmin) * ARCMIN,
-                          flex, factor)
+    truth_s = slave_truth(rigid, omega, s.lever_arm_m, np.asarray(s.mu_arcmin) * ARCMIN,
+                          flex, factor, airframe=vib)
     imu_m = synthesize_imu(truth_m, s.master_grade, rngs["master_imu"], s.imu_errors)
     imu_s = synthesize_imu(truth_s, s.slave_grade, rngs["slave_imu"], s.imu_errors)
     sigmas = InitialErrorSigmas() if s.imu_errors else InitialErrorSigmas((0, 0, 0), (0, 0, 0),
                                                                           (0, 0, 0))
     ins_errors = draw_initial_errors(rngs["master_ins"], sigmas)
     nav_m = run_master_ins(imu_m.t, imu_m.dtheta, imu_m.dv, truth_m.at(0), ins_errors)
-    return FlyProducts(truth_m, omega, n_g, truth_s, flex, int(factor), imu_m, imu_s, nav_m,
-                       ins_errors)
+    return FlyProducts(truth_m, omega_m, n_g, truth_s, flex, int(factor), imu_m, imu_s, nav_m,
+                       ins_errors, vib)
 
 
 def run_tables(p):
@@ -212,6 +275,10 @@ def run_tables(p):
     for i, c in enumerate(_OMEGA_COLUMNS):
         master[c] = p.omega_im_m[:, i]
     master["load_factor_g"] = p.load_factor_g
+    vib = p.airframe.every(p.factor) if p.airframe is not None else None
+    for i, axis in enumerate("xyz"):
+        master[f"alpha_vib_{axis}_rad"] = vib.alpha[:, i] if vib is not None else 0.0
+        master[f"d_vib_{axis}_m"] = vib.d[:, i] if vib is not None else 0.0
     nodes = slice(None, None, p.factor)
     slave = NavSolution(*(getattr(p.truth_slave, a)[nodes] for a in
                           ("t", "lat", "lon", "h", "v_n", "C_bn"))).to_frame()
@@ -251,6 +318,9 @@ def _manifest(spec, p, flight_attrs):
         "flexure_model": {"span_factor": SPAN_FACTOR,
                           "broadband_band_hz": list(BROADBAND_BAND_HZ),
                           "broadband_tones": BROADBAND_TONES},
+        "engine_vibration_model": {"applied": p.airframe is not None,
+                                   "at": "master (rigid body), inherited by the slave",
+                                   "master_samples_per_cycle_min": MASTER_SAMPLES_PER_CYCLE},
         "imu_errors": {"master": p.imu_master.errors_dict(), "slave": p.imu_slave.errors_dict()},
         "master_ins": {"gravity": "j2", "vertical_channel": "free",
                        "initial_errors": p.ins_errors.to_dict()},
@@ -427,6 +497,7 @@ def run_fly(spec, out_dir, *, overwrite=False, progress=None):
     from .flight import fly_truth
 
     _check_out_dir(out_dir, overwrite)
+    check_master_vibration(spec)          # before flying, not after
     w0 = time.perf_counter()
     flight = fly_truth(spec, progress=progress)
     w1 = time.perf_counter()

@@ -28,8 +28,9 @@ __all__ = ["IMU_COLUMNS", "STREAMS", "sensor_rngs", "SyntheticImu", "synthesize_
 IMU_COLUMNS = ("t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad",
                "dv_x_mps", "dv_y_mps", "dv_z_mps")
 
-#: Consumers of random numbers, in spawn order (never reorder: it would change every run).
-STREAMS = ("master_imu", "slave_imu", "flexure", "vibration", "master_ins")
+#: Consumers of random numbers, in spawn order (never reorder: it would change every run; a
+#: new consumer is appended, which leaves the earlier streams' numbers as they were).
+STREAMS = ("master_imu", "slave_imu", "flexure", "vibration", "master_ins", "engine_vibration")
 
 
 def sensor_rngs(seed):

@@ -16,6 +16,16 @@ velocities) and in attitude (a cubic rotation vector ``phi(s)`` with ``C = C_k e
 using the body rates), and the returned velocity and body rate are the exact derivatives of
 the interpolants, continuous at the samples.
 
+The engine-driven airframe vibration (:class:`testbed.flexure.AirframeVibration`) is a
+rigid-body oscillation of the master about its rigid (JSBSim) motion,
+
+    C' = C exp([alpha x]),   r' = r + C d,   v' = v + C (omega x d + d_dot),
+    omega' = exp(-[alpha x]) omega + J_r(alpha) alpha_dot
+
+(:func:`vibrated_truth`), exact derivatives of each other; the slave is placed on the
+vibrating master (``airframe`` of :func:`slave_truth`), the vibration evaluated
+analytically at the slave's own times, not interpolated.
+
 Each trajectory's attitude is expressed in the local-level frame at its own position, so
 ``C_sn = C_mn exp([(mu + theta) x])`` holds up to the angle between the two local-level frames
 (|r| / R_earth, under 0.2 arcsec for a 5 m lever arm); exactly, in ECEF,
@@ -29,10 +39,10 @@ import numpy as np
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm, skew
 from sinsalign.strapdown import inertial_to_nav, nav_to_inertial
 
-from .flexure import FlexureMotion
+from .flexure import AirframeVibration, FlexureMotion
 
 __all__ = ["right_jacobian", "right_jacobian_inv", "omega_ib_from_attitude", "offset_truth",
-           "fine_times", "hermite_upsample", "slave_truth"]
+           "fine_times", "hermite_upsample", "vibrated_truth", "slave_truth"]
 
 _SERIES_BELOW = 1e-2  # |phi| [rad] under which the Jacobians use their Taylor series
 
@@ -204,7 +214,50 @@ def hermite_upsample(tau, r_i, v_i, C_bi, omega_ib_b, factor):
     return tau_f, r, v, C, omega
 
 
-def slave_truth(nav_m, omega_im_m, r_ms_m, mu_rad, flex, factor):
+def _vibrate(r_i, v_i, C_bi, omega, vib):
+    """Inertial r, v, C, omega of the body vibrated by ``vib`` (same samples)."""
+    r = r_i + _apply(C_bi, vib.d)
+    v = v_i + _apply(C_bi, np.cross(omega, vib.d) + vib.d_dot)
+    E = rotvec_to_dcm(vib.alpha)
+    w = _apply(np.swapaxes(E, -1, -2), omega) + _apply(right_jacobian(vib.alpha), vib.alpha_dot)
+    return r, v, C_bi @ E, w
+
+
+def _check_times(name, t_expected, t):
+    if len(t) != len(t_expected) or np.max(np.abs(t - t_expected)) > 1e-9:
+        raise ValueError(f"{name}: must be evaluated at the trajectory's times")
+
+
+def vibrated_truth(nav, omega_ib_b, vib):
+    """A rigid-body truth with the airframe vibration added (e.g. the master IMU's).
+
+    Parameters
+    ----------
+    nav : NavSolution
+        Truth without the vibration, shape (n,).
+    omega_ib_b : ndarray, shape (n, 3)
+        Its inertial body rates [rad/s].
+    vib : AirframeVibration
+        The vibration at ``nav.t``.
+
+    Returns
+    -------
+    nav_v : NavSolution
+        Vibrated truth: ``C exp([alpha x])``, position ``r + C d``, velocity
+        ``v + C (omega x d + d_dot)`` (inertial frame, then converted).
+    omega_v : ndarray, shape (n, 3)
+        Its inertial body rates ``exp(-[alpha x]) omega + J_r(alpha) alpha_dot`` [rad/s].
+    """
+    omega = _check_rates(nav, omega_ib_b)
+    if not isinstance(vib, AirframeVibration):
+        raise ValueError("vib: need an AirframeVibration")
+    _check_times("vib", nav.t, vib.t)
+    tau, r_i, v_i, C_bi = nav_to_inertial(nav)
+    r, v, C, w = _vibrate(r_i, v_i, C_bi, omega, vib)
+    return inertial_to_nav(nav.t, tau, r, v, C), w
+
+
+def slave_truth(nav_m, omega_im_m, r_ms_m, mu_rad, flex, factor, airframe=None):
     """Truth trajectory of the slave IMU, ``factor`` times denser than the master's.
 
     Parameters
@@ -221,12 +274,17 @@ def slave_truth(nav_m, omega_im_m, r_ms_m, mu_rad, flex, factor):
         Flexure at the fine times ``fine_times(nav_m.t, factor)``.
     factor : int
         Upsampling factor.
+    airframe : AirframeVibration, optional
+        Airframe vibration of the master at the fine times. Given, ``nav_m`` and
+        ``omega_im_m`` are the master's truth *without* it: the upsampled master is vibrated
+        (:func:`vibrated_truth`'s formulas) before the slave is placed on it.
 
     Returns
     -------
     NavSolution
         Slave truth at the fine times: ``C_sn = C_mn exp([(mu + theta) x])``, position
-        ``r_m + C_mi (r + d)``, velocity ``v_m + C_mi (omega_im x (r + d) + d_dot)``.
+        ``r_m + C_mi (r + d)``, velocity ``v_m + C_mi (omega_im x (r + d) + d_dot)``
+        (master quantities those of the vibrated master when ``airframe`` is given).
     """
     omega = _check_rates(nav_m, omega_im_m)
     r = _vector(r_ms_m, "lever_arm_m")
@@ -237,6 +295,11 @@ def slave_truth(nav_m, omega_im_m, r_ms_m, mu_rad, flex, factor):
     if not isinstance(flex, FlexureMotion) or len(flex.t) != len(t_f) \
             or np.max(np.abs(flex.t - t_f)) > 1e-9:
         raise ValueError("flex: flexure must be evaluated at fine_times(nav_m.t, factor)")
+    if airframe is not None:
+        if not isinstance(airframe, AirframeVibration):
+            raise ValueError("airframe: need an AirframeVibration")
+        _check_times("airframe", t_f, airframe.t)
+        r_f, v_f, C_f, w_f = _vibrate(r_f, v_f, C_f, w_f, airframe)
     rho = r + flex.d
     r_s = r_f + _apply(C_f, rho)
     v_s = v_f + _apply(C_f, np.cross(w_f, rho) + flex.d_dot)

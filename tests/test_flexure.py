@@ -168,3 +168,21 @@ def test_flexure_motion_displacement_is_the_span_factor_of_the_bending():
     assert m2.theta.tobytes() == m3.theta.tobytes() and m2.d.tobytes() == m3.d.tobytes()
     assert fx.vibration_max_freq_hz(Vibration()) == fx.BROADBAND_BAND_HZ[1]
     assert fx.vibration_max_freq_hz(quiet) == 0.0
+
+
+def test_airframe_vibration_amplitudes_and_subsampling():
+    from aircraft_scenarios.spec import EngineVibration
+    ev = EngineVibration(modes=(VibrationMode(freq_hz=12.5, accel_amplitude_mps2=0.1,
+                                              angular_amplitude_arcsec=2.0),))
+    t = np.arange(8001) / 400.0                     # 20 s, 250 cycles of 12.5 Hz
+    vib = fx.airframe_vibration(t, ev, np.random.default_rng(5))
+    w = 2 * np.pi * 12.5
+    np.testing.assert_allclose(np.sqrt(2) * vib.alpha.std(axis=0), 2.0 * ARCSEC, rtol=1e-3)
+    np.testing.assert_allclose(np.sqrt(2) * vib.d.std(axis=0), 0.1 / w**2, rtol=1e-3)
+    np.testing.assert_allclose(vib.alpha_dot.std(axis=0), w * vib.alpha.std(axis=0),
+                               rtol=1e-3)
+    sub = vib.every(4)
+    np.testing.assert_array_equal(sub.t, t[::4])
+    np.testing.assert_array_equal(sub.d_dot, vib.d_dot[::4])
+    again = fx.airframe_vibration(t, ev, np.random.default_rng(5))
+    np.testing.assert_array_equal(again.alpha, vib.alpha)

@@ -51,6 +51,12 @@ def test_streams_are_independent_and_seed_is_checked():
     assert len({d.tobytes() for d in draws}) == len(draws)
     again = im.sensor_rngs(0)["flexure"].normal(size=4)
     np.testing.assert_array_equal(again, draws[im.STREAMS.index("flexure")])
+    # streams appended later (engine_vibration) leave the earlier ones' numbers unchanged
+    first_five = np.random.SeedSequence(0).spawn(5)
+    for name, child in zip(im.STREAMS[:5], first_five):
+        np.testing.assert_array_equal(np.random.default_rng(child).normal(size=4),
+                                      draws[im.STREAMS.index(name)])
+    assert im.STREAMS[5] == "engine_vibration"
     for bad in (-1, 1.5, True):
         with pytest.raises(ValueError, match="sensors.seed"):
             im.sensor_rngs(bad)

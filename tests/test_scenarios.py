@@ -196,3 +196,25 @@ def test_speed_and_heading_schedules():
     assert hd(10.0)[0] == pytest.approx(0.0)
     assert hd(40.0)[0] == pytest.approx(math.radians(90.0))
     assert hd(25.0)[1] == pytest.approx(math.radians(10.0))
+
+
+@pytest.mark.parametrize("key, value, field", [
+    ("wobble", "1", "sensors.engine_vibration.wobble: unknown key"),
+    ("broadband_accel_rms_mps2", "-0.1", "sensors.engine_vibration.broadband_accel_rms_mps2"),
+    ("broadband_gyro_rms_dps", "2", "sensors.engine_vibration.broadband_gyro_rms_dps"),
+    ("modes", "[{freq_hz = 40.0}]", "sensors.engine_vibration.modes.0.freq_hz"),
+    ("modes", "[{freq_hz = 12.0, accel_amplitude_mps2 = -1}]",
+     "sensors.engine_vibration.modes.0.accel_amplitude_mps2"),
+    ("modes", "[{freq_hz = 12.0, rpm = 700}]", "sensors.engine_vibration.modes.0.rpm"),
+])
+def test_engine_vibration_errors_name_the_field(tmp_path, key, value, field):
+    """Engine vibration is off by default; the c172p built-ins carry the idle modes."""
+    assert ScenarioSpec(**BASE).sensors.engine_vibration.modes == ()
+    idle = load_scenario("parked").sensors.engine_vibration
+    assert [m.freq_hz for m in idle.modes] == [12.83, 25.67]
+    path = tmp_path / "s.toml"
+    path.write_text('name = "t"\naircraft = "c172p"\nmanoeuvre = "parked"\nlat_deg = 45.0\n'
+                    f'duration_s = 10.0\n[sensors.engine_vibration]\n{key} = {value}\n')
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert field in str(info.value)

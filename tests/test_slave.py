@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from aircraft_scenarios.spec import Flexure, Vibration
+from aircraft_scenarios.spec import EngineVibration, Flexure, Vibration, VibrationMode
 from sinsalign import earth
-from sinsalign.rotations import ARCMIN, dcm_to_rotvec, rotvec_to_dcm
+from sinsalign.rotations import ARCMIN, ARCSEC, dcm_to_rotvec, rotvec_to_dcm
 from sinsalign.strapdown import nav_to_inertial
 from testbed import slave as sl
-from testbed.flexure import BETA_PER_TAU, FlexureMotion, flexure_motion
+from testbed.flexure import BETA_PER_TAU, FlexureMotion, airframe_vibration, flexure_motion
 from testbed.fly import cg_truth_from_frame, synthetic_flight
 
 QUIET = Vibration(modes=(), broadband_accel_rms_mps2=0.0)
@@ -166,3 +166,66 @@ def test_relative_attitude_has_the_configured_flexure_statistics():
         beta = BETA_PER_TAU / tau[i]
         np.testing.assert_allclose(np.std(np.diff(rel[:, i])) / dt, beta * sigma[i] * ARCMIN,
                                    rtol=0.2)
+
+
+ENGINE = EngineVibration(modes=(VibrationMode(freq_hz=12.8, accel_amplitude_mps2=0.3,
+                                              angular_amplitude_arcsec=30.0),),
+                         broadband_accel_rms_mps2=0.1, broadband_gyro_rms_dps=0.01)
+
+
+def _vibrated(duration_s=1.0, rate_hz=2000.0, engine=ENGINE):
+    df = synthetic_flight(duration_s=duration_s, rate_hz=rate_hz)
+    nav, omega, _ = cg_truth_from_frame(df)
+    vib = airframe_vibration(nav.t, engine, np.random.default_rng(7))
+    return nav, omega, vib, *sl.vibrated_truth(nav, omega, vib)
+
+
+def test_vibrated_truth_is_the_rigid_truth_rotated_and_displaced():
+    nav, omega, vib, nv, wv = _vibrated()
+    # C_be' = C_be exp([alpha x]); r_e' = r_e + C_be d (ECEF, exactly)
+    rel = dcm_to_rotvec(np.swapaxes(_C_be(nav), -1, -2) @ _C_be(nv))
+    np.testing.assert_allclose(rel, vib.alpha, rtol=0, atol=1e-13)
+    d_e = np.einsum("kij,kj->ki", _C_be(nav), vib.d)
+    np.testing.assert_allclose(_r_e(nv) - _r_e(nav), d_e, rtol=0, atol=1e-8)
+    assert np.abs(vib.alpha).max() > 20 * ARCSEC and np.abs(vib.d).max() > 3e-5
+
+
+def test_vibrated_velocity_and_rates_are_exact_derivatives():
+    """Central differences of the inertial position and attitude at 2 kHz: velocity and body
+    rate agree to the differences' O(h^2) error (vibration velocity ~4 mm/s, rate ~3 mrad/s:
+    relative error (h w)^2 / 6 < 0.2 % up to 30 Hz)."""
+    nav, omega, vib, nv, wv = _vibrated()
+    tau, r, v, C = nav_to_inertial(nv)
+    h = tau[1] - tau[0]
+    np.testing.assert_allclose((r[2:] - r[:-2]) / (2 * h), v[1:-1], rtol=0, atol=1e-5)
+    w_fd = dcm_to_rotvec(np.swapaxes(C[:-2], -1, -2) @ C[2:]) / (2 * h)
+    vib_rate = np.abs(wv - omega).max()                     # the vibration's own rate
+    assert vib_rate > 1e-3
+    np.testing.assert_allclose(w_fd, wv[1:-1], rtol=0, atol=0.02 * vib_rate)
+    # without vibration, the rigid truth comes back
+    quiet = EngineVibration()
+    nav0, omega0, vib0, nv0, wv0 = _vibrated(engine=quiet)
+    np.testing.assert_array_equal(wv0, omega0)
+    np.testing.assert_allclose(nv0.C_bn, nav0.C_bn, rtol=0, atol=1e-15)
+
+
+def test_slave_on_the_vibrating_master_inherits_its_vibration():
+    r = np.array([5.0, 0.3, 0.1])
+    df = synthetic_flight(duration_s=10.0, rate_hz=100.0)
+    nav, omega, n_g = cg_truth_from_frame(df)
+    tf = sl.fine_times(nav.t, 3)
+    flex = flexure_motion(tf, nav.t, n_g, r, Flexure(), Vibration(), np.random.default_rng(1),
+                          np.random.default_rng(2))
+    vib = airframe_vibration(tf, ENGINE, np.random.default_rng(3))
+    mu = np.array([10.0, 20.0, 30.0]) * ARCMIN
+    s = sl.slave_truth(nav, omega, r, mu, flex, 3, airframe=vib)
+    m, _ = sl.vibrated_truth(nav, omega, vib.every(3))
+    nodes = slice(None, None, 3)
+    rel = dcm_to_rotvec(np.swapaxes(_C_be(m), -1, -2) @ _C_be(s)[nodes])
+    np.testing.assert_allclose(rel, mu + flex.theta[nodes], rtol=0, atol=1e-12)
+    d_e = np.einsum("kij,kj->ki", _C_be(m), r + flex.d[nodes])
+    np.testing.assert_allclose(_r_e(s)[nodes] - _r_e(m), d_e, rtol=0, atol=1e-7)
+    with pytest.raises(ValueError, match="airframe"):
+        sl.slave_truth(nav, omega, r, mu, flex, 3, airframe=vib.every(3))
+    with pytest.raises(ValueError, match="vib"):
+        sl.vibrated_truth(nav, omega, vib)

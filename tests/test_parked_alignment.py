@@ -1,0 +1,85 @@
+"""Static alignment on the parked JSBSim record, with the engine vibration on the master.
+
+The c172p is parked 300 s with its engine at idle (built-in ``parked``: 1P 12.8 Hz and 2P
+25.7 Hz airframe vibration, 0.05 / 0.1 m/s^2, 1" / 2", 0.02 m/s^2 broadband). The master
+IMU record of the ``fly`` run directory is aligned as ``sins-testbed align
+RUN/imu_master.parquet --lat-deg 45 --lon-deg 10 --h-m <master height> --method kf`` does
+(:func:`testbed.align.run_align`), and the attitude at the last sample is compared with the
+last row of ``truth_master.parquet``.
+
+Measured (seed 0, navigation grade): phi = [-0.204, -0.071, -2.67]' against sigma
+[0.173, 0.173, 3.51]' (-1.2, -0.4, -0.8 sigma); without the engine vibration
+[-0.097, 0.033, -2.82]'. The filter's velocity-measurement noise does not know the
+vibration (about 0.7 mm/s rms per axis of truth velocity against sigma_z = 3 um/s): its
+mean NIS is ~4000 instead of 3, yet the end attitude is bias-limited and stays honest.
+``AlignmentPriors.from_grade(..., sway_velocity_mps=1e-3)`` brings the NIS to 1.4 and the
+error back to the quiet run's [-0.093, 0.041, -2.65]' (the align command has no option for
+it yet).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from aircraft_scenarios import apply_overrides, load_scenario
+from sinsalign.rotations import ARCMIN, ARCSEC, dcm_to_rotvec, euler_to_dcm
+from testbed.align import run_align
+from testbed.fly import run_tables, synthesize_run
+
+pytestmark = pytest.mark.slow
+
+DURATION = ["duration_s=300"]
+SEEDS = range(1, 6)
+
+
+def _phi_arcmin(summary, truth_row):
+    """Misalignment [E, N, U] of the aligned attitude against the truth, arcmin."""
+    C = euler_to_dcm(*np.radians([truth_row.pitch_deg, truth_row.roll_deg,
+                                  truth_row.yaw_deg]))
+    C_hat = euler_to_dcm(*np.radians([summary["pitch_deg"], summary["roll_deg"],
+                                      summary["yaw_deg"]]))
+    return dcm_to_rotvec(C @ C_hat.T) / ARCMIN
+
+
+def _align(run_dir, spec, truth):
+    return run_align(run_dir / "imu_master.parquet", spec.lat_deg, "kf", run_dir / "align",
+                     lon_deg=spec.lon_deg, h_m=float(truth["h_m"].iloc[0]))
+
+
+def _inside_3sigma(phi, summary):
+    sigma = np.asarray(summary["sigma_phi_arcmin"])
+    assert np.all(np.abs(phi) <= 3.0 * sigma), (phi, sigma)
+
+
+@pytest.fixture(scope="module")
+def parked():
+    from testbed.flight import fly_truth
+    spec = apply_overrides(load_scenario("parked"), DURATION)
+    return spec, fly_truth(spec)
+
+
+def test_kf_alignment_of_the_fly_run_directory_is_honest(tmp_path):
+    from testbed.fly import run_fly
+    spec = apply_overrides(load_scenario("parked"), DURATION)
+    run_fly(spec, tmp_path / "run")
+    truth = pd.read_parquet(tmp_path / "run" / "truth_master.parquet")
+    alpha = truth[["alpha_vib_x_rad", "alpha_vib_y_rad", "alpha_vib_z_rad"]].to_numpy()
+    assert 2.5 * ARCSEC < np.abs(alpha).max() <= 3.0 * ARCSEC   # the idle modes: 1" + 2"
+    summary = _align(tmp_path / "run", spec, truth)
+    _inside_3sigma(_phi_arcmin(summary, truth.iloc[-1]), summary)
+
+
+def test_kf_alignment_is_honest_over_sensor_seeds(tmp_path, parked):
+    """Same flight, other IMU errors and vibration phases: every axis inside 3 sigma."""
+    spec0, flight = parked
+    for seed in SEEDS:
+        spec = apply_overrides(spec0, [f"sensors.seed={seed}"])
+        tables = run_tables(synthesize_run(spec, flight))
+        run_dir = tmp_path / f"seed{seed}"
+        run_dir.mkdir()
+        tables["imu_master"].to_parquet(run_dir / "imu_master.parquet", index=False)
+        truth = tables["truth_master"]
+        summary = _align(run_dir, spec, truth)
+        _inside_3sigma(_phi_arcmin(summary, truth.iloc[-1]), summary)
