@@ -85,6 +85,7 @@ window's samples, :func:`mean_gm2_rate_var`).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -139,6 +140,14 @@ class MatchNoise(NamedTuple):
     flex_sigma_rad, flex_beta : ndarray, shape (3,)
         Stationary std [rad] and damping rate [1/s] of the flexure treated as noise
         (zeros when it is modelled as states or absent): the displacement's statistics.
+    state_flex_sigma_rad, state_flex_beta : ndarray, shape (3,)
+        The same of the flexure modelled as states (zeros otherwise): the acceleration
+        rows' link to theta, theta_dot (:func:`gm2_accel_projection`).
+    vibration : Vibration, optional
+        The slave's own vibration relative to the master (wing modes, broadband).
+    master_vibration : Vibration, optional
+        Airframe vibration shared rigidly by both IMUs (only its effect on the sampled
+        lever-arm term of the specific-force reference is left).
     """
 
     sigma_pos_m: float
@@ -153,6 +162,10 @@ class MatchNoise(NamedTuple):
     master_arw: float = 0.0
     flex_sigma_rad: np.ndarray = np.zeros(3)
     flex_beta: np.ndarray = np.zeros(3)
+    state_flex_sigma_rad: np.ndarray = np.zeros(3)
+    state_flex_beta: np.ndarray = np.zeros(3)
+    vibration: Vibration | None = None
+    master_vibration: Vibration | None = None
 
 
 class SegmentData(NamedTuple):
@@ -300,6 +313,25 @@ def mean_gm2_rate_var(sigma, beta, n, dt):
     return np.einsum("ml,mli->mi", weight, R) / n[:, None] ** 2
 
 
+def _window_spacing(seg, w0, w1):
+    """Number of samples (m,) and mean sample spacing (m,) [s] of each window."""
+    n = w1 - w0
+    return n, _sum_increments(seg.dt, w0, w1) / n
+
+
+def _vib_sample_var(seg, w0, w1, vibration, what):
+    """Window-mean (of samples) variance (m,) of the vibration's angle or velocity."""
+    if vibration is None:
+        return np.zeros(len(w1))
+    n, dt = _window_spacing(seg, w0, w1)
+    return getattr(vibration, what)(n, dt)
+
+
+def _vib_increment_var(T, vibration, what):
+    """Window-mean (of increments over T) variance (m,) of the vibration's rate or accel."""
+    return np.zeros(len(T)) if vibration is None else getattr(vibration, what)(T)
+
+
 def _sandwich(G, var):
     """``G diag(var) G^T`` for G (m, p, 3) and var (3,) or (m, 3)."""
     var = np.asarray(var)
@@ -331,11 +363,11 @@ def velocity(seg, w0, w1, noise):
     """Velocity matching with lever-arm compensation: ``z = dv + C_mn (omega x d + d_dot)``."""
     z = _mean_samples(seg.v_n - seg.v_ref, w0, w1)
     _, G, G_dot = _displacement(seg, w0, w1)
-    n = w1 - w0
-    dt = _sum_increments(seg.dt, w0, w1) / n
+    n, dt = _window_spacing(seg, w0, w1)
     rate_var = mean_gm2_rate_var(noise.flex_sigma_rad, noise.flex_beta, n, dt)
-    R = (_eye(len(z), 3) * noise.sigma_v_mps**2 + _sandwich(G_dot, rate_var)
-         + _sandwich(G, noise.flex_sigma_rad**2))
+    vib = _vib_sample_var(seg, w0, w1, noise.vibration, "velocity_var")
+    R = (_eye(len(z), 3) * (noise.sigma_v_mps**2 + vib)[:, None, None]
+         + _sandwich(G_dot, rate_var) + _sandwich(G, noise.flex_sigma_rad**2))
     return Measurement(z, {"dv": _eye(len(z), 3), "theta": G, "theta_dot": G_dot}, R,
                        _sample_lag(seg, w0, w1))
 
@@ -346,7 +378,9 @@ def attitude_matrix(seg, w0, w1, noise):
     z = _mean_samples(dcm_to_rotvec(np.swapaxes(C_ref, -1, -2) @ seg.C_sn), w0, w1)
     H_phi = -_mean_samples(np.swapaxes(C_ref, -1, -2), w0, w1)
     m = len(z)
-    R = _eye(m, 3) * noise.sigma_att_rad**2 + noise.flex_var_rad2[:, None] * np.eye(3)
+    vib = _vib_sample_var(seg, w0, w1, noise.vibration, "angle_var")
+    R = (_eye(m, 3) * (noise.sigma_att_rad**2 + vib)[:, None, None]
+         + noise.flex_var_rad2[:, None] * np.eye(3))
     return Measurement(z, {"phi": H_phi, "a": _eye(m, 3)}, R, _sample_lag(seg, w0, w1))
 
 
@@ -386,7 +420,10 @@ def attitude(seg, w0, w1, noise):
     # Isotropic master attitude noise and body-axis flexure noise, mapped to Euler angles.
     Rs = (noise.sigma_att_rad**2 * Minv @ np.swapaxes(Minv, -1, -2)
           + (A * noise.flex_var_rad2) @ np.swapaxes(A, -1, -2))
-    return Measurement(z, {"phi": H_phi, "a": H_a}, Rs[w1], _sample_lag(seg, w0, w1))
+    # The vibration angle is isotropic, so C_ref drops out: M^-1 M^-T var.
+    vib = _vib_sample_var(seg, w0, w1, noise.vibration, "angle_var")
+    R = Rs[w1] + vib[:, None, None] * (Minv @ np.swapaxes(Minv, -1, -2))[w1]
+    return Measurement(z, {"phi": H_phi, "a": H_a}, R, _sample_lag(seg, w0, w1))
 
 
 def _window_increment_noise(seg, w0, w1, white, extra_var):
@@ -416,7 +453,8 @@ def angular_rate(seg, w0, w1, noise):
     w_m = _sum_increments(seg.dtheta_m, w0, w1) @ C_ms.T / T[:, None]
     w_s = _sum_increments(seg.dtheta_s, w0, w1) / T[:, None]
     z = w_s - w_m
-    R = R + noise.flex_rate_var * np.eye(3) + _flex_angle_noise(w_m, noise.flex_var_rad2)
+    R = (R + noise.flex_rate_var * np.eye(3) + _flex_angle_noise(w_m, noise.flex_var_rad2)
+         + _vibration_noise(seg, w0, w1, noise.vibration, w_m, T, "rate_var"))
     m = len(z)
     blocks = {"a": skew(w_m), "theta_dot": _eye(m, 3), "eps": _eye(m, 3),
               "kg": scale_block(w_s)}
@@ -459,10 +497,228 @@ def acceleration(seg, w0, w1, noise):
     f = dv_lev @ C_ms.T / T[:, None]
     f_s = _sum_increments(seg.dv_s, w0, w1) / T[:, None]
     z = f_s - f
-    R = (R + _flex_angle_noise(f, noise.flex_var_rad2)
-         + C_ms @ _lever_arm_rate_noise(seg, w0, w1, noise.master_arw) @ C_ms.T)
-    blocks = {"a": skew(f), "nabla": _eye(len(z), 3), "ka": scale_block(f_s)}
+    flex_blocks, R_flex = _flexure_acceleration(seg, w0, w1, noise, T)
+    R = (R + _flex_angle_noise(f, noise.flex_var_rad2) + R_flex
+         + C_ms @ _lever_arm_rate_noise(seg, w0, w1, noise.master_arw) @ C_ms.T
+         + _vibration_noise(seg, w0, w1, noise.vibration, f, T, "accel_var")
+         + C_ms @ _master_vibration_noise(seg, w0, w1, noise.master_vibration, T) @ C_ms.T)
+    blocks = {"a": skew(f), "nabla": _eye(len(z), 3), "ka": scale_block(f_s), **flex_blocks}
     return Measurement(z, blocks, R, _increment_lag(seg, w0, w1))
+
+
+def _vibration_noise(seg, w0, w1, vibration, u, T, what):
+    """R (m, 3, 3) of the slave's vibration in rate / specific-force rows.
+
+    The rate (``what="rate_var"``) or acceleration (``"accel_var"``) averaged over the
+    window, plus the vibration angle's ``[u x] theta_vib`` (u the reference rate or
+    specific force), both isotropic.
+    """
+    direct = _vib_increment_var(T, vibration, what)
+    angle = _vib_sample_var(seg, w0, w1, vibration, "angle_var")
+    S = skew(u)
+    return (direct[:, None, None] * np.eye(3)
+            + angle[:, None, None] * (S @ np.swapaxes(S, -1, -2)))
+
+
+def _master_vibration_noise(seg, w0, w1, vibration, T):
+    """Covariance (m, 3, 3), master axes, of the sampled ``(omega_end - omega_start) x r / T``
+    under the airframe vibration (:meth:`Vibration.lever_arm_rate_diff_var`)."""
+    if vibration is None:
+        return np.zeros((len(T), 3, 3))
+    _, dt = _window_spacing(seg, w0, w1)
+    var = vibration.lever_arm_rate_diff_var(T, dt) / T**2
+    r = seg.lever_arm
+    return var[:, None, None] * (r @ r * np.eye(3) - np.outer(r, r))
+
+
+def _flexure_acceleration(seg, w0, w1, noise, T):
+    """Blocks and R of the flexure displacement's acceleration in specific-force rows.
+
+    The slave at ``r + d``, ``d = k (theta x r) = G theta``, feels the extra specific force
+    ``d_ddot + 2 omega x d_dot`` (``omega x (omega x d)``, ``omega_dot x d``: under 1 %);
+    averaged over the window, ``d_ddot`` gives ``G (theta_dot(e) - theta_dot(s)) / T``
+    (:func:`gm2_rate_increment_var`) and the Coriolis term ``2 [omega x] G`` times the
+    window-mean rate (:func:`mean_gm2_rate_var`; the two are uncorrelated by time
+    symmetry). Flexure as noise puts both in R; as states, ``d_ddot`` is regressed on
+    theta, theta_dot at the epoch (``*_epoch`` blocks, :func:`gm2_accel_projection`) with
+    the rest in R, and the Coriolis term is a ``theta_dot`` block.
+    """
+    C_ms = seg.C_sm_hat.T
+    CG = C_ms @ (-seg.span_factor * skew(seg.lever_arm))
+    n, dt = _window_spacing(seg, w0, w1)
+    Gc = 2.0 * C_ms @ skew(_mean_samples(seg.omega_m, w0, w1)) @ (C_ms.T @ CG)
+    R = (_sandwich(np.broadcast_to(CG, (len(T), 3, 3)),
+                   gm2_rate_increment_var(noise.flex_sigma_rad, noise.flex_beta, T))
+         + _sandwich(Gc, mean_gm2_rate_var(noise.flex_sigma_rad, noise.flex_beta, n, dt)))
+    a_th, a_rate, var_nu = gm2_accel_projection(noise.state_flex_sigma_rad,
+                                                noise.state_flex_beta, T)
+    blocks = {"theta_epoch": CG * a_th[:, None, :], "theta_dot_epoch": CG * a_rate[:, None, :],
+              "theta_dot": Gc}
+    return blocks, R + _sandwich(np.broadcast_to(CG, (len(T), 3, 3)), var_nu)
+
+
+
+# --- flexure acceleration and vibration in the specific-force / rate rows ---------------
+
+def gm2_rate_increment_var(sigma, beta, T):
+    """Variance of ``(theta_dot(t) - theta_dot(t - T)) / T``, the window mean of theta_ddot.
+
+    ``2 (R(0) - R(T)) / T^2`` with the rate's autocovariance
+    ``R(l) = sigma^2 beta^2 exp(-beta l) (1 - beta l)``; ``-> 4 beta^3 sigma^2 / T``
+    (theta_ddot's white part) for ``beta T << 1``.
+
+    Parameters
+    ----------
+    sigma, beta : ndarray, shape (3,)
+    T : ndarray, shape (m,)
+        Window lengths [s].
+
+    Returns
+    -------
+    ndarray, shape (m, 3)
+    """
+    x = beta * np.asarray(T)[:, None]
+    return 2.0 * (sigma * beta) ** 2 * (1.0 - np.exp(-x) * (1.0 - x)) / np.asarray(T)[:, None] ** 2
+
+
+def gm2_accel_projection(sigma, beta, T):
+    """theta_ddot's window mean ``y`` regressed on the state at the window's end.
+
+    Stationary covariances: ``E[y theta(e)] = -sigma^2 beta^2 exp(-beta T)``,
+    ``E[y theta_dot(e)] = sigma^2 beta^2 (1 - exp(-beta T)(1 - beta T)) / T``, so
+    ``y = A_theta theta(e) + A_rate theta_dot(e) + nu`` with ``nu`` uncorrelated with the
+    state. (The rate gain tends to ``+2 beta``, not the forward model's ``-2 beta``:
+    conditioned on the window's end, a high rate means it has just risen.)
+
+    Returns
+    -------
+    A_theta, A_rate, var_nu : ndarray, shape (m, 3)
+    """
+    T = np.asarray(T)[:, None]
+    x = beta * T
+    a_th = -beta**2 * np.exp(-x)
+    a_rate = (1.0 - np.exp(-x) * (1.0 - x)) / T
+    var_nu = (gm2_rate_increment_var(sigma, beta, T[:, 0])
+              - sigma**2 * a_th**2 - (sigma * beta * a_rate) ** 2)
+    return a_th, a_rate, np.maximum(var_nu, 0.0)
+
+
+class VibrationMode(NamedTuple):
+    """A sinusoidal vibration mode, on each axis with its own random phase.
+
+    Attributes
+    ----------
+    freq_hz : float
+    accel_amplitude_mps2 : float
+        Amplitude of the linear acceleration [m/s^2].
+    angular_amplitude_rad : float
+        Amplitude of the angle [rad] (rate amplitude ``2 pi f`` times this).
+    """
+
+    freq_hz: float
+    accel_amplitude_mps2: float = 0.0
+    angular_amplitude_rad: float = 0.0
+
+
+#: Quadrature points over a broadband vibration band.
+_BAND_POINTS = 2001
+
+
+@dataclass(frozen=True)
+class Vibration:
+    """Vibration statistics for the filter's R (per axis, the same on every axis).
+
+    The slave's own (wing) vibration is a relative motion the reference does not know; the
+    master's airframe vibration, shared rigidly by both IMUs, cancels except through the
+    sampled lever-arm term ``(omega_end - omega_start) x r`` (see
+    :meth:`lever_arm_rate_diff_var`). A sinusoid of amplitude A at f averaged over a window
+    T keeps ``A sinc(f T)`` of its amplitude, a variance ``A^2 sinc^2(f T) / 2`` over the
+    random phase (a mean of n samples spaced dt: the Dirichlet kernel
+    ``sin(n pi f dt) / (n sin(pi f dt))``, 1 for a single sample); broadband vibration is
+    taken as uniform in frequency over ``band_hz`` (the testbed's random-phase multisine).
+
+    Attributes
+    ----------
+    modes : tuple of VibrationMode
+    broadband_accel_rms_mps2 : float
+        RMS per axis of the broadband acceleration [m/s^2].
+    broadband_rate_rms_rad_s : float
+        RMS per axis of the broadband angular rate [rad/s].
+    band_hz : tuple of float
+        Band of the broadband vibration [Hz].
+    """
+
+    modes: tuple = ()
+    broadband_accel_rms_mps2: float = 0.0
+    broadband_rate_rms_rad_s: float = 0.0
+    band_hz: tuple = (5.0, 30.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "modes", tuple(self.modes))
+        values = [self.broadband_accel_rms_mps2, self.broadband_rate_rms_rad_s, *self.band_hz]
+        values += [v for m in self.modes for v in m]
+        if not np.all(np.isfinite(values)) or np.any(np.asarray(values) < 0):
+            raise ValueError("Vibration: amplitudes, RMS and frequencies must be finite, >= 0")
+        if any(m.freq_hz <= 0 for m in self.modes) or not 0 < self.band_hz[0] < self.band_hz[1]:
+            raise ValueError("Vibration: frequencies must be > 0 and band_hz = (lo, hi), lo < hi")
+
+    def _sum(self, gain, mode_amp, bb_rms):
+        """sum_modes amp^2 / 2 gain(f) + rms^2 mean_band gain(f), gain (m, k) of f (k,)."""
+        f = np.array([m.freq_hz for m in self.modes])
+        a = np.array([mode_amp(m) for m in self.modes])
+        out = 0.5 * gain(f) @ a**2 if len(f) else 0.0
+        if bb_rms > 0:
+            fb = np.linspace(*self.band_hz, _BAND_POINTS)
+            out = out + bb_rms**2 * np.trapezoid(gain(fb), fb, axis=-1) / np.ptp(fb)
+        return out
+
+    def accel_var(self, T):
+        """Variance of the window mean (length T (m,)) of the linear acceleration, (m,)."""
+        return self._sum(lambda f: np.sinc(np.outer(T, f)) ** 2,
+                         lambda m: m.accel_amplitude_mps2, self.broadband_accel_rms_mps2)
+
+    def rate_var(self, T):
+        """Variance of the window mean of the angular rate [rad^2/s^2], (m,)."""
+        return self._sum(lambda f: np.sinc(np.outer(T, f)) ** 2,
+                         lambda m: 2 * np.pi * m.freq_hz * m.angular_amplitude_rad,
+                         self.broadband_rate_rms_rad_s)
+
+    def angle_var(self, n, dt):
+        """Variance of the mean of n samples spaced dt of the angle [rad^2], (m,)."""
+        modes = self._sum(lambda f: _dirichlet(n, dt, f) ** 2,
+                          lambda m: m.angular_amplitude_rad, 0.0)
+        # Broadband: angle amplitude = rate amplitude / (2 pi f).
+        return modes + self._sum(lambda f: (_dirichlet(n, dt, f) / (2 * np.pi * f)) ** 2,
+                                 lambda m: 0.0, self.broadband_rate_rms_rad_s)
+
+    def velocity_var(self, n, dt):
+        """Variance of the mean of n samples spaced dt of the vibration velocity, (m,)."""
+        return self._sum(lambda f: (_dirichlet(n, dt, f) / (2 * np.pi * f)) ** 2,
+                         lambda m: m.accel_amplitude_mps2, self.broadband_accel_rms_mps2)
+
+    def lever_arm_rate_diff_var(self, T, dt):
+        """Variance of the error of ``omega_end - omega_start`` from sampled rates [rad^2/s^2].
+
+        The sample rates interpolate interval means with the stencil
+        ``(-1, 7, 7, -1) / 12``, whose gain on a sinusoid at f is
+        ``h(f) = sinc(f dt) (7 cos(pi f dt) - cos(3 pi f dt)) / 6``; the error sinusoid
+        ``(h - 1) W`` (W the rate amplitude) differenced over T has the variance
+        ``(h - 1)^2 W^2 (1 - cos(2 pi f T))``.
+        """
+        def g(f):
+            x = f * dt
+            h = np.sinc(x) * (7.0 * np.cos(np.pi * x) - np.cos(3.0 * np.pi * x)) / 6.0
+            return 2.0 * (h - 1.0) ** 2 * (1.0 - np.cos(2 * np.pi * np.outer(T, f)))
+        return self._sum(g, lambda m: 2 * np.pi * m.freq_hz * m.angular_amplitude_rad,
+                         self.broadband_rate_rms_rad_s)
+
+
+def _dirichlet(n, dt, f):
+    """Gain (m, k) of the mean of n (m,) samples spaced dt (m,) on a sinusoid at f (k,)."""
+    x = np.pi * np.outer(dt, f)
+    n = np.asarray(n, dtype=float)[:, None]
+    s = np.sin(x)
+    return np.where(np.abs(s) > 1e-12, np.sin(n * x) / (n * np.where(s == 0, 1.0, s)), 1.0)
 
 
 MODELS = {"position": position, "velocity": velocity, "angular-rate": angular_rate,

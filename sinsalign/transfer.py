@@ -726,8 +726,9 @@ def _displacement_P0(P, layout, flexure, C, geometry):
         P[THETA, DV], P[THETA_DOT, DV] = P[DV, THETA].T, P[DV, THETA_DOT].T
 
 
-def _noise(priors, flexure, model, T):
+def _noise(priors, flexure, model, T, vibration=None, master_vibration=None):
     as_noise = flexure is not None and model != "flexure"
+    as_states = model == "flexure"
     zero = np.zeros(3)
     return matching.MatchNoise(
         sigma_pos_m=priors.sigma_pos_master_m, sigma_v_mps=priors.sigma_v_master,
@@ -739,7 +740,10 @@ def _noise(priors, flexure, model, T):
         flex_rate_var=flexure.rate_var if as_noise else zero,
         master_arw=priors.master_arw,
         flex_sigma_rad=flexure.sigma_rad if as_noise else zero,
-        flex_beta=flexure.beta if as_noise else zero)
+        flex_beta=flexure.beta if as_noise else zero,
+        state_flex_sigma_rad=flexure.sigma_rad if as_states else zero,
+        state_flex_beta=flexure.beta if as_states else zero,
+        vibration=vibration, master_vibration=master_vibration)
 
 
 def _group_columns(layout):
@@ -749,6 +753,7 @@ def _group_columns(layout):
         cols["a"] = [MU, THETA] if layout.has_flex else [MU]
     if layout.has_flex:
         cols["theta"], cols["theta_dot"] = [THETA], [THETA_DOT]
+        cols["theta_epoch"], cols["theta_dot_epoch"] = [THETA], [THETA_DOT]
     if layout.scale:
         cols["kg"], cols["ka"] = [layout.KG], [layout.KA]
     return cols
@@ -761,12 +766,14 @@ def _assemble(measurements, layout, F, C_sm_hat):
     ``da`` of ``C_sm = C_sm_hat exp([da x])``; the states ``d_mu`` (and theta)
     are master-axis (left) perturbations, ``C_sm = exp([(d_mu + theta) x]) C_sm_hat``,
     so ``da = C_ms_hat (d_mu + theta)``. Blocks of states the layout does not carry
-    are dropped.
+    are dropped. Groups named ``*_epoch`` refer to the state at the filter epoch itself
+    and skip the lag correction.
     """
     C_ms = C_sm_hat.T
     z = np.concatenate([mm.z for mm in measurements], axis=1)
     m, p = z.shape
     H = np.zeros((m, p, layout.n))
+    H_epoch = np.zeros((m, p, layout.n))
     R = np.zeros((m, p, p))
     lag = np.zeros((m, p))
     columns = _group_columns(layout)
@@ -777,12 +784,13 @@ def _assemble(measurements, layout, F, C_sm_hat):
         for group, block in mm.blocks.items():
             if group == "a":
                 block = block @ C_ms
+            target = H_epoch if group.endswith("_epoch") else H
             for cols in columns.get(group, ()):
-                H[:, rows, cols] += block
+                target[:, rows, cols] += block
         R[:, rows, rows] = mm.R
         lag[:, rows] = mm.lag[:, None]
         row += k
-    H = H - lag[:, :, None] * (H @ F)
+    H = H - lag[:, :, None] * (H @ F) + H_epoch
     return z, H, R
 
 
@@ -936,7 +944,8 @@ def _layout(model, sensor_errors, priors):
 
 def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, priors, *,
                    model="mu", flexure=None, filter_period_s=0.1, measurement="average",
-                   segment_s=5.0, gravity="j2", truth=None, sensor_errors="auto"):
+                   segment_s=5.0, gravity="j2", truth=None, sensor_errors="auto",
+                   vibration=None, master_vibration=None):
     """Transfer alignment of a slave SINS to a master INS.
 
     Parameters
@@ -977,6 +986,14 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
         sets them): without them the filter is over-confident whenever the slave
         rotates fast (under 1.1 rad/s wing rock a 20 arcsec gyro non-orthogonality
         looks like a mounting misalignment).
+    vibration : sinsalign.matching.Vibration, optional
+        The slave's vibration relative to the master (e.g. wing modes): its window-mean
+        acceleration, rate, angle and velocity go into the R of the specific-force,
+        rate, attitude and velocity rows. None: no vibration (the previous behaviour).
+    master_vibration : sinsalign.matching.Vibration, optional
+        Airframe vibration shared by both IMUs (e.g. the engine's at the master): it
+        cancels except through the sampled lever-arm term of specific-force matching,
+        whose error goes into R.
 
     Returns
     -------
@@ -987,6 +1004,9 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
         filter_period_s, measurement)
     if not isinstance(priors, TransferPriors):
         raise ValueError("priors must be a TransferPriors")
+    for name, v in (("vibration", vibration), ("master_vibration", master_vibration)):
+        if v is not None and not isinstance(v, matching.Vibration):
+            raise ValueError(f"{name} must be a sinsalign.matching.Vibration or None")
     if not (np.isfinite(segment_s) and segment_s >= n_per * dt_imu):
         raise ValueError("segment_s must be >= the filter period")
     ts = np.concatenate([[slave_imu.t0], slave_imu.t])
@@ -997,7 +1017,8 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     layout = _layout(model, sensor_errors, priors)
     T_filter = n_per * dt_imu
     ctx = _Context(layout, _GQG(priors, layout, flexure),
-                   _noise(priors, flexure, model, T_filter), components,
+                   _noise(priors, flexure, model, T_filter, vibration, master_vibration),
+                   components,
                    measurement == "sample", gravity, r, flexure)
     P = _P0(priors, layout, flexure, ref[4][0], (ref[0][0], ref[2][0]), (omega_m[0], r))
     sigma0 = np.sqrt(np.diag(P))

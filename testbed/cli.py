@@ -108,10 +108,15 @@ def _cmd_transfer(args):
     if args.flexure != "none" and inputs.flexure is None and args.run_dir is None:
         raise InputError(f"--flexure {args.flexure} needs the flexure statistics: give "
                          "--flexure-sigma-arcmin and --flexure-tau-s, or --flexure none")
+    if args.vibration_accel_rms_mps2 is not None or args.vibration_rate_rms_dps is not None:
+        inputs.vibration = tr.broadband_vibration(args.vibration_accel_rms_mps2 or 0.0,
+                                                  args.vibration_rate_rms_dps or 0.0)
     result = tr.run_transfer(inputs, args.scheme, args.filter_period_s,
                              flexure_handling=args.flexure, measurement=args.measurement)
     options = {"scheme": args.scheme, "filter_period_s": args.filter_period_s,
-               "flexure": args.flexure, "measurement": args.measurement}
+               "flexure": args.flexure, "measurement": args.measurement,
+               "vibration_accel_rms_mps2": args.vibration_accel_rms_mps2,
+               "vibration_rate_rms_dps": args.vibration_rate_rms_dps}
     summary = tr.write_transfer(result, inputs, args.out, options)
     keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin")
     print(json.dumps({k: summary[k] for k in keys if k in summary}))
@@ -217,6 +222,11 @@ def build_parser():
                    help="flexure correlation time per axis [s]")
     s.add_argument("--measurement", choices=("average", "sample"), default="average",
                    help="measurements averaged over the filter period or sampled")
+    s.add_argument("--vibration-accel-rms-mps2", type=float, default=None,
+                   help="the slave's broadband vibration, acceleration RMS per axis [m/s^2] "
+                        "(5-30 Hz; replaces the run's vibration)")
+    s.add_argument("--vibration-rate-rms-dps", type=float, default=None,
+                   help="the slave's broadband vibration, angular-rate RMS per axis [deg/s]")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_transfer)
 

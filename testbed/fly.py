@@ -125,23 +125,29 @@ def cg_truth_from_frame(df):
     Parameters
     ----------
     df : pandas.DataFrame
-        Needs the trajectory columns (DESIGN.md), ``omega_ib_{x,y,z}_radps`` and
-        ``load_factor_g``.
+        Needs the trajectory columns (DESIGN.md) and ``load_factor_g``.
 
     Returns
     -------
     nav : NavSolution
     omega_ib_b : ndarray, shape (n, 3)
+        Body rates at the samples, from the attitude history
+        (:func:`omega_ib_from_attitude`), not the table's ``omega_ib`` columns:
+        JSBSim turns its attitude over each step with the rate logged at the step's
+        start (see :mod:`testbed.flight`), so the logged rate is half a step ahead of
+        the attitude. The lever-arm velocity and acceleration of every offset point
+        must follow the attitude (with the logged rates, acceleration matching under
+        wing rock was off by 2 arcmin on error-free data).
     load_factor_g : ndarray, shape (n,)
     """
-    need = list(NAV_COLUMNS) + list(_OMEGA_COLUMNS) + ["load_factor_g"]
+    need = list(NAV_COLUMNS) + ["load_factor_g"]
     missing = [c for c in need if c not in df.columns]
     if missing:
         raise ValueError(f"flight table: missing column(s) {', '.join(missing)}")
     if len(df) < 3:
         raise ValueError("flight table: need at least 3 rows")
-    return (NavSolution.from_frame(df), df[list(_OMEGA_COLUMNS)].to_numpy(dtype=float),
-            df["load_factor_g"].to_numpy(dtype=float))
+    nav = NavSolution.from_frame(df)
+    return nav, omega_ib_from_attitude(nav), df["load_factor_g"].to_numpy(dtype=float)
 
 
 def slave_rate_factor(spec):

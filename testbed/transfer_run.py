@@ -22,11 +22,12 @@ import pandas as pd
 
 from sinsalign import matching
 from sinsalign.io import ImuRecord, InputError, read_imu, read_nav, read_table, write_table
-from sinsalign.rotations import ARCMIN
+from sinsalign.rotations import ARCMIN, ARCSEC
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution
 from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
 
+from .flexure import BROADBAND_BAND_HZ
 from .manifest import write_manifest
 
 #: How flexure enters the filter: ignored, as correlated measurement noise, or as states.
@@ -55,6 +56,10 @@ class TransferInputs:
         Truth of a simulated run.
     source : dict
         Where the inputs came from (for the manifest).
+    vibration : sinsalign.matching.Vibration or None
+        The slave's (wing) vibration relative to the master, where known.
+    master_vibration : sinsalign.matching.Vibration or None
+        Airframe (engine) vibration at the master, shared by the slave.
     """
 
     slave_imu: ImuRecord
@@ -66,6 +71,8 @@ class TransferInputs:
     flexure: FlexureModel | None
     truth: TransferTruth | None
     source: dict
+    vibration: matching.Vibration | None = None
+    master_vibration: matching.Vibration | None = None
 
 
 def onto_stamps(imu, edges, what="slave IMU"):
@@ -119,6 +126,33 @@ def flexure_model(sigma_arcmin, tau_s):
     return FlexureModel(sigma_rad=sigma, tau_s=tau)
 
 
+def vibration_model(vibration):
+    """The filter's :class:`sinsalign.matching.Vibration` from a scenario's
+    ``sensors.vibration`` / ``sensors.engine_vibration`` (model or its JSON dict); None
+    when there is none."""
+    if vibration is None:
+        return None
+    v = vibration if isinstance(vibration, dict) else vibration.model_dump(mode="json")
+    modes = tuple(matching.VibrationMode(m["freq_hz"], m.get("accel_amplitude_mps2", 0.0),
+                                         m.get("angular_amplitude_arcsec", 0.0) * ARCSEC)
+                  for m in v.get("modes", ()))
+    out = matching.Vibration(modes, v.get("broadband_accel_rms_mps2", 0.0),
+                             np.radians(v.get("broadband_gyro_rms_dps", 0.0)), BROADBAND_BAND_HZ)
+    empty = not any(a for m in modes for a in m[1:]) and not (
+        out.broadband_accel_rms_mps2 or out.broadband_rate_rms_rad_s)
+    return None if empty else out
+
+
+def broadband_vibration(accel_rms_mps2=0.0, rate_rms_dps=0.0):
+    """Broadband vibration statistics given by their RMS per axis (in the testbed's band)."""
+    for name, value in (("--vibration-accel-rms-mps2", accel_rms_mps2),
+                        ("--vibration-rate-rms-dps", rate_rms_dps)):
+        if not (np.isfinite(value) and value >= 0):
+            raise InputError(f"{name} must be >= 0, got {value}")
+    return vibration_model({"broadband_accel_rms_mps2": accel_rms_mps2,
+                            "broadband_gyro_rms_dps": rate_rms_dps})
+
+
 def inputs_from_products(p, spec):
     """Inputs of a fly run held in memory (:class:`testbed.fly.FlyProducts`)."""
     s = spec.sensors
@@ -129,7 +163,8 @@ def inputs_from_products(p, spec):
     return TransferInputs(slave, master, p.nav_master, np.asarray(s.lever_arm_m, dtype=float),
                           s.slave_grade, s.master_grade,
                           flexure_model(s.flexure.sigma_arcmin, s.flexure.tau_s), truth,
-                          {"scenario": spec.name})
+                          {"scenario": spec.name}, vibration_model(s.vibration),
+                          vibration_model(getattr(s, "engine_vibration", None)))
 
 
 def inputs_from_run_dir(run_dir):
@@ -153,12 +188,16 @@ def inputs_from_run_dir(run_dir):
     return TransferInputs(slave, master, read_nav(run_dir / "nav_master.parquet"),
                           np.asarray(sensors["lever_arm_m"], dtype=float),
                           sensors["slave_grade"], sensors["master_grade"],
-                          flexure_model(sensors["flexure"]["sigma_arcmin"], sensors["flexure"]["tau_s"]), truth, {"run_dir": str(run_dir)})
+                          flexure_model(sensors["flexure"]["sigma_arcmin"],
+                                        sensors["flexure"]["tau_s"]), truth,
+                          {"run_dir": str(run_dir)}, vibration_model(sensors.get("vibration")),
+                          vibration_model(sensors.get("engine_vibration")))
 
 
 def inputs_from_files(master_nav, master_imu, slave_imu, lever_arm_m, slave_grade,
-                      master_grade="navigation", flexure=None):
-    """Inputs from user files (no truth)."""
+                      master_grade="navigation", flexure=None, vibration=None):
+    """Inputs from user files (no truth); ``vibration`` the slave's, e.g.
+    :func:`broadband_vibration`."""
     r = np.asarray(lever_arm_m, dtype=float)
     if r.shape != (3,) or not np.all(np.isfinite(r)):
         raise InputError(f"--lever-arm-m must be three finite numbers X,Y,Z, got {lever_arm_m}")
@@ -166,7 +205,7 @@ def inputs_from_files(master_nav, master_imu, slave_imu, lever_arm_m, slave_grad
     return TransferInputs(slave, master, read_nav(master_nav), r, slave_grade, master_grade,
                           flexure, None, {"master_nav": str(master_nav),
                                           "master_imu": str(master_imu),
-                                          "slave_imu": str(slave_imu)})
+                                          "slave_imu": str(slave_imu)}, vibration)
 
 
 def _check_period(inputs, filter_period_s):
@@ -177,7 +216,7 @@ def _check_period(inputs, filter_period_s):
 
 
 def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise",
-                 measurement="average", sigma_mu0_arcmin=60.0):
+                 measurement="average", sigma_mu0_arcmin=60.0, use_vibration=True):
     """Transfer-align the slave of ``inputs`` with one matching scheme.
 
     Parameters
@@ -194,6 +233,9 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
         Measurements averaged over the filter period or sampled at its end.
     sigma_mu0_arcmin : float
         Prior sigma of the mounting misalignment [arcmin].
+    use_vibration : bool
+        Pass the inputs' vibration statistics to the filter (False: the filter ignores
+        vibration, as before they were known).
 
     Returns
     -------
@@ -212,7 +254,9 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
     return transfer_align(inputs.slave_imu, inputs.master_imu, inputs.master_nav,
                           inputs.lever_arm_m, scheme, priors, model=model, flexure=flexure,
                           filter_period_s=filter_period_s, measurement=measurement,
-                          truth=inputs.truth)
+                          truth=inputs.truth,
+                          vibration=inputs.vibration if use_vibration else None,
+                          master_vibration=inputs.master_vibration if use_vibration else None)
 
 
 def history_frame(result):

@@ -264,3 +264,22 @@ def test_averaging_over_a_half_cycle_washes_out_the_roll_axis(rock_025):
         assert np.all(np.abs(mc.err) <= 3.0 * mc.sig), mc.table()
     assert slow.sigma(60)[1] > 2.0 * fast.sigma(60)[1], (slow.table(), fast.table())
     assert np.all(slow.sigma(60)[[0, 2]] < 0.7), slow.table()
+
+
+@pytest.mark.parametrize("scheme", ["acceleration", "angular-rate", "velocity+attitude"])
+def test_error_free_rigid_wing_lever_arm_terms_are_consistent(scheme):
+    # Error-free IMUs, no flexure or vibration: what is left is the consistency of the
+    # truth's lever-arm kinematics with the filter's compensation (omega_dot x r and
+    # omega x (omega x r) reach 7 m/s^2 here). With JSBSim's logged body rates taken at
+    # face value (they belong to the step after each sample) acceleration matching was
+    # off by 2' against a 0.4' sigma; with rates at the samples it is within 0.1'.
+    spec, flight = _flight("wing-rock", "duration_s=60", "sensors.imu_errors=false",
+                           "sensors.vibration.modes=[]",
+                           "sensors.vibration.broadband_accel_rms_mps2=0", *RIGID)
+    result = run_transfer(inputs_from_products(synthesize_run(spec, flight), spec), scheme, 0.1)
+    err, sigma = np.abs(result.mu_error[-1]), result.sigma_mu[-1]
+    observed = sigma < 0.5 * ARCMIN
+    # Axes the manoeuvre observes (sigma < 0.5'): within 0.1'; the others (the yaw axis of
+    # rate/acceleration matching, sigma 1.2') still well inside their sigma.
+    assert np.all(err[observed] < 0.1 * ARCMIN), err / ARCMIN
+    assert np.all(err[~observed] < sigma[~observed]), err / ARCMIN
