@@ -55,7 +55,7 @@ import numpy as np
 
 from . import earth, kalman
 from .errormodel import static_F
-from .rotations import ARCMIN, dcm_to_euler, rotvec_to_dcm
+from .rotations import ARCMIN, ARCSEC, dcm_to_euler, rotvec_to_dcm
 from .strapdown import NavSolution, strapdown
 
 DV, PHI, EPS, NABLA = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
@@ -66,6 +66,12 @@ _STATIC_TOL_RAD = 1e-4
 #: it keeps S invertible when a noise-free record meets a noise-free sensor model.
 _SIGMA_Z_FLOOR_MPS = 1e-7
 _H = np.hstack([np.eye(3), np.zeros((3, 9))])
+
+
+def _static_bias_sigma(bias, instability, scale_ppm, misalign_arcsec, input_magnitude):
+    """1-sigma equivalent bias on a static base: bias, instability, (S + M) |input|."""
+    return float(np.linalg.norm([bias, instability, scale_ppm * 1e-6 * input_magnitude,
+                                 misalign_arcsec * ARCSEC * input_magnitude]))
 
 
 @dataclass(frozen=True)
@@ -115,12 +121,13 @@ class AlignmentPriors:
                    sway_velocity_mps=0.0):
         """Priors matching an IMU grade (:class:`sinsalign.sensors.ImuGrade`).
 
-        The bias sigma combines the turn-on bias and the bias instability;
-        the instability (first-order Gauss-Markov, correlation time tau) is
-        modelled as a random walk of density ``sigma sqrt(2 / tau)``, its
-        growth over times short against tau. Scale-factor and misalignment
-        errors act as extra constant biases on a static base and are not
-        added here.
+        The bias sigma combines the turn-on bias, the bias instability and the
+        scale-factor and non-orthogonality errors, which on a static base act as
+        constant biases of up to ``(S + M) |input|`` (input: the Earth rate for the
+        gyros, g for the accelerometers; 2" of accelerometer non-orthogonality is
+        already 10 ug). The instability (first-order Gauss-Markov, correlation
+        time tau) is modelled as a random walk of density ``sigma sqrt(2 / tau)``,
+        its growth over times short against tau.
 
         Parameters
         ----------
@@ -132,14 +139,17 @@ class AlignmentPriors:
         sway_velocity_mps : float
             Velocity disturbance of the base (wind, people boarding) [m/s].
         """
-        quant = getattr(grade, "accel_quant_mps", 0.0)
-        bi_g = getattr(grade, "gyro_instability_rad_s", 0.0)
-        bi_a = getattr(grade, "accel_instability_mps2", 0.0)
+        quant = grade.accel_quant_mps
+        bi_g = grade.gyro_instability_rad_s
+        bi_a = grade.accel_instability_mps2
         return cls(
             sigma_phi0=np.asarray(sigma_phi0_arcmin, dtype=float) * ARCMIN,
             sigma_dv0=sigma_dv0_mps,
-            sigma_eps0=float(np.hypot(grade.gyro_bias_rad_s, bi_g)),
-            sigma_nabla0=float(np.hypot(grade.accel_bias_mps2, bi_a)),
+            sigma_eps0=_static_bias_sigma(grade.gyro_bias_rad_s, bi_g, grade.gyro_scale_ppm,
+                                          grade.gyro_misalign_arcsec, earth.OMEGA_IE),
+            sigma_nabla0=_static_bias_sigma(grade.accel_bias_mps2, bi_a, grade.accel_scale_ppm,
+                                            grade.accel_misalign_arcsec,
+                                            float(earth.gravity_somigliana(0.0, 0.0))),
             arw=grade.arw_rad_rts,
             vrw=grade.vrw_mps_rts,
             eps_rw=bi_g * np.sqrt(2.0 / grade.gyro_bias_corr_s),

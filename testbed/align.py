@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.ndimage import uniform_filter1d
 
 from sinsalign import coarse, pi_align
 from sinsalign.errormodel import STATIC_STATE_NAMES
@@ -26,6 +27,8 @@ from .manifest import write_manifest
 METHODS = ("coarse", "pi", "kf")
 #: Rate of the attitude history written for coarse and pi [Hz].
 HISTORY_RATE_HZ = 10.0
+#: Window of the moving average that separates base vibration from the velocity error [s].
+JITTER_WINDOW_S = 0.2
 
 
 def _attitude_dict(C_bn):
@@ -55,6 +58,22 @@ def _mechanised_history(imu, C_bn0, site):
                        nav.v_n[idx], nav.C_bn[idx]).to_frame()
 
 
+def base_motion_velocity(imu, C_bn0, site, grade):
+    """Velocity jitter of the base (engine vibration, people, wind) [m/s], from the record.
+
+    The mechanised velocity minus its 0.2 s moving average holds the base's vibration
+    plus the velocity random walk's own share, ``vrw^2 w / 12``; the latter is removed.
+    The Kalman filter adds the result to its velocity-measurement noise.
+    """
+    lat, lon, h = site
+    nav = strapdown(imu.t, imu.dtheta, imu.dv, NavSolution(imu.t0, lat, lon, h, np.zeros(3), C_bn0))
+    n = max(3, int(round(JITTER_WINDOW_S / np.median(imu.dt))))
+    residual = nav.v_n - uniform_filter1d(nav.v_n, n, axis=0, mode="nearest")
+    jitter2 = float(np.mean(residual**2))
+    own2 = grade.vrw_mps_rts**2 * JITTER_WINDOW_S / 12.0
+    return float(np.sqrt(max(0.0, jitter2 - own2)))
+
+
 def _kf_history(res):
     df = pd.DataFrame({"t_s": res.t, "pass": res.pass_index})
     pitch, roll, yaw = dcm_to_euler(res.C_bn_history)
@@ -67,8 +86,12 @@ def _kf_history(res):
 
 
 def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="navigation",
-              filter_period_s=None):
+              filter_period_s=None, base_motion_mps=None):
     """Align the IMU record in ``imu_path``; write ``summary.json``, a history and a manifest.
+
+    ``base_motion_mps`` is the base's velocity jitter the Kalman filter allows for
+    (``kf`` only); by default it is estimated from the record
+    (:func:`base_motion_velocity`).
 
     Returns
     -------
@@ -79,8 +102,12 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
         raise InputError(f"unknown method {method!r}; use one of {', '.join(METHODS)}")
     _check_site(lat_deg, lon_deg, h_m)
     imu_grade = get_grade(grade)
-    if filter_period_s is not None and method != "kf":
-        raise InputError("--filter-period-s applies to --method kf only")
+    for name, value in (("--filter-period-s", filter_period_s),
+                        ("--base-motion-mps", base_motion_mps)):
+        if value is not None and method != "kf":
+            raise InputError(f"{name} applies to --method kf only")
+    if base_motion_mps is not None and not (np.isfinite(base_motion_mps) and base_motion_mps >= 0):
+        raise InputError(f"--base-motion-mps must be >= 0, got {base_motion_mps}")
     imu = read_imu(imu_path)
     dt = float(np.median(imu.dt))
     if filter_period_s is not None and not filter_period_s >= dt * (1 - 1e-9):
@@ -110,7 +137,9 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
         summary["sigma_phi_arcmin"] = (np.sqrt(np.diag(res.cov_phi)) / ARCMIN).tolist()
         history = _mechanised_history(imu, res.C_bn0, site)
     else:
-        priors = AlignmentPriors.from_grade(imu_grade)
+        if base_motion_mps is None:
+            base_motion_mps = base_motion_velocity(imu, start.C_bn0, site, imu_grade)
+        priors = AlignmentPriors.from_grade(imu_grade, sway_velocity_mps=base_motion_mps)
         res = fine_align(imu.t, imu.dtheta, imu.dv, *site, start.C_bn0, priors,
                          filter_period_s=filter_period_s or 0.1)
         summary.update(_attitude_dict(res.C_bn))
@@ -118,6 +147,8 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
         summary["gyro_bias_dph"] = (np.degrees(res.gyro_bias) * 3600.0).tolist()
         summary["accel_bias_ug"] = (res.accel_bias / 9.80665e-6).tolist()
         summary["filter_period_s"] = filter_period_s or 0.1
+        summary["base_motion_mps"] = base_motion_mps
+        summary["mean_nis"] = float(np.mean(res.nis))
         history = _kf_history(res)
 
     out = Path(out_dir)
@@ -126,7 +157,8 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
     write_table(history, out / name)
     write_manifest(out, command="align", inputs={
         "imu": str(imu_path), "lat_deg": lat_deg, "lon_deg": lon_deg, "h_m": h_m,
-        "method": method, "grade": grade, "filter_period_s": filter_period_s})
+        "method": method, "grade": grade, "filter_period_s": filter_period_s,
+        "base_motion_mps": base_motion_mps})
     _write_json(out / "summary.json", summary)
     return summary
 

@@ -55,7 +55,8 @@ def _cmd_align(args):
 
     summary = run_align(args.imu, lat_deg=args.lat_deg, lon_deg=args.lon_deg, h_m=args.h_m,
                         method=args.method, grade=args.grade, out_dir=args.out,
-                        filter_period_s=args.filter_period_s)
+                        filter_period_s=args.filter_period_s,
+                        base_motion_mps=args.base_motion_mps)
     print(json.dumps({k: summary[k] for k in ("method", "pitch_deg", "roll_deg", "yaw_deg")
                       if k in summary}))
     print(f"wrote {args.out}")
@@ -198,6 +199,8 @@ def build_parser():
     s.add_argument("--grade", default="navigation", help="the filter's sensor model")
     s.add_argument("--filter-period-s", type=float, default=None,
                    help="Kalman filter period [s] (kf only; default 0.1 s)")
+    s.add_argument("--base-motion-mps", type=float, default=None,
+                   help="velocity jitter of the base [m/s] (kf only; default: estimated)")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_align)
 

@@ -42,7 +42,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 #: Output schema version of the run kinds' results; part of every run id, so
 #: bumping it after a change of what a kind computes invalidates stored runs.
-KIND_VERSION = {"static": 1, "observability": 1, "probe": 1, "transfer": 2}
+KIND_VERSION = {"static": 2, "observability": 1, "probe": 1, "transfer": 2}
 
 
 @dataclass

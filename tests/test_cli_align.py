@@ -112,3 +112,26 @@ def test_unreadable_file(tmp_path, capsys):
     code, _, err = _run(capsys, "align", str(path), "--lat-deg", "34", "--method", "coarse",
                         "--out", str(tmp_path / "o"))
     assert code == 2 and "unreadable" in err and err.count("\n") == 1
+
+
+def test_base_motion_is_estimated_only_where_there_is_some(tmp_path, capsys, imu_frame):
+    # A quiet record: the estimate is negligible (VRW's own share removed); adding 1 mm/s
+    # rms of vibration velocity per axis (17, 23, 29 Hz) raises it to about that.
+    path = tmp_path / "imu.parquet"
+    write_table(imu_frame, path)
+    args = ["--lat-deg", str(LAT_DEG), "--lon-deg", "108", "--h-m", "400", "--method", "kf"]
+    assert main(["align", str(path), *args, "--out", str(tmp_path / "q")]) == 0
+    quiet = json.loads((tmp_path / "q" / "summary.json").read_text())
+    assert quiet["base_motion_mps"] < 1e-5 and 2.0 < quiet["mean_nis"] < 4.0
+    shaken = imu_frame.copy()
+    t = shaken["t_s"].to_numpy()
+    for axis, f_hz in zip("xyz", (23.0, 17.0, 29.0)):
+        v = 1e-3 * np.sqrt(2) * np.sin(2 * np.pi * f_hz * t)
+        shaken[f"dv_{axis}_mps"] += np.diff(v, prepend=0.0)
+    write_table(shaken, path)
+    assert main(["align", str(path), *args, "--out", str(tmp_path / "s")]) == 0
+    loud = json.loads((tmp_path / "s" / "summary.json").read_text())
+    # The 0.2 s moving average keeps only a few per cent of these tones.
+    assert loud["base_motion_mps"] == pytest.approx(1e-3, rel=0.05)
+    assert 2.0 < loud["mean_nis"] < 4.0
+    capsys.readouterr()

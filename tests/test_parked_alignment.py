@@ -7,14 +7,11 @@ RUN/imu_master.parquet --lat-deg 45 --lon-deg 10 --h-m <master height> --method 
 (:func:`testbed.align.run_align`), and the attitude at the last sample is compared with the
 last row of ``truth_master.parquet``.
 
-Measured (seed 0, navigation grade): phi = [-0.204, -0.071, -2.67]' against sigma
-[0.173, 0.173, 3.51]' (-1.2, -0.4, -0.8 sigma); without the engine vibration
-[-0.097, 0.033, -2.82]'. The filter's velocity-measurement noise does not know the
-vibration (about 0.7 mm/s rms per axis of truth velocity against sigma_z = 3 um/s): its
-mean NIS is ~4000 instead of 3, yet the end attitude is bias-limited and stays honest.
-``AlignmentPriors.from_grade(..., sway_velocity_mps=1e-3)`` brings the NIS to 1.4 and the
-error back to the quiet run's [-0.093, 0.041, -2.65]' (the align command has no option for
-it yet).
+The vibration puts about 0.7 mm/s rms per axis on the truth velocity. ``align`` estimates
+that base motion from the record (``base_motion_mps`` in the summary: 0.65 mm/s here) and
+adds it to the filter's velocity-measurement noise; without it the mean NIS was ~4000
+instead of 3 (the attitude, bias-limited, stayed honest: phi = [-0.204, -0.071, -2.67]'
+against sigma [0.173, 0.173, 3.51]'); with it the NIS is 3.2.
 """
 
 from __future__ import annotations
@@ -51,6 +48,9 @@ def _align(run_dir, spec, truth):
 def _inside_3sigma(phi, summary):
     sigma = np.asarray(summary["sigma_phi_arcmin"])
     assert np.all(np.abs(phi) <= 3.0 * sigma), (phi, sigma)
+    # The estimated base motion makes the innovations consistent (3 dof: 2 to 4).
+    assert 0.3e-3 < summary["base_motion_mps"] < 1.5e-3
+    assert 2.0 < summary["mean_nis"] < 4.0
 
 
 @pytest.fixture(scope="module")
