@@ -11,7 +11,7 @@ from sinsalign.fine_kf import (AlignmentPriors, fine_align, limit_deviation_sigm
 from sinsalign.profiles import static_base, swaying_base
 from sinsalign.rotations import (ARCMIN, ARCSEC, apply_misalignment, euler_to_dcm,
                                  misalignment)
-from sinsalign.strapdown import NavSolution, increments_from_trajectory, strapdown
+from sinsalign.strapdown import increments_from_trajectory, strapdown
 
 LAT, LON, H = np.radians(34.0), np.radians(108.0), 400.0
 ATT = np.radians([1.0, -2.0, 30.0])

@@ -1,10 +1,9 @@
 """DESIGN.md file formats: round trips and one-line errors for bad files."""
 
 import numpy as np
-import pandas as pd
 import pytest
 
-from sinsalign.io import IMU_COLUMNS, ImuRecord, InputError, read_imu, read_nav, write_table
+from sinsalign.io import ImuRecord, InputError, read_imu, read_nav, write_table
 from sinsalign.profiles import static_base
 from sinsalign.strapdown import increments_from_trajectory
 

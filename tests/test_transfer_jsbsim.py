@@ -150,8 +150,7 @@ def test_rigid_wing_rock_is_honest_over_seeds(rigid_mc):
 @pytest.mark.slow
 def test_rigid_wing_rock_half_arcmin_at_20s_holds_for_pitch_and_yaw_axes_only(rigid_mc):
     """Issue claim: every mu axis within 0.5' after 20 s. Measured: x, z yes (1 sigma), y no."""
-    s20, e20, s60, e60 = (rigid_mc.sigma(20), rigid_mc.rms(20), rigid_mc.sigma(60),
-                          rigid_mc.rms(60))
+    s20, e20, s60 = rigid_mc.sigma(20), rigid_mc.rms(20), rigid_mc.sigma(60)
     # mu_x, mu_z: reached by 20 s (0.36' sigma, 0.33' rms error) ...
     assert np.all(s20[[0, 2]] < 0.5) and np.all(e20[[0, 2]] < 0.5), rigid_mc.table()
     # ... and floored there (gyro non-orthogonality, 20" = 0.33'): no gain by 60 s
