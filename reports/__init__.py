@@ -4,7 +4,8 @@
 :mod:`testbed.runner`), builds the sections of each campaign with the builder
 registered for its run kind in :data:`SECTION_BUILDERS` (falling back to a
 per-metric statistics table) and writes ``DIR/report.html`` and
-``DIR/report.pdf``. Nothing here flies or simulates anything.
+``DIR/report.pdf``. A ``study all`` directory gets one report of all its studies.
+Nothing here flies or simulates anything.
 """
 
 from __future__ import annotations
@@ -13,8 +14,8 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from .data import load
-from .document import Report
+from .data import load, study_dirs
+from .document import Report, Section
 from .generic import failed_section, generic_sections
 from .static import observability_sections, static_sections
 from .transfer import transfer_sections
@@ -25,7 +26,10 @@ SECTION_BUILDERS = {"static": static_sections, "observability": observability_se
 
 
 def build_report(directory):
-    """The :class:`~reports.document.Report` of a study or campaign directory."""
+    """The :class:`~reports.document.Report` of a study, campaign or ``study all`` directory."""
+    studies = study_dirs(directory)
+    if studies:
+        return _combined([build_report(d) for d in studies])
     title, meta, campaigns = load(directory)
     sections = []
     for data in campaigns:
@@ -38,13 +42,25 @@ def build_report(directory):
     return Report(title, subtitle, sections)
 
 
+def _combined(reports):
+    """One report of several studies: each study opens with a section listing its contents."""
+    sections = []
+    for rep in reports:
+        contents = "; ".join(s.title for s in rep.sections)
+        sections.append(Section(f"Study: {rep.title}", [f"Contents: {contents}."]))
+        sections += rep.sections
+    return Report(f"sins-testbed studies ({len(reports)})", reports[0].subtitle, sections)
+
+
 def write_report(directory):
     """Write ``report.html`` and ``report.pdf`` into ``directory``; returns both paths."""
     from .html import write_html
     from .pdf import write_pdf
 
     d = Path(directory)
-    report = build_report(d)
+    # Every figure stays open until both files are written (a combined report has ~100).
+    with plt.rc_context({"figure.max_open_warning": 0}):
+        report = build_report(d)
     try:
         html = write_html(report, d / "report.html")
         pdf = write_pdf(report, d / "report.pdf")

@@ -13,6 +13,8 @@ from sinsalign.io import InputError
 
 CAMPAIGN_FILE = "campaign.json"
 STUDY_FILE = "study.json"
+#: Written by ``study all``: the studies of a directory, in order.
+STUDIES_FILE = "studies.json"
 INDEX_FILE = "index.parquet"
 
 
@@ -66,4 +68,12 @@ def load(directory):
         data = CampaignData(d)
         return f"Campaign {data.spec['name']}", data.meta, [data]
     raise InputError(f"{d} is neither a study nor a campaign directory "
-                     f"(no {STUDY_FILE} or {CAMPAIGN_FILE})")
+                     f"(no {STUDY_FILE}, {CAMPAIGN_FILE} or {STUDIES_FILE})")
+
+
+def study_dirs(directory):
+    """The study directories of a ``study all`` directory, in order (empty if it is not one)."""
+    d = Path(directory)
+    if not (d / STUDIES_FILE).exists():
+        return []
+    return [d / name for name in json.loads((d / STUDIES_FILE).read_text())["studies"]]

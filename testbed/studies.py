@@ -27,6 +27,7 @@ from .manifest import provenance
 from .runner import run_campaign
 
 STUDY_FILE = "study.json"
+STUDIES_FILE = "studies.json"
 
 
 @dataclass(frozen=True)
@@ -176,7 +177,8 @@ def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=T
     Returns
     -------
     list of pathlib.Path
-        The study directories written (each with report.html and report.pdf).
+        The study directories written (each with report.html and report.pdf); for
+        ``'all'`` also ``out_dir`` itself, whose report holds every study.
     """
     from reports import write_report
 
@@ -195,4 +197,8 @@ def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=T
                          progress=progress)
         write_report(sdir)
         written.append(sdir)
+    if name == "all":
+        (out / STUDIES_FILE).write_text(json.dumps({"studies": [s.name for s in studies]}) + "\n")
+        write_report(out)
+        written.append(out)
     return written

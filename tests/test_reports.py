@@ -120,3 +120,20 @@ def test_quick_static_study_end_to_end_and_resume(tmp_path, capsys):
     assert (idx["status"] == "ok").all() and idx["run_id"].is_unique
     capsys.readouterr()
     assert main(["campaign", "--help"]) == 0
+
+
+def test_study_all_directory_gets_one_report_of_every_study(study_dir, tmp_path):
+    # The layout `study all` writes: one directory per study and studies.json naming them.
+    import shutil
+
+    for name in ("first", "second"):
+        shutil.copytree(study_dir, tmp_path / name)
+    (tmp_path / "studies.json").write_text(json.dumps({"studies": ["first", "second"]}))
+    html, pdf = write_report(tmp_path)
+    text = html.read_text()
+    single = (study_dir / "report.html").read_text()
+    # Each study's sections appear once per study, after a heading naming it.
+    assert text.count("<h2>Study: Test study") == 2
+    section = "<h2>Static alignment: conclusions"
+    assert section in single and text.count(section) == 2 * single.count(section)
+    assert pdf.stat().st_size > 1.5 * (study_dir / "report.pdf").stat().st_size
