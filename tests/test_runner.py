@@ -75,8 +75,10 @@ def test_dask_local_cluster_gives_the_pool_results(tmp_path):
 def test_interrupted_campaign_resumes_skipping_finished_runs(tmp_path):
     """SIGINT (Ctrl-C) to a running `sins-testbed campaign`, then rerun to completion."""
     spec = tmp_path / "c.toml"
+    # 1 s runs: the whole campaign takes 12 s on 2 workers, so the Ctrl-C sent after 4 runs
+    # arrives with seconds to spare even on a loaded machine.
     spec.write_text('name = "slow"\nkind = "probe"\nseeds = 12\n'
-                    '[grid]\nsleep_s = [0.25]\nlabel = ["a", "b"]\n')
+                    '[grid]\nsleep_s = [1.0]\nlabel = ["a", "b"]\n')
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "testbed.cli", "campaign", str(spec),
                              "--out", str(out), "--workers", "2"], cwd=ROOT,
@@ -95,7 +97,7 @@ def test_interrupted_campaign_resumes_skipping_finished_runs(tmp_path):
     assert 4 <= len(done) < 24
     assert not any(name.startswith(".") for name in done)  # nothing half-written
     c = parse_campaign({"name": "slow", "kind": "probe", "seeds": 12,
-                        "grid": {"sleep_s": [0.25], "label": ["a", "b"]}})
+                        "grid": {"sleep_s": [1.0], "label": ["a", "b"]}})
     res = run_campaign(c, out, workers=2, progress=False)
     assert res.skipped == len(done) and res.ok == 24 - len(done) and res.failed == 0
     assert len(res.index) == 24 and res.index["run_id"].is_unique
