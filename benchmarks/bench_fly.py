@@ -16,24 +16,11 @@ from __future__ import annotations
 import argparse
 import statistics
 import tempfile
-import time
 from pathlib import Path
 
 from aircraft_scenarios import apply_overrides, load_scenario
 from testbed.fly import run_fly
-from testbed.jsbsim_session import build_fdm, quiet_jsbsim
-
-
-def bare_jsbsim_s(spec):
-    """Wall time of the settle + logged steps of a trimmed FDM, ``run()`` only."""
-    with quiet_jsbsim() as logger:
-        fdm = build_fdm(spec, logger)
-        n = int(round((spec.settle_time_s + spec.duration_s) * spec.rate_hz))
-        run = fdm.run
-        t0 = time.perf_counter()
-        for _ in range(n):
-            run()
-        return time.perf_counter() - t0
+from bench_flight import bare_stepping  # the script directory is on sys.path
 
 
 def main():
@@ -46,7 +33,7 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeat):
             walls.append(run_fly(spec, Path(tmp) / f"run{i}")["wall_time_s"])
-            bare.append(bare_jsbsim_s(spec))
+            bare.append(bare_stepping(spec))
     med = {k: statistics.median(w[k] for w in walls) for k in walls[0]}
     bare_s = statistics.median(bare)
     print(f"scenario {spec.name}: {spec.duration_s:g} s at {spec.rate_hz:g} Hz, "
