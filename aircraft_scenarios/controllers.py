@@ -14,8 +14,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .schedules import BankSchedule, HeadingSchedule, SpeedSchedule, wrap_pi
-from .spec import ScenarioSpec
+from aircraft_scenarios.schedules import BankSchedule, HeadingSchedule, SpeedSchedule, wrap_pi
+from aircraft_scenarios.spec import ScenarioSpec
 
 __all__ = ["PilotInput", "Controls", "Trim", "PID", "ParkedPilot", "TaxiPilot", "AirPilot",
            "make_pilot", "G0"]

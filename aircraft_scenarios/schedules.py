@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from .spec import ScenarioSpec
+from aircraft_scenarios.spec import ScenarioSpec
 
 __all__ = ["BankSchedule", "SpeedSchedule", "HeadingSchedule", "wrap_pi"]
 

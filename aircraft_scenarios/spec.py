@@ -20,7 +20,7 @@ from typing import Annotated, Any, Literal
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       model_validator)
 
-from .envelope import ENVELOPES, bundled_aircraft, envelope_for
+from aircraft_scenarios.envelope import ENVELOPES, bundled_aircraft, envelope_for
 
 __all__ = [
     "ScenarioError", "ScenarioSpec", "Wind", "Gusts", "Turbulence", "WingRock", "STurn",

@@ -17,8 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from testbed.campaign import parse_campaign
-from testbed.runner import run_campaign
+from testbed.campaigns.spec import parse_campaign
+from testbed.campaigns.runner import run_campaign
 
 
 def _timed(campaign, workers):

@@ -14,8 +14,8 @@ import sys
 import time
 
 from aircraft_scenarios import apply_overrides, load_scenario
-from testbed.flight import fly_truth
-from testbed.jsbsim_session import build_fdm, quiet_jsbsim
+from testbed.flight.simulate import fly_truth
+from testbed.flight.session import build_fdm, quiet_jsbsim
 
 
 def bare_stepping(spec) -> float:

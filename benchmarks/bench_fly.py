@@ -19,7 +19,7 @@ import tempfile
 from pathlib import Path
 
 from aircraft_scenarios import apply_overrides, load_scenario
-from testbed.fly import run_fly
+from testbed.commands.fly import run_fly
 from bench_flight import bare_stepping  # the script directory is on sys.path
 
 

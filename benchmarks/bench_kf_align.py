@@ -13,9 +13,10 @@ import time
 import numpy as np
 
 from sinsalign import sensors
-from sinsalign.fine_kf import AlignmentPriors, fine_align
+from sinsalign.static.kf import AlignmentPriors, fine_align
 from sinsalign.profiles import swaying_base
-from sinsalign.rotations import ARCMIN, apply_misalignment
+from sinsalign.units import ARCMIN
+from sinsalign.rotations import apply_misalignment
 from sinsalign.strapdown import increments_from_trajectory
 
 LAT, LON, H = np.radians(34.0), np.radians(108.0), 400.0

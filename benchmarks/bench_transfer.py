@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from test_transfer import LEVER, LIGHT_FLEX, WEAVE, make_run, priors  # noqa: E402
 
-from sinsalign.transfer import transfer_align  # noqa: E402
+from sinsalign.transfer.filter import transfer_align
 
 DURATION_S = 60.0
 CASES = (("bias", "bias"), ("bias+scale", "all"))   # sensor_errors, slave errors simulated

@@ -14,11 +14,11 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from .data import load, study_dirs
-from .document import Report, Section
-from .generic import failed_section, generic_sections
-from .static import observability_sections, static_sections
-from .transfer import transfer_sections
+from reports.data import load, study_dirs
+from reports.document import Report, Section
+from reports.sections.generic import failed_section, generic_sections
+from reports.sections.static import observability_sections, static_sections
+from reports.sections.transfer import transfer_sections
 
 #: Run kind -> function(CampaignData) -> list of Section.
 SECTION_BUILDERS = {"static": static_sections, "observability": observability_sections,
@@ -54,8 +54,8 @@ def _combined(reports):
 
 def write_report(directory):
     """Write ``report.html`` and ``report.pdf`` into ``directory``; returns both paths."""
-    from .html import write_html
-    from .pdf import write_pdf
+    from reports.html import write_html
+    from reports.pdf import write_pdf
 
     d = Path(directory)
     # Every figure stays open until both files are written (a combined report has ~100).

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from sinsalign.io import InputError
+from sinsalign.errors import InputError
 
 CAMPAIGN_FILE = "campaign.json"
 STUDY_FILE = "study.json"

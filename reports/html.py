@@ -8,7 +8,7 @@ from pathlib import Path
 
 import jinja2
 
-from .document import Table
+from reports.document import Table
 
 TEMPLATES = Path(__file__).with_name("templates")
 DPI = 110

@@ -15,7 +15,7 @@ import matplotlib.image as mpimg
 import matplotlib.pyplot as plt
 from matplotlib.backends.backend_pdf import PdfPages
 
-from .document import Table
+from reports.document import Table
 
 A4 = (8.27, 11.69)
 MARGIN = 0.06                  # page fraction

@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import earth
-from .rotations import skew
+from sinsalign import earth
+from sinsalign.rotations import skew
 
 #: Index slices of the navigation error state.
 PHI, DV, DPOS = slice(0, 3), slice(3, 6), slice(6, 9)

@@ -13,15 +13,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .strapdown import NAV_COLUMNS, NavSolution
+from sinsalign.errors import InputError
+from sinsalign.strapdown import NAV_COLUMNS, NavSolution
 
 IMU_COLUMNS = ("t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad",
                "dv_x_mps", "dv_y_mps", "dv_z_mps")
 SUFFIXES = (".csv", ".parquet")
-
-
-class InputError(ValueError):
-    """Bad input data: the message is a one-line description for the user."""
 
 
 @dataclass

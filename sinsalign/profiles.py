@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .rotations import euler_to_dcm
-from .strapdown import NavSolution
+from sinsalign.rotations import euler_to_dcm
+from sinsalign.strapdown import NavSolution
 
 
 def _check(duration_s, rate_hz, lat):

@@ -12,13 +12,6 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-#: Arc-minutes and arc-seconds in radians.
-ARCMIN = np.pi / (180.0 * 60.0)
-ARCSEC = ARCMIN / 60.0
-#: Degrees per hour in rad/s.
-DPH = np.pi / 180.0 / 3600.0
-
-
 def skew(v):
     """Cross-product matrix [v x], shape (..., 3, 3)."""
     v = np.asarray(v, dtype=float)

@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from . import earth
-from .rotations import dcm_to_euler, dcm_to_rotvec, euler_to_dcm
+from sinsalign import earth
+from sinsalign.rotations import dcm_to_euler, dcm_to_rotvec, euler_to_dcm
 
 NAV_COLUMNS = (
     "t_s", "lat_deg", "lon_deg", "h_m", "ve_mps", "vn_mps", "vu_mps",

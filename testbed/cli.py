@@ -13,7 +13,7 @@ import sys
 
 from pydantic import ValidationError
 
-from sinsalign.io import InputError
+from sinsalign.errors import InputError
 
 EXIT_BAD_INPUT = 2
 
@@ -28,9 +28,9 @@ class _Parser(argparse.ArgumentParser):
 def _cmd_list(args):
     from aircraft_scenarios import list_builtin
     from aircraft_scenarios.envelope import ENVELOPES
-    from sinsalign.matching import SCHEMES
+    from sinsalign.transfer.matching import SCHEMES
     from sinsalign.sensors import GRADES
-    from testbed.studies import STUDIES
+    from testbed.campaigns.studies import STUDIES
 
     print("scenarios:")
     for s in list_builtin():
@@ -51,7 +51,7 @@ def _cmd_list(args):
 
 
 def _cmd_align(args):
-    from testbed.align import run_align
+    from testbed.commands.align import run_align
 
     summary = run_align(args.imu, lat_deg=args.lat_deg, lon_deg=args.lon_deg, h_m=args.h_m,
                         method=args.method, grade=args.grade, out_dir=args.out,
@@ -65,7 +65,7 @@ def _cmd_align(args):
 
 def _cmd_fly(args):
     from aircraft_scenarios import apply_overrides, load_scenario
-    from testbed.fly import run_fly
+    from testbed.commands.fly import run_fly
 
     spec = apply_overrides(load_scenario(args.scenario), args.set or [])
     summary = run_fly(spec, args.out, overwrite=args.overwrite)
@@ -85,7 +85,7 @@ def _vec3(text):
 
 
 def _cmd_transfer(args):
-    from testbed import transfer_run as tr
+    from testbed.commands import transfer as tr
 
     files = (args.master_nav, args.master_imu, args.slave_imu)
     if args.run_dir is not None:
@@ -126,8 +126,8 @@ def _cmd_transfer(args):
 
 
 def _cmd_campaign(args):
-    from testbed.campaign import load_campaign
-    from testbed.runner import run_campaign
+    from testbed.campaigns.spec import load_campaign
+    from testbed.campaigns.runner import run_campaign
 
     result = run_campaign(load_campaign(args.campaign), args.out, workers=args.workers,
                           cluster=args.cluster)
@@ -138,7 +138,7 @@ def _cmd_campaign(args):
 
 
 def _cmd_study(args):
-    from testbed.studies import run_study
+    from testbed.campaigns.studies import run_study
 
     for path in run_study(args.name, args.out, quick=args.quick, workers=args.workers,
                           cluster=args.cluster):
@@ -156,7 +156,7 @@ def _cmd_report(args):
 
 def _add_campaign_commands(sub):
     """The ``campaign``, ``study`` and ``report`` sub-commands (DESIGN.md section 5)."""
-    from testbed.studies import STUDIES
+    from testbed.campaigns.studies import STUDIES
 
     def execution(s):
         s.add_argument("--out", required=True, help="campaign / study directory (reused to resume)")

@@ -1,0 +1,1 @@
+"""Static-base alignment: coarse, parameter identification, Kalman filter, observability."""

@@ -1,0 +1,1 @@
+"""Campaigns: grid files, run kinds, the resumable runner, storage, built-in studies."""

@@ -1,0 +1,344 @@
+"""Run a campaign: on a local process pool or a Dask cluster, resumably.
+
+Directory layout of a campaign ``DIR``::
+
+    DIR/campaign.json          the campaign spec, run count, provenance
+    DIR/index.parquet          one row per run of the campaign (rebuilt from runs/)
+    DIR/runs/<run_id>/result.json    params, seed, status, error, metrics, info
+    DIR/runs/<run_id>/<table>.parquet  the run's time series
+
+Guarantees
+----------
+* **Resumable.** A run whose ``result.json`` says ``ok`` is skipped; failed
+  runs are retried (a transient failure should not stick).
+* **Atomic.** Only the driver writes. A finished run is written to
+  ``runs/.tmp-<id>-<random>`` and renamed into place, so a crash or Ctrl-C
+  loses at most the runs in flight, never leaves a half-written run, and
+  leftovers of a crash are removed on the next start.
+* **Carries on.** A run that raises is recorded as ``failed`` with its
+  one-line message (and the traceback in ``result.json``).
+* **Same results everywhere.** A run depends only on its params and seed
+  (:class:`~testbed.campaign.RunSpec`), so the pool and Dask agree exactly.
+* **No shared file system needed.** Workers return results; the driver
+  writes them. Workers build everything (JSBSim included) themselves.
+
+Ctrl-C: runs not started are cancelled; the runs in flight are finished
+and recorded (a second Ctrl-C abandons them); the index is written; then
+``KeyboardInterrupt`` propagates (the CLI exits 130).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import sys
+import time
+import traceback
+import uuid
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from sinsalign.errors import InputError
+
+from testbed.campaigns.spec import CampaignError, expand
+from testbed.manifest import provenance
+from testbed.campaigns.kinds import RunOutput, get_kind
+
+CAMPAIGN_FILE = "campaign.json"
+INDEX_FILE = "index.parquet"
+RESULT_FILE = "result.json"
+RUNS_DIR = "runs"
+_TMP_PREFIX = ".tmp-"
+_OLD_PREFIX = ".old-"
+
+
+@dataclass
+class Outcome:
+    """A finished run as the worker returns it to the driver."""
+
+    run_id: str
+    status: str                       # "ok" or "failed"
+    elapsed_s: float
+    worker: str
+    metrics: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+    tables: dict = field(default_factory=dict)
+    error: str | None = None
+    traceback: str | None = None
+
+
+@dataclass
+class CampaignResult:
+    """What :func:`run_campaign` did."""
+
+    out_dir: Path
+    total: int
+    skipped: int
+    ok: int
+    failed: int
+    index: pd.DataFrame
+
+
+def _one_line(exc):
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+
+
+def _check_output(out):
+    if not isinstance(out, RunOutput):
+        raise TypeError(f"run kind returned {type(out).__name__}, not RunOutput")
+    for key, value in out.metrics.items():
+        if not isinstance(value, (bool, int, float, str, np.integer, np.floating)):
+            raise TypeError(f"metric {key!r} is a {type(value).__name__}, not a scalar")
+
+
+def execute(spec):
+    """Compute one run (in a worker). Exceptions become a ``failed`` outcome."""
+    kind = get_kind(spec.kind)
+    worker = f"{socket.gethostname()}:{os.getpid()}"
+    t0 = time.perf_counter()
+    try:
+        out = kind.run(kind.params.model_validate(spec.params), spec.rng())
+        _check_output(out)
+    except Exception as exc:  # recorded, and the campaign carries on
+        return Outcome(spec.run_id, "failed", time.perf_counter() - t0, worker,
+                       error=_one_line(exc), traceback=traceback.format_exc())
+    metrics = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in out.metrics.items()}
+    return Outcome(spec.run_id, "ok", time.perf_counter() - t0, worker, metrics,
+                   out.info, out.tables)
+
+
+# --- storage ------------------------------------------------------------------------
+
+def _write_json(path, data):
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1, default=_json_default) + "\n")
+    tmp.replace(path)
+
+
+def _json_default(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def write_run(runs_dir, spec, outcome):
+    """Write one run atomically: into a temporary directory, then renamed into place."""
+    final = runs_dir / spec.run_id
+    tmp = runs_dir / f"{_TMP_PREFIX}{spec.run_id}-{uuid.uuid4().hex[:8]}"
+    tmp.mkdir()
+    for name, table in outcome.tables.items():
+        table.to_parquet(tmp / f"{name}.parquet", index=False)
+    result = {
+        "run_id": spec.run_id, "point_id": spec.point_id, "kind": spec.kind,
+        "kind_version": get_kind(spec.kind).version, "status": outcome.status,
+        "error": outcome.error, "params": spec.params, "seed": spec.seed_dict(),
+        "metrics": outcome.metrics, "info": outcome.info, "tables": sorted(outcome.tables),
+        "elapsed_s": outcome.elapsed_s, "worker": outcome.worker,
+        "finished_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "traceback": outcome.traceback,
+    }
+    _write_json(tmp / RESULT_FILE, result)
+    if final.exists():  # a failed run being replaced by its retry
+        old = runs_dir / f"{_OLD_PREFIX}{spec.run_id}-{uuid.uuid4().hex[:8]}"
+        final.rename(old)
+        tmp.rename(final)
+        shutil.rmtree(old)
+    else:
+        tmp.rename(final)
+
+
+def read_result(runs_dir, run_id):
+    """The stored ``result.json`` of a run, or None if it has none (yet)."""
+    path = Path(runs_dir) / run_id / RESULT_FILE
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        return None
+
+
+def _clean_leftovers(runs_dir):
+    """Remove temporary directories a crashed or killed driver left behind."""
+    for path in runs_dir.iterdir():
+        if path.name.startswith((_TMP_PREFIX, _OLD_PREFIX)):
+            shutil.rmtree(path, ignore_errors=True)
+
+
+def _param_value(value):
+    return json.dumps(value) if isinstance(value, (list, dict)) else value
+
+
+def build_index(out_dir, specs):
+    """The campaign index from the run directories: one row per stored run of ``specs``."""
+    runs_dir = Path(out_dir) / RUNS_DIR
+    rows = []
+    for spec in specs:
+        res = read_result(runs_dir, spec.run_id)
+        if res is None:
+            continue
+        row = {"run_id": spec.run_id, "point_id": spec.point_id, "kind": spec.kind,
+               "status": res["status"], "error": res["error"], "seed_index": spec.seed_index,
+               "elapsed_s": res["elapsed_s"], "worker": res["worker"]}
+        row.update({k: _param_value(v) for k, v in spec.params.items()})
+        row.update(res["metrics"])
+        rows.append(row)
+    index = pd.DataFrame(rows)
+    path = Path(out_dir) / INDEX_FILE
+    tmp = path.with_name(path.name + ".tmp")
+    index.to_parquet(tmp, index=False)
+    tmp.replace(path)
+    return index
+
+
+# --- execution ----------------------------------------------------------------------
+
+def _ignore_sigint():
+    """Worker initializer: Ctrl-C is the driver's to handle (no tracebacks from workers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _drain(futures, on_done, cancel):
+    """Hand finished futures to on_done; on Ctrl-C cancel what has not started,
+    finish what is in flight, then re-raise (a second Ctrl-C abandons the rest)."""
+    handled = set()
+    try:
+        for fut in futures.completed():
+            handled.add(fut)
+            on_done(fut.result())
+    except KeyboardInterrupt:
+        cancel()
+        print("interrupted: recording the runs in flight (Ctrl-C again to abandon them)",
+              file=sys.stderr)
+        for fut in futures.completed(exclude=handled):
+            on_done(fut.result())
+        raise
+
+
+class _PoolFutures:
+    def __init__(self, pool, specs):
+        self.futures = [pool.submit(execute, s) for s in specs]
+
+    def completed(self, exclude=()):
+        """Iterate the futures as they finish, leaving out cancelled and excluded ones."""
+        return as_completed([f for f in self.futures if f not in exclude and not f.cancelled()])
+
+
+class _DaskFutures:
+    def __init__(self, client, specs):
+        self.futures = client.map(execute, specs, pure=False)
+
+    def completed(self, exclude=()):
+        from dask.distributed import as_completed as dask_completed
+
+        return dask_completed([f for f in self.futures
+                               if f not in exclude and not f.cancelled()])
+
+
+def _run_pool(specs, workers, on_done):
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    try:
+        futures = _PoolFutures(pool, specs)
+        _drain(futures, on_done, lambda: [f.cancel() for f in futures.futures])
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _connect(address):
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise InputError("--cluster needs dask.distributed: pip install 'dask[distributed]'") from None
+    try:
+        return Client(address, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {address}: {_one_line(exc)}") from None
+
+
+def _run_dask(specs, address, on_done):
+    with _connect(address) as client:
+        futures = _DaskFutures(client, specs)
+        try:
+            _drain(futures, on_done, lambda: client.cancel(futures.futures))
+        finally:
+            client.cancel(futures.futures)
+
+
+def default_workers():
+    """The cores this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+
+
+def _prepare_dir(out, campaign, n_runs):
+    """Create the campaign directory (or check it holds this campaign) and record the spec."""
+    (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
+    path = out / CAMPAIGN_FILE
+    if path.exists():
+        old = json.loads(path.read_text())["campaign"]
+        for key in ("name", "kind"):
+            if old[key] != getattr(campaign, key):
+                raise CampaignError(f"{out} holds campaign {old['name']!r} (kind {old['kind']!r});"
+                                    f" use another --out for {campaign.name!r}")
+    _write_json(path, {"campaign": campaign.model_dump(mode="json"), "n_runs": n_runs,
+                       **provenance()})
+    _clean_leftovers(out / RUNS_DIR)
+
+
+def run_campaign(campaign, out_dir, workers=None, cluster=None, progress=True):
+    """Run every missing or failed run of ``campaign`` into ``out_dir``.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    out_dir : path-like
+        Campaign directory (created; reused to resume).
+    workers : int, optional
+        Local worker processes (default: the available cores). Ignored with ``cluster``.
+    cluster : str, optional
+        Address of a Dask scheduler (``tcp://host:8786``): run there instead.
+    progress : bool
+        Show a tqdm progress bar with ETA on stderr.
+
+    Returns
+    -------
+    CampaignResult
+    """
+    from tqdm import tqdm
+
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers must be >= 1, got {workers}")
+    out = Path(out_dir)
+    specs = expand(campaign)
+    _prepare_dir(out, campaign, len(specs))
+    runs_dir = out / RUNS_DIR
+    todo = [s for s in specs if (read_result(runs_dir, s.run_id) or {}).get("status") != "ok"]
+    by_id = {s.run_id: s for s in todo}
+    counts = {"ok": 0, "failed": 0}
+    bar = tqdm(total=len(todo), desc=campaign.name, unit="run", disable=None if progress else True,
+               file=sys.stderr)
+
+    def on_done(outcome):
+        write_run(runs_dir, by_id[outcome.run_id], outcome)
+        counts[outcome.status] += 1
+        bar.update()
+        bar.set_postfix(failed=counts["failed"], refresh=False)
+
+    try:
+        if todo and cluster:
+            _run_dask(todo, cluster, on_done)
+        elif todo:
+            _run_pool(todo, workers or default_workers(), on_done)
+    finally:
+        bar.close()
+        index = build_index(out, specs)
+    return CampaignResult(out, len(specs), len(specs) - len(todo), counts["ok"], counts["failed"],
+                          index)

@@ -1,0 +1,204 @@
+"""Built-in studies: named sets of campaigns, each followed by a report.
+
+A study directory ``DIR`` holds ``study.json``, one campaign directory per
+campaign (``DIR/<campaign name>/``, see :mod:`testbed.runner`) and the report
+(``DIR/report.html``, ``DIR/report.pdf``). ``study all`` puts each study in
+``DIR/<study name>/``. Rerunning a study resumes its campaigns.
+
+Studies are registered in :data:`STUDIES`: ``static`` (course notes 7.2) and the
+transfer-alignment studies of course notes 7.4 -- ``matching`` (7.4.2),
+``motion`` (7.4.3), ``vibration`` (7.4.4), ``filter-period`` (7.4.5) and
+``flexure`` (7.4.6) -- each a campaign of the ``transfer`` run kind. Every
+transfer study has a quick size (60 s flights, a few seeds, about a minute on
+two cores) and a full size (120 s flights, 20-30 seeds).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from sinsalign.errors import InputError
+
+from testbed.campaigns.spec import parse_campaign
+from testbed.manifest import provenance
+from testbed.campaigns.runner import run_campaign
+
+STUDY_FILE = "study.json"
+STUDIES_FILE = "studies.json"
+
+
+@dataclass(frozen=True)
+class Study:
+    """A built-in study.
+
+    Attributes
+    ----------
+    name, title : str
+    campaigns : callable
+        ``campaigns(quick) -> list of Campaign``; ``quick`` gives a size that
+        runs in about a minute or two on two cores.
+    """
+
+    name: str
+    title: str
+    campaigns: Callable
+
+
+def static_campaigns(quick):
+    """Course notes 7.2: coarse vs parameter identification vs Kalman, the physical
+    limit, two-position and forward-backward alignment, and the observability behind them."""
+    seeds, duration_s = (4, 300.0) if quick else (20, 600.0)
+    monte_carlo = parse_campaign({
+        "name": "static-alignment",
+        "kind": "static",
+        "description": "static-base self-alignment, Monte-Carlo over instruments and noise",
+        "seed": 7201,
+        "seeds": seeds,
+        "fixed": {"duration_s": duration_s, "lat_deg": 34.0, "lon_deg": 108.0, "h_m": 400.0,
+                  "attitude_deg": [1.0, -2.0, 30.0], "conv_tol_arcmin": [0.1, 0.1, 2.0]},
+        "grid": [
+            {"method": ["coarse", "pi", "kf"], "grade": ["navigation", "tactical"]},
+            {"method": ["kf"], "passes": [3]},
+            {"method": ["kf"], "two_position": [True], "passes": [1, 3]},
+            {"method": ["coarse", "pi", "kf"], "sway": [True]},
+        ],
+    }, "study static")
+    observability = parse_campaign({
+        "name": "static-observability",
+        "kind": "observability",
+        "description": "rank and degrees of observability, static vs two-position",
+        "fixed": {"duration_s": duration_s, "lat_deg": 34.0, "attitude_deg": [1.0, -2.0, 30.0]},
+        "grid": {"case": ["static", "two-position"]},
+    }, "study static")
+    return [monte_carlo, observability]
+
+
+# --- transfer alignment (course notes 7.4) ----------------------------------------------
+
+#: Key schemes of the motion, vibration and filter-period studies.
+KEY_SCHEMES = ("velocity", "attitude", "velocity+attitude", "angular-rate")
+#: Faster wing rock of the filter-period study: the 737's roll bandwidth is 0.4 Hz, and
+#: half its period (1.25 s) is a filter period the filter accepts (at most 2 s).
+BEAT_ROCK_HZ, BEAT_ROCK_DEG = 0.4, 10.0
+
+
+def _size(quick, quick_seeds=4, full_seeds=20):
+    """(seeds, flight duration [s]) of a transfer study."""
+    return (quick_seeds, 60.0) if quick else (full_seeds, 120.0)
+
+
+def _transfer_campaign(name, description, seed, quick, grid, fixed=None, seeds=(4, 20)):
+    n, duration_s = _size(quick, *seeds)
+    return parse_campaign({"name": name, "kind": "transfer", "description": description,
+                           "seed": seed, "seeds": n,
+                           "fixed": {"duration_s": duration_s, **(fixed or {})},
+                           "grid": grid}, f"study {name}")
+
+
+def matching_campaigns(quick):
+    """7.4.2: every matching scheme on the wing-rock flight, without, with nominal and
+    with strong vibration (the notes' vibration-sensitivity claims)."""
+    from sinsalign.transfer.matching import SCHEMES
+
+    return [_transfer_campaign(
+        "matching", "every matching scheme, wing rock, three vibration levels", 7420, quick,
+        {"scheme": list(SCHEMES), "vibration": ["none", "nominal", "strong"]},
+        {"scenario": "wing-rock"}, seeds=(4, 30))]
+
+
+def motion_campaigns(quick):
+    """7.4.3: key schemes on level flight, S-turns, wing rock and taxi."""
+    return [_transfer_campaign(
+        "motion", "key schemes x manoeuvre", 7430, quick,
+        {"scenario": ["level", "s-turn", "wing-rock", "taxi"], "scheme": list(KEY_SCHEMES)})]
+
+
+def vibration_campaigns(quick):
+    """7.4.4: vibration none / nominal / strong, measurements averaged or sampled."""
+    return [_transfer_campaign(
+        "vibration", "wing vibration x scheme x measurement window", 7440, quick,
+        {"vibration": ["none", "nominal", "strong"],
+         "scheme": ["angular-rate", "attitude-matrix", "velocity", "velocity+attitude"],
+         "measurement": ["average", "sample"]}, {"scenario": "wing-rock"})]
+
+
+def filter_period_campaigns(quick):
+    """7.4.5: filter periods 0.01 ... 2 s on a 0.4 Hz wing rock, including the quarter
+    (0.625 s) and half (1.25 s) rocking period, averaged and sampled measurements."""
+    periods = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 0.625, 1.0, 1.25, 1.5, 2.0]
+    return [_transfer_campaign(
+        "filter-period", "filter period x scheme x measurement window, 0.4 Hz wing rock", 7450,
+        quick, {"filter_period_s": periods, "scheme": list(KEY_SCHEMES[:3]),
+                "measurement": ["average", "sample"]},
+        {"scenario": "wing-rock", "wing_rock_hz": BEAT_ROCK_HZ, "wing_rock_deg": BEAT_ROCK_DEG},
+        seeds=(3, 20))]
+
+
+def flexure_campaigns(quick):
+    """7.4.6: rigid / light / heavy wing x flexure handling none / noise / states."""
+    handling = ["none", "noise", "states"]
+    schemes = ["velocity+attitude", "attitude"]
+    return [_transfer_campaign(
+        "flexure", "flexure level x flexure handling", 7460, quick,
+        [{"flexure": ["rigid"], "flexure_handling": ["none"], "scheme": schemes},
+         {"flexure": ["light", "heavy"], "flexure_handling": handling, "scheme": schemes}],
+        {"scenario": "wing-rock"}, seeds=(5, 30))]
+
+
+STUDIES = {s.name: s for s in (
+    Study("static", "Static-base initial alignment (course notes 7.2)", static_campaigns),
+    Study("matching", "Transfer alignment: matching schemes (course notes 7.4.2)",
+          matching_campaigns),
+    Study("motion", "Transfer alignment: effect of the manoeuvre (course notes 7.4.3)",
+          motion_campaigns),
+    Study("vibration", "Transfer alignment: wing vibration (course notes 7.4.4)",
+          vibration_campaigns),
+    Study("filter-period", "Transfer alignment: filter period (course notes 7.4.5)",
+          filter_period_campaigns),
+    Study("flexure", "Transfer alignment: wing flexure (course notes 7.4.6)",
+          flexure_campaigns),
+)}
+
+
+def get_study(name):
+    try:
+        return STUDIES[name]
+    except KeyError:
+        raise InputError(f"unknown study {name!r}; use one of {', '.join(STUDIES)} "
+                         f"or 'all'") from None
+
+
+def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=True):
+    """Run the study ``name`` (or ``'all'``) into ``out_dir`` and write its report(s).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The study directories written (each with report.html and report.pdf); for
+        ``'all'`` also ``out_dir`` itself, whose report holds every study.
+    """
+    from reports import write_report
+
+    studies = list(STUDIES.values()) if name == "all" else [get_study(name)]
+    out = Path(out_dir)
+    written = []
+    for study in studies:
+        sdir = out / study.name if name == "all" else out
+        campaigns = study.campaigns(quick)
+        sdir.mkdir(parents=True, exist_ok=True)
+        (sdir / STUDY_FILE).write_text(json.dumps({
+            "study": study.name, "title": study.title, "quick": quick,
+            "campaigns": [c.name for c in campaigns], **provenance()}, indent=1) + "\n")
+        for campaign in campaigns:
+            run_campaign(campaign, sdir / campaign.name, workers=workers, cluster=cluster,
+                         progress=progress)
+        write_report(sdir)
+        written.append(sdir)
+    if name == "all":
+        (out / STUDIES_FILE).write_text(json.dumps({"studies": [s.name for s in studies]}) + "\n")
+        write_report(out)
+        written.append(out)
+    return written

@@ -1,0 +1,1 @@
+"""Orchestrators behind the command line: fly, align, transfer."""

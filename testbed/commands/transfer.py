@@ -1,0 +1,301 @@
+"""Transfer alignment on fly products, a fly run directory, or any user files.
+
+Gathers what :func:`sinsalign.transfer.transfer_align` needs -- master navigation,
+master and slave increments on common time stamps, lever arm, grades, flexure
+statistics and, for simulated runs, the truth -- runs it, and writes the run
+directory (``summary.json``, ``transfer_history.parquet``, ``manifest.json``).
+
+A slave IMU sampled faster than the master (the fly pipeline raises the slave rate
+for wing vibration) is brought onto the master's stamps by summing its increments
+over each master interval: that is exactly what the same instrument would output at
+the lower rate (angle and velocity increments are integrals).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from sinsalign.transfer import matching
+from sinsalign.io import ImuRecord, read_imu, read_nav, read_table, write_table
+from sinsalign.errors import InputError
+from sinsalign.units import ARCMIN, ARCSEC
+from sinsalign.sensors import get_grade
+from sinsalign.strapdown import NavSolution
+from sinsalign.transfer.filter import FlexureModel, TransferPriors, TransferTruth, transfer_align
+
+from testbed.truth.flexure import BROADBAND_BAND_HZ
+from testbed.manifest import write_manifest
+
+#: How flexure enters the filter: ignored, as correlated measurement noise, or as states.
+FLEXURE_HANDLING = ("none", "noise", "states")
+#: Tolerance on time stamps that should coincide [s].
+_STAMP_TOL_S = 1e-6
+
+
+@dataclass
+class TransferInputs:
+    """Everything a transfer alignment run needs.
+
+    Attributes
+    ----------
+    slave_imu, master_imu : ImuRecord
+        Increments on the same time stamps.
+    master_nav : NavSolution
+        Master INS solution (the reference).
+    lever_arm_m : ndarray, shape (3,)
+        Master IMU to slave IMU, master-body axes [m].
+    slave_grade, master_grade : str
+        IMU grade names of the filter's sensor model.
+    flexure : FlexureModel or None
+        Flexure statistics (dynamic part), where known.
+    truth : TransferTruth or None
+        Truth of a simulated run.
+    source : dict
+        Where the inputs came from (for the manifest).
+    vibration : sinsalign.matching.Vibration or None
+        The slave's (wing) vibration relative to the master, where known.
+    master_vibration : sinsalign.matching.Vibration or None
+        Airframe (engine) vibration at the master, shared by the slave.
+    """
+
+    slave_imu: ImuRecord
+    master_imu: ImuRecord
+    master_nav: NavSolution
+    lever_arm_m: np.ndarray
+    slave_grade: str
+    master_grade: str
+    flexure: FlexureModel | None
+    truth: TransferTruth | None
+    source: dict
+    vibration: matching.Vibration | None = None
+    master_vibration: matching.Vibration | None = None
+
+
+def onto_stamps(imu, edges, what="slave IMU"):
+    """Sum increments over the intervals between ``edges``, which must be stamps of ``imu``.
+
+    Parameters
+    ----------
+    imu : ImuRecord
+        The faster (or equally fast) record.
+    edges : ndarray, shape (m + 1,)
+        Interval boundaries: the start of the first interval, then every end time.
+
+    Returns
+    -------
+    ImuRecord
+        m increments stamped ``edges[1:]``.
+    """
+    t_all = np.concatenate([[imu.t0], imu.t])
+    k = np.minimum(np.searchsorted(t_all, edges - _STAMP_TOL_S), len(t_all) - 1)
+    if np.any(np.abs(t_all[k] - edges) > _STAMP_TOL_S):
+        raise InputError(f"{what}: its time stamps do not contain the master's "
+                         "(rates must be whole multiples on a common time base)")
+    c_th = np.vstack([np.zeros(3), np.cumsum(imu.dtheta, axis=0)])
+    c_v = np.vstack([np.zeros(3), np.cumsum(imu.dv, axis=0)])
+    return ImuRecord(edges[1:].copy(), np.diff(c_th[k], axis=0), np.diff(c_v[k], axis=0))
+
+
+def common_records(slave, master):
+    """Master and slave increments over their common span, on the master's stamps."""
+    t0 = max(slave.t0, master.t0)
+    t1 = min(slave.t[-1], master.t[-1])
+    if t1 - t0 <= 0:
+        raise InputError(f"master IMU [{master.t0:g}, {master.t[-1]:g}] s and slave IMU "
+                         f"[{slave.t0:g}, {slave.t[-1]:g}] s do not overlap")
+    m = master.slice_time(t0 + _STAMP_TOL_S, t1 + _STAMP_TOL_S)
+    if len(m) < 2:
+        raise InputError("master and slave IMU overlap by less than two master samples")
+    return onto_stamps(slave, np.concatenate([[m.t0], m.t])), m
+
+
+def flexure_model(sigma_arcmin, tau_s):
+    """The filter's flexure statistics, or None when there is no dynamic flexure."""
+    sigma = np.asarray(sigma_arcmin, dtype=float) * ARCMIN
+    tau = np.asarray(tau_s, dtype=float)
+    if not (np.all(np.isfinite(sigma)) and np.all(sigma >= 0)):
+        raise InputError(f"flexure sigma must be >= 0 arcmin, got {sigma_arcmin}")
+    if not (np.all(np.isfinite(tau)) and np.all(tau > 0)):
+        raise InputError(f"flexure correlation time must be > 0 s, got {tau_s}")
+    if not np.any(sigma > 0):
+        return None
+    return FlexureModel(sigma_rad=sigma, tau_s=tau)
+
+
+def vibration_model(vibration):
+    """The filter's :class:`sinsalign.matching.Vibration` from a scenario's
+    ``sensors.vibration`` / ``sensors.engine_vibration`` (model or its JSON dict); None
+    when there is none."""
+    if vibration is None:
+        return None
+    v = vibration if isinstance(vibration, dict) else vibration.model_dump(mode="json")
+    modes = tuple(matching.VibrationMode(m["freq_hz"], m.get("accel_amplitude_mps2", 0.0),
+                                         m.get("angular_amplitude_arcsec", 0.0) * ARCSEC)
+                  for m in v.get("modes", ()))
+    out = matching.Vibration(modes, v.get("broadband_accel_rms_mps2", 0.0),
+                             np.radians(v.get("broadband_gyro_rms_dps", 0.0)), BROADBAND_BAND_HZ)
+    empty = not any(a for m in modes for a in m[1:]) and not (
+        out.broadband_accel_rms_mps2 or out.broadband_rate_rms_rad_s)
+    return None if empty else out
+
+
+def broadband_vibration(accel_rms_mps2=0.0, rate_rms_dps=0.0):
+    """Broadband vibration statistics given by their RMS per axis (in the testbed's band)."""
+    for name, value in (("--vibration-accel-rms-mps2", accel_rms_mps2),
+                        ("--vibration-rate-rms-dps", rate_rms_dps)):
+        if not (np.isfinite(value) and value >= 0):
+            raise InputError(f"{name} must be >= 0, got {value}")
+    return vibration_model({"broadband_accel_rms_mps2": accel_rms_mps2,
+                            "broadband_gyro_rms_dps": rate_rms_dps})
+
+
+def inputs_from_products(p, spec):
+    """Inputs of a fly run held in memory (:class:`testbed.fly.FlyProducts`)."""
+    s = spec.sensors
+    slave, master = common_records(ImuRecord(p.imu_slave.t, p.imu_slave.dtheta, p.imu_slave.dv),
+                                   ImuRecord(p.imu_master.t, p.imu_master.dtheta, p.imu_master.dv))
+    truth = TransferTruth(mu=np.asarray(s.mu_arcmin, dtype=float) * ARCMIN, t=p.truth_slave.t,
+                          theta=p.flex.theta, C_sn=p.truth_slave.C_bn)
+    return TransferInputs(slave, master, p.nav_master, np.asarray(s.lever_arm_m, dtype=float),
+                          s.slave_grade, s.master_grade,
+                          flexure_model(s.flexure.sigma_arcmin, s.flexure.tau_s), truth,
+                          {"scenario": spec.name}, vibration_model(s.vibration),
+                          vibration_model(getattr(s, "engine_vibration", None)))
+
+
+def inputs_from_run_dir(run_dir):
+    """Inputs of a ``fly`` run directory (lever arm, grades, flexure and truth from it)."""
+    run_dir = Path(run_dir)
+    manifest_path = run_dir / "manifest.json"
+    if not manifest_path.is_file():
+        raise InputError(f"{run_dir} is not a fly run directory (no manifest.json)")
+    try:
+        scenario = json.loads(manifest_path.read_text())["inputs"]["scenario"]
+        sensors = scenario["sensors"]
+    except (ValueError, KeyError) as exc:
+        raise InputError(f"{manifest_path}: not a fly manifest ({exc})") from None
+    slave, master = common_records(read_imu(run_dir / "imu_slave.parquet"),
+                                   read_imu(run_dir / "imu_master.parquet"))
+    truth_s = read_table(run_dir / "truth_slave.parquet", "slave truth")
+    nav_s = NavSolution.from_frame(truth_s)
+    theta = truth_s[[f"theta_flex_{a}_rad" for a in "xyz"]].to_numpy(dtype=float)
+    truth = TransferTruth(mu=np.asarray(sensors["mu_arcmin"], dtype=float) * ARCMIN,
+                          t=nav_s.t, theta=theta, C_sn=nav_s.C_bn)
+    return TransferInputs(slave, master, read_nav(run_dir / "nav_master.parquet"),
+                          np.asarray(sensors["lever_arm_m"], dtype=float),
+                          sensors["slave_grade"], sensors["master_grade"],
+                          flexure_model(sensors["flexure"]["sigma_arcmin"],
+                                        sensors["flexure"]["tau_s"]), truth,
+                          {"run_dir": str(run_dir)}, vibration_model(sensors.get("vibration")),
+                          vibration_model(sensors.get("engine_vibration")))
+
+
+def inputs_from_files(master_nav, master_imu, slave_imu, lever_arm_m, slave_grade,
+                      master_grade="navigation", flexure=None, vibration=None):
+    """Inputs from user files (no truth); ``vibration`` the slave's, e.g.
+    :func:`broadband_vibration`."""
+    r = np.asarray(lever_arm_m, dtype=float)
+    if r.shape != (3,) or not np.all(np.isfinite(r)):
+        raise InputError(f"--lever-arm-m must be three finite numbers X,Y,Z, got {lever_arm_m}")
+    slave, master = common_records(read_imu(slave_imu), read_imu(master_imu))
+    return TransferInputs(slave, master, read_nav(master_nav), r, slave_grade, master_grade,
+                          flexure, None, {"master_nav": str(master_nav),
+                                          "master_imu": str(master_imu),
+                                          "slave_imu": str(slave_imu)}, vibration)
+
+
+def _check_period(inputs, filter_period_s):
+    dt = float(np.median(inputs.slave_imu.dt))
+    if not np.isfinite(filter_period_s) or filter_period_s < dt * (1 - 1e-9):
+        raise InputError(f"--filter-period-s {filter_period_s} is shorter than the IMU "
+                         f"interval {dt:.6g} s")
+
+
+def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise",
+                 measurement="average", sigma_mu0_arcmin=60.0, use_vibration=True):
+    """Transfer-align the slave of ``inputs`` with one matching scheme.
+
+    Parameters
+    ----------
+    inputs : TransferInputs
+    scheme : str
+        A name of :data:`sinsalign.matching.SCHEMES`.
+    filter_period_s : float
+        Filter period [s], not shorter than the IMU interval.
+    flexure_handling : {"none", "noise", "states"}
+        Ignore flexure, treat it as correlated measurement noise (17 states), or
+        estimate it (23 states); the latter two need known flexure statistics.
+    measurement : {"average", "sample"}
+        Measurements averaged over the filter period or sampled at its end.
+    sigma_mu0_arcmin : float
+        Prior sigma of the mounting misalignment [arcmin].
+    use_vibration : bool
+        Pass the inputs' vibration statistics to the filter (False: the filter ignores
+        vibration, as before they were known).
+
+    Returns
+    -------
+    sinsalign.transfer.TransferResult
+    """
+    matching.parse_scheme(scheme)
+    if flexure_handling not in FLEXURE_HANDLING:
+        raise InputError(f"unknown flexure handling {flexure_handling!r}; use one of "
+                         f"{', '.join(FLEXURE_HANDLING)}")
+    _check_period(inputs, filter_period_s)
+    flexure = None if flexure_handling == "none" else inputs.flexure
+    model = "flexure" if flexure_handling == "states" and flexure is not None else "mu"
+    priors = TransferPriors.from_grade(get_grade(inputs.slave_grade),
+                                       get_grade(inputs.master_grade),
+                                       sigma_mu0_arcmin=sigma_mu0_arcmin)
+    return transfer_align(inputs.slave_imu, inputs.master_imu, inputs.master_nav,
+                          inputs.lever_arm_m, scheme, priors, model=model, flexure=flexure,
+                          filter_period_s=filter_period_s, measurement=measurement,
+                          truth=inputs.truth,
+                          vibration=inputs.vibration if use_vibration else None,
+                          master_vibration=inputs.master_vibration if use_vibration else None)
+
+
+def history_frame(result):
+    """The filter's time histories as a table (arc-minutes, deg/h, micro-g)."""
+    data = {"t_s": result.t, "nis": result.nis}
+    series = {"mu": (result.mu, result.sigma_mu, ARCMIN, "arcmin", "xyz"),
+              "phi": (result.phi, result.sigma_phi, ARCMIN, "arcmin", "ENU"),
+              "gyro_bias": (result.gyro_bias, result.sigma_gyro_bias, np.radians(1 / 3600),
+                            "dph", "xyz"),
+              "accel_bias": (result.accel_bias, result.sigma_accel_bias, 9.80665e-6, "ug", "xyz")}
+    if result.theta is not None:
+        series["theta_flex"] = (result.theta, result.sigma_theta, ARCMIN, "arcmin", "xyz")
+    for name, (x, s, unit, suffix, axes) in series.items():
+        for i, a in enumerate(axes):
+            data[f"{name}_{a}_{suffix}"] = x[:, i] / unit
+            data[f"sigma_{name}_{a}_{suffix}"] = s[:, i] / unit
+    errors = {"mu_error": result.mu_error, "phi_error": result.phi_error}
+    for name, e in errors.items():
+        if e is not None:
+            for i, a in enumerate("xyz" if name == "mu_error" else "ENU"):
+                data[f"{name}_{a}_arcmin"] = e[:, i] / ARCMIN
+    return pd.DataFrame(data)
+
+
+def write_transfer(result, inputs, out_dir, options):
+    """Write ``summary.json``, ``transfer_history.parquet`` and ``manifest.json``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = {"scheme": result.scheme, "model": result.model,
+               **result.summary(),
+               # A whole number of IMU intervals; drop the rounding noise of the sum.
+               "filter_period_s": round(result.filter_period_s, 9)}
+    write_table(history_frame(result), out / "transfer_history.parquet")
+    write_manifest(out, command="transfer", inputs={**inputs.source, **options,
+                                                    "lever_arm_m": inputs.lever_arm_m.tolist(),
+                                                    "slave_grade": inputs.slave_grade,
+                                                    "master_grade": inputs.master_grade})
+    tmp = out / "summary.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=2) + "\n")
+    tmp.replace(out / "summary.json")
+    return summary

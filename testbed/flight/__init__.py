@@ -1,0 +1,1 @@
+"""JSBSim flight: session, frame conversion at the JSBSim boundary, truth of a flown scenario."""

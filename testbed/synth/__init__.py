@@ -1,0 +1,1 @@
+"""IMU data from truth: sensor errors, the master INS solution."""

@@ -1,0 +1,1 @@
+"""Truth kinematics of the slave IMU: lever arm, mounting, flexure, vibration."""

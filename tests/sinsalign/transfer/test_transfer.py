@@ -1,0 +1,500 @@
+"""Transfer alignment (sinsalign.transfer, sinsalign.matching) on synthetic flights.
+
+The master truth is built by hand: 200 m/s level flight at 10 km, optional
+wing rock (roll 20 deg sin(2 pi 0.5 t)) and heading weave (yaw 10 deg
+sin(2 pi 0.1 t), the velocity turning with it). The slave truth follows from
+DESIGN.md: position ``p_m + C_mn r`` (exact, through ECEF), velocity
+``v_m + C_mn (omega_em^m x r)``, attitude ``C_mn exp([(mu + theta) x])`` with
+r = [5, 0, 0] m, mu = [10, 20, 30] arcmin and optionally a second-order
+Gauss-Markov flexure theta, which also displaces the slave by
+``d = k (theta x r)`` (k the model's span factor, the testbed's 0.75): position
+``p_m + C_mn (r + d)``, velocity ``v_m + C_mn (omega_em^m x (r + d) + d_dot)``.
+Error-free increments come from ``increments_from_trajectory``; the slave is
+corrupted with a tactical IMU's biases (10 deg/h, 1000 ug) and random processes (or
+its full error set, scale factors and non-orthogonality included), the master with a
+navigation IMU; the master navigation is the truth.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from sinsalign import earth, kalman, sensors
+from sinsalign.transfer import matching, filter as transfer
+from sinsalign.io import ImuRecord
+from sinsalign.errors import InputError
+from sinsalign.units import ARCMIN
+from sinsalign.rotations import apply_misalignment, dcm_to_euler, euler_to_dcm, rotvec_to_dcm
+from sinsalign.strapdown import NavSolution, increments_from_trajectory
+from sinsalign.transfer.filter import (FlexureModel, TransferPriors, TransferTruth, _reference,
+    _sample_rates, transfer_align)
+
+LAT0, LON0, H0 = np.radians(34.0), np.radians(108.0), 10000.0
+MU = np.array([10.0, 20.0, 30.0]) * ARCMIN
+LEVER = np.array([5.0, 0.0, 0.0])
+RATE_HZ = 100.0
+TACTICAL, NAVIGATION = sensors.GRADES["tactical"], sensors.GRADES["navigation"]
+WEAVE = dict(yaw_amp_deg=10.0)            # wing rock + heading weave
+LIGHT_FLEX = FlexureModel(np.full(3, 2.5 * ARCMIN), np.full(3, 0.5))
+
+
+def master_flight(duration_s, roll_amp_deg=20.0, roll_hz=0.5, yaw_amp_deg=0.0, yaw_hz=0.1,
+                  speed=200.0):
+    """Master truth and its body rate omega_nm^m (analytic)."""
+    t = np.arange(int(round(duration_s * RATE_HZ)) + 1) / RATE_HZ
+    wr, wy = 2 * np.pi * roll_hz, 2 * np.pi * yaw_hz
+    ar, ay = np.radians(roll_amp_deg), np.radians(yaw_amp_deg)
+    roll, roll_dot = ar * np.sin(wr * t), ar * wr * np.cos(wr * t)
+    yaw, yaw_dot = ay * np.sin(wy * t), ay * wy * np.cos(wy * t)
+    zero = np.zeros_like(t)
+    C = euler_to_dcm(zero, roll, yaw)
+    v = np.column_stack([-speed * np.sin(yaw), speed * np.cos(yaw), zero])
+    R_M, R_N = earth.radii(LAT0)
+    cum = lambda q: np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(t))])
+    lat = LAT0 + cum(v[:, 1]) / (R_M + H0)
+    lon = LON0 + cum(v[:, 0]) / ((R_N + H0) * np.cos(LAT0))
+    # omega_nb^n = Rz e_x pitch' + Rz e_y roll' + e_z yaw' (pitch = 0), then to body axes.
+    w_n = np.column_stack([-np.sin(yaw) * roll_dot, np.cos(yaw) * roll_dot, yaw_dot])
+    return NavSolution(t, lat, lon, np.full_like(t, H0), v, C), np.einsum("kji,kj->ki", C, w_n)
+
+
+def gm2_flexure(t, model, rng):
+    """theta'' + 2 beta theta' + beta^2 theta = w per axis, exact steps, started stationary.
+
+    Returns theta and theta_dot, shape (k, 3) each.
+    """
+    out = np.zeros((len(t), 3, 2))
+    for i, (sigma, beta) in enumerate(zip(model.sigma_rad, model.beta)):
+        F = np.array([[0.0, 1.0], [-beta**2, -2.0 * beta]])
+        Phi, Q = kalman.van_loan(F, np.diag([0.0, 4.0 * beta**3 * sigma**2]), t[1] - t[0])
+        L = np.linalg.cholesky(Q)
+        x = rng.normal(0.0, [sigma, beta * sigma])
+        w = rng.standard_normal((len(t), 2)) @ L.T
+        for k in range(len(t)):
+            out[k, i] = x
+            x = Phi @ x + w[k]
+    return out[..., 0], out[..., 1]
+
+
+def slave_truth(master, w_nm_b, theta, theta_dot=None, span_factor=0.0):
+    """Slave trajectory: lever arm (master body) plus the displacement
+    ``d = k (theta x r)``, C_sm = exp([(mu + theta) x])."""
+    theta_dot = np.zeros_like(theta) if theta_dot is None else theta_dot
+    rho = LEVER + span_factor * np.cross(theta, LEVER)
+    C_ne_m = earth.C_ne(master.lat, master.lon)
+    r_e = (earth.geodetic_to_ecef(master.lat, master.lon, master.h)
+           + np.einsum("kij,kj->ki", C_ne_m @ master.C_bn, rho))
+    lat, lon, h = earth.ecef_to_geodetic(r_e)
+    C_nm = np.swapaxes(master.C_bn, -1, -2)
+    w_em = w_nm_b + np.einsum("kij,kj->ki", C_nm,
+                              earth.omega_en_n(master.lat, master.h, master.v_n))
+    rho_dot = np.cross(w_em, rho) + span_factor * np.cross(theta_dot, LEVER)
+    v_e = np.einsum("kij,kj->ki", C_ne_m,
+                    master.v_n + np.einsum("kij,kj->ki", master.C_bn, rho_dot))
+    C_en_s = np.swapaxes(earth.C_ne(lat, lon), -1, -2)
+    C_sn = C_en_s @ C_ne_m @ master.C_bn @ rotvec_to_dcm(MU + theta)
+    return NavSolution(master.t, lat, lon, h, np.einsum("kij,kj->ki", C_en_s, v_e), C_sn)
+
+
+def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight):
+    """Slave IMU, master IMU, master navigation and truth of one synthetic flight.
+
+    slave_errors: "bias" (constant biases + random processes of the tactical
+    grade), "none" (error-free), "all" (also scale factors and misalignments) or
+    "scale" (only the drawn scale factors and misalignments, no noise).
+    """
+    rng = np.random.default_rng(seed)
+    master, w_nm = master_flight(duration_s, **flight)
+    theta = theta_dot = np.zeros((len(master), 3))
+    if flexure is not None:
+        theta, theta_dot = gm2_flexure(master.t, flexure, rng)
+    slave = slave_truth(master, w_nm, theta, theta_dot,
+                        0.0 if flexure is None else flexure.span_factor)
+    t, dth_m, dv_m = increments_from_trajectory(master)
+    _, dth_s, dv_s = increments_from_trajectory(slave)
+    errors = TACTICAL.draw(rng)
+    if slave_errors == "bias":
+        errors = sensors.ImuErrors.biases_only(errors.gyro_bias, errors.accel_bias)
+    if slave_errors == "scale":
+        errors = sensors.ImuErrors(gyro_scale=errors.gyro_scale, accel_scale=errors.accel_scale,
+                                   gyro_misalign=errors.gyro_misalign,
+                                   accel_misalign=errors.accel_misalign)
+    if slave_errors != "none":
+        dth_s, dv_s = sensors.corrupt(t, dth_s, dv_s, errors, TACTICAL, rng,
+                                      noise=slave_errors != "scale", t0=0.0)
+    dth_m, dv_m = sensors.corrupt(t, dth_m, dv_m, NAVIGATION.draw(rng), NAVIGATION, rng, t0=0.0)
+    truth = TransferTruth(MU, master.t, theta, slave.C_bn)
+    return ImuRecord(t, dth_s, dv_s), ImuRecord(t, dth_m, dv_m), master, truth
+
+
+#: Priors telling the filter the slave has no scale-factor / non-orthogonality errors.
+NO_SCALE_ERRORS = dict(sigma_gyro_scale=0.0, sigma_gyro_misalign=0.0, sigma_accel_scale=0.0,
+                       sigma_accel_misalign=0.0)
+
+
+def priors(scale_errors=False, **changes):
+    """Tactical slave, navigation master; the master is the truth, so small master errors.
+
+    Without ``scale_errors`` (the ``"bias"`` runs) the scale priors are zero, so
+    ``sensor_errors="auto"`` keeps the bias-only state model.
+    """
+    fields = dict(sigma_att_master=0.1 * ARCMIN, sigma_v_master=0.01)
+    if not scale_errors:
+        fields.update(NO_SCALE_ERRORS)
+    fields.update(changes)
+    return TransferPriors.from_grade(TACTICAL, NAVIGATION, sigma_mu0_arcmin=60.0, **fields)
+
+
+def align(run, scheme="velocity+attitude", **kwargs):
+    slave, master, nav, truth = run
+    return transfer_align(slave, master, nav, LEVER, scheme, kwargs.pop("priors", priors()),
+                          truth=truth, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def weave_run():
+    return make_run(3, **WEAVE)
+
+
+# --- measurement models ----------------------------------------------------------------
+
+def test_scheme_names_parse_and_unknown_is_rejected():
+    assert matching.SCHEMES == ("position", "velocity", "angular-rate", "acceleration",
+                                "attitude", "attitude-matrix", "velocity+attitude",
+                                "velocity+angular-rate", "velocity+attitude-matrix")
+    assert matching.parse_scheme("velocity+attitude-matrix") == ("velocity", "attitude-matrix")
+    with pytest.raises(ValueError, match=r"unknown matching scheme 'attitude\+velocity'") as e:
+        matching.parse_scheme("attitude+velocity")
+    assert "\n" not in str(e.value)
+
+
+def test_euler_jacobian_matches_finite_differences():
+    rng = np.random.default_rng(1)
+    for pitch, roll, yaw in np.radians([[10, -30, 100], [-60, 170, -20], [0, 0, 0]]):
+        C = euler_to_dcm(pitch, roll, yaw)
+        e = rng.normal(0.0, 1e-6, 3)
+        d = np.array(dcm_to_euler(apply_misalignment(C, e))) - np.array([pitch, roll, yaw])
+        np.testing.assert_allclose(d, -matching.euler_jacobian(C) @ e, rtol=0, atol=1e-11)
+    # DESIGN.md: an estimated yaw larger by d gives phi_U = -d.
+    assert matching.euler_jacobian(np.eye(3))[2] @ np.array([0, 0, -1.0]) == -1.0
+
+
+def test_sample_rates_exact_for_cubic_rate():
+    t = np.linspace(0.0, 1.0, 11)
+    rate = lambda x: 1.0 + 2.0 * x - 3.0 * x**2 + 0.7 * x**3
+    angle = lambda x: x + x**2 - x**3 + 0.175 * x**4
+    dtheta = np.repeat((angle(t[1:]) - angle(t[:-1]))[:, None], 3, axis=1)
+    np.testing.assert_allclose(_sample_rates(dtheta, np.diff(t))[:, 0], rate(t), atol=1e-13)
+
+
+def test_lever_arm_reference_reproduces_the_slave_truth():
+    """p_s = p_m + C_mn r and v_s = v_m + C_mn (omega_em^m x r), omega from the master gyros."""
+    master, w_nm = master_flight(10.0, **WEAVE)
+    slave = slave_truth(master, w_nm, np.zeros((len(master), 3)))
+    t, dtheta, _ = increments_from_trajectory(master)
+    lat, lon, h, v, C_mn = _reference(master, _sample_rates(dtheta, np.diff(master.t)), LEVER)
+    R_M, R_N = earth.radii(LAT0)
+    assert np.max(np.abs(lat - slave.lat)) * R_M < 1e-4                   # m
+    assert np.max(np.abs(lon - slave.lon)) * R_N * np.cos(LAT0) < 1e-4
+    assert np.max(np.abs(h - slave.h)) < 1e-4
+    # m/s, of 5.5 m/s: the rate's fourth-order stencil inside, one-sided ones at the ends.
+    assert np.max(np.abs(v - slave.v_n)[2:-2]) < 2e-6
+    assert np.max(np.abs(v - slave.v_n)) < 3e-5
+    assert np.max(np.abs(slave.v_n - master.v_n)) > 5.0
+    C_sn_rigid = C_mn @ rotvec_to_dcm(MU)
+    np.testing.assert_allclose(C_sn_rigid, slave.C_bn, rtol=0, atol=1e-9)
+
+
+# --- inputs ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(filter_period_s=0.005), "within"),
+    (dict(filter_period_s=2.5), "within"),
+    (dict(measurement="median"), "measurement must be one of"),
+    (dict(model="full"), "unknown state model"),
+    (dict(model="flexure"), "needs a FlexureModel"),
+    (dict(model="nav"), "needs the mounting misalignment"),
+    (dict(scheme="attitude+velocity"), "unknown matching scheme"),
+    (dict(sensor_errors="scale"), "sensor_errors must be one of"),
+])
+def test_bad_options_are_rejected(weave_run, kwargs, message):
+    scheme = kwargs.pop("scheme", "velocity+attitude")
+    with pytest.raises(ValueError, match=message) as e:
+        align(weave_run, scheme, **kwargs)
+    assert "\n" not in str(e.value)
+
+
+def test_filter_period_shorter_than_imu_interval_is_rejected():
+    slave, master, nav, truth = make_run(0, duration_s=2.0)
+    t = slave.t[1::2]
+    coarse = ImuRecord(t, slave.dtheta.reshape(-1, 2, 3).sum(1), slave.dv.reshape(-1, 2, 3).sum(1))
+    coarse_m = ImuRecord(t, master.dtheta.reshape(-1, 2, 3).sum(1),
+                         master.dv.reshape(-1, 2, 3).sum(1))
+    with pytest.raises(ValueError, match="shorter than the IMU interval 0.02 s"):
+        transfer_align(coarse, coarse_m, nav, LEVER, "velocity", priors(), filter_period_s=0.01)
+
+
+def test_mismatched_imu_stamps_and_short_master_nav_are_input_errors(weave_run):
+    slave, master, nav, _ = weave_run
+    shifted = ImuRecord(master.t + 0.003, master.dtheta, master.dv)
+    with pytest.raises(InputError, match="time stamps differ"):
+        transfer_align(slave, shifted, nav, LEVER, "velocity", priors())
+    short = NavSolution(nav.t[:500], nav.lat[:500], nav.lon[:500], nav.h[:500],
+                        nav.v_n[:500], nav.C_bn[:500])
+    with pytest.raises(InputError, match="master navigation covers"):
+        transfer_align(slave, master, short, LEVER, "velocity", priors())
+
+
+# --- accuracy --------------------------------------------------------------------------
+
+def test_error_free_sensors_reach_the_algorithm_floor():
+    res = align(make_run(0, slave_errors="none", **WEAVE))
+    assert np.max(np.abs(res.mu_error[-1])) < 0.03 * ARCMIN
+    assert np.max(np.abs(res.phi_error[-1])) < 0.03 * ARCMIN
+
+
+def test_velocity_attitude_rigid_wing_within_half_arcmin_after_20s(weave_run):
+    res = align(weave_run, filter_period_s=0.1)
+    assert res.t[-1] == pytest.approx(20.0)
+    err = res.mu_error[-1]
+    assert np.all(np.abs(err) < 0.5 * ARCMIN), err / ARCMIN
+    assert np.all(np.abs(err) < 3.0 * res.sigma_mu[-1])
+    assert np.all(np.abs(res.phi_error[-1]) < 0.5 * ARCMIN)
+    s = res.summary()
+    assert all(s["converged"][f"mu_{a}"] for a in "xyz")
+    assert np.all(np.array(s["t_1arcmin_s"]) < 5.0)
+
+
+@pytest.mark.parametrize("model", ["flexure", "mu"])
+def test_light_flexure_within_3_arcmin(model):
+    """sigma 2.5 arcmin, tau 0.5 s: as states, or as correlated measurement noise."""
+    res = align(make_run(4, flexure=LIGHT_FLEX, **WEAVE), model=model, flexure=LIGHT_FLEX)
+    err = res.mu_error[-1]
+    assert np.all(np.abs(err) < 3.0 * ARCMIN), err / ARCMIN
+    assert np.all(np.abs(err) < 3.0 * res.sigma_mu[-1])
+    if model == "flexure":
+        assert "theta_flex_arcmin" in res.summary()
+        assert np.all(np.abs(res.theta_error[-1]) < 3.0 * res.sigma_theta[-1])
+
+
+def _inside_3_sigma(results):
+    ratio = np.array([np.abs(r.mu_error[-1]) / r.sigma_mu[-1] for r in results])
+    return np.mean(ratio < 3.0), np.sqrt(np.mean(ratio**2))
+
+
+def test_monte_carlo_rigid_wing_errors_inside_filter_sigma():
+    results = [align(make_run(seed, **WEAVE)) for seed in range(20)]
+    fraction, rms = _inside_3_sigma(results)
+    assert fraction >= 0.95
+    assert 0.3 < rms < 1.5          # normalised errors: neither optimistic nor far too pessimistic
+
+
+def test_monte_carlo_flexure_as_noise_inside_filter_sigma():
+    results = [align(make_run(100 + seed, flexure=LIGHT_FLEX, **WEAVE), model="mu",
+                     flexure=LIGHT_FLEX) for seed in range(20)]
+    fraction, _ = _inside_3_sigma(results)
+    assert fraction >= 0.95
+
+
+def test_level_flight_without_manoeuvre_yaw_axis_poorly_observable():
+    """No rotation: velocity holds the tilt only down to nabla / g, and nothing separates
+    phi_U from mu_z; the filter's sigma must say so (and still cover the error)."""
+    res = align(make_run(1, roll_amp_deg=0.0))
+    sigma = res.sigma_mu[-1]
+    g = float(earth.gravity_somigliana(LAT0, H0))
+    limit = np.hypot(TACTICAL.accel_bias_mps2, TACTICAL.accel_instability_mps2) / g
+    np.testing.assert_allclose(sigma[:2], limit, rtol=0.05)
+    assert sigma[2] > 20.0 * ARCMIN
+    assert not res.converged()["mu_z"]
+    assert np.all(np.abs(res.mu_error[-1]) < 3.0 * sigma)
+    manoeuvre = align(make_run(1, **WEAVE))
+    assert sigma[2] > 100.0 * manoeuvre.sigma_mu[-1, 2]
+
+
+@pytest.mark.parametrize("scheme", matching.SCHEMES)
+def test_every_scheme_runs_and_its_sigma_covers_the_error(weave_run, scheme):
+    res = align(weave_run, scheme)
+    err, sigma = res.mu_error[-1], res.sigma_mu[-1]
+    assert np.all(np.abs(err) < 3.0 * sigma), (err / ARCMIN, sigma / ARCMIN)
+    assert np.min(sigma) < 0.2 * 60.0 * ARCMIN          # at least one axis is observed
+    assert np.isfinite(res.nis).all()
+
+
+@pytest.mark.parametrize("scheme", ["position", "velocity"])
+def test_nav_model_reads_mu_off_the_aligned_slave(weave_run, scheme):
+    nav_res = align(weave_run, scheme, model="nav")
+    mu_res = align(weave_run, scheme, model="mu")
+    assert len(nav_res.sigma0) == 14
+    assert np.all(np.abs(nav_res.mu_error[-1]) < 3.0 * nav_res.sigma_mu[-1])
+    # The mu model ties the attitude at every epoch to one constant mu, so it knows at
+    # least as much; the nav model reads mu off the current attitude (with its drift).
+    nav_sigma, mu_sigma = nav_res.sigma_mu[-1], mu_res.sigma_mu[-1]
+    assert np.all(mu_sigma <= 1.02 * nav_sigma)
+    assert np.all(nav_sigma < 1.5 * mu_sigma)
+
+
+@pytest.mark.parametrize("measurement", ["average", "sample"])
+@pytest.mark.parametrize("period", [0.05, 0.5, 2.0])
+def test_filter_period_and_measurement_forming(weave_run, period, measurement):
+    res = align(weave_run, "velocity+attitude", filter_period_s=period, measurement=measurement)
+    assert res.filter_period_s == pytest.approx(period)
+    assert np.diff(res.t) == pytest.approx(period)
+    assert np.all(np.abs(res.mu_error[-1]) < 3.0 * res.sigma_mu[-1])
+
+
+def test_summary_has_the_design_keys_and_is_json(weave_run):
+    s = align(weave_run, model="flexure", flexure=LIGHT_FLEX).summary()
+    for key in ("mu_arcmin", "sigma_mu_arcmin", "phi_arcmin", "theta_flex_arcmin",
+                "mu_error_arcmin", "t_1mrad_s", "t_1arcmin_s", "converged"):
+        assert key in s
+    assert len(s["mu_arcmin"]) == 3
+    np.testing.assert_allclose(s["mu_arcmin"], MU / ARCMIN, atol=3.0)
+    json.dumps(s)
+
+
+# --- flexure displacement of the slave --------------------------------------------------
+
+def test_flexure_displacement_jacobians_reproduce_the_displaced_slave_truth():
+    """The slave at p_m + C_mn (r + d), d = k (theta x r), moving at
+    v_m + C_mn (omega x (r + d) + d_dot): the rigid reference misses exactly
+    ``G_pos theta`` and ``G theta + G_dot theta_dot`` (sign and size)."""
+    flex = FlexureModel(np.full(3, 10.0 * ARCMIN), np.full(3, 0.5))
+    master, w_nm = master_flight(10.0, **WEAVE)
+    theta, theta_dot = gm2_flexure(master.t, flex, np.random.default_rng(7))
+    slave = slave_truth(master, w_nm, theta, theta_dot, flex.span_factor)
+    _, dtheta, _ = increments_from_trajectory(master)
+    omega = _sample_rates(dtheta, np.diff(master.t))
+    lat, lon, h, v, C_mn = _reference(master, omega, LEVER)
+    G_pos, G, G_dot = matching.displacement_jacobians(C_mn, omega, LEVER, flex.span_factor)
+    dv = np.einsum("kij,kj->ki", G, theta) + np.einsum("kij,kj->ki", G_dot, theta_dot)
+    assert np.sqrt(np.mean(dv**2)) > 0.03                                  # m/s
+    # rigid reference: 3e-5 m/s (rate stencils), second order in theta: 1e-5 m/s
+    assert np.max(np.abs(slave.v_n - v - dv)) < 5e-5
+    R_M, R_N = earth.radii(LAT0)
+    d_ne = np.column_stack([(slave.lon - lon) * R_N * np.cos(LAT0), (slave.lat - lat) * R_M])
+    d_pos = np.einsum("kij,kj->ki", G_pos, theta)
+    assert np.sqrt(np.mean(d_pos[:, :2] ** 2)) > 5e-3                    # m
+    assert np.max(np.abs(d_ne - d_pos[:, :2])) < 1e-4
+    assert np.max(np.abs(slave.h - h - d_pos[:, 2])) < 1e-4
+
+
+def test_mean_gm2_rate_var_limits():
+    """One sample: (beta sigma)^2; a long window of fine samples: the continuous
+    ``2 (sigma^2 - R_theta(T)) / T^2``, R_theta(T) = sigma^2 exp(-beta T)(1 + beta T)."""
+    sigma, beta = np.array([1.0, 2.0, 3.0]) * 1e-3, np.array([4.0, 1.0, 0.2])
+    one = matching.mean_gm2_rate_var(sigma, beta, np.array([1]), np.array([0.01]))
+    np.testing.assert_allclose(one[0], (beta * sigma) ** 2, rtol=1e-12)
+    n, dt = np.array([2000]), np.array([5e-4])
+    T = n[0] * dt[0]
+    cont = 2.0 * sigma**2 * (1.0 - np.exp(-beta * T) * (1.0 + beta * T)) / T**2
+    got = matching.mean_gm2_rate_var(sigma, beta, n, dt)[0]
+    np.testing.assert_allclose(got, cont, rtol=2e-3)
+
+
+def test_span_factor_is_validated():
+    with pytest.raises(ValueError, match="span_factor"):
+        FlexureModel(np.full(3, ARCMIN), np.full(3, 0.5), span_factor=-0.1)
+
+
+@pytest.fixture(scope="module")
+def displaced_runs():
+    return [make_run(300 + seed, flexure=LIGHT_FLEX, **WEAVE) for seed in range(20)]
+
+
+def _nis_per_row(results, rows=6):
+    return np.mean([np.mean(r.nis[50:]) for r in results]) / rows
+
+
+def test_displacement_left_out_makes_tight_velocity_matching_over_confident(displaced_runs):
+    """Light flexure (2.5', 0.5 s) moves the slave by ~0.01 m/s; with a master good to
+    0.002 m/s, a filter without the displacement (span_factor 0) sees NIS ~8 per row."""
+    tight = priors(sigma_v_master=0.002)
+    rigid = FlexureModel(LIGHT_FLEX.sigma_rad, LIGHT_FLEX.tau_s, span_factor=0.0)
+    results = [align(run, model="mu", flexure=rigid, priors=tight) for run in displaced_runs]
+    assert _nis_per_row(results) > 4.0
+
+
+@pytest.mark.parametrize("model, nis_range", [("mu", (0.2, 1.2)), ("flexure", (0.2, 1.2))])
+def test_displacement_in_the_model_keeps_tight_velocity_matching_honest(
+        displaced_runs, model, nis_range):
+    """With the displacement (R for "mu", H on theta / theta_dot for "flexure") the NIS
+    per row is ~0.5 and >= 95 % of mu errors lie inside 3 sigma; the flexure states
+    then observe the roll-axis mu through the displacement rate (mu_y sigma 0.18')."""
+    results = [align(run, model=model, flexure=LIGHT_FLEX, priors=priors(sigma_v_master=0.002))
+               for run in displaced_runs]
+    lo, hi = nis_range
+    assert lo < _nis_per_row(results) < hi
+    fraction, rms = _inside_3_sigma(results)
+    assert fraction >= 0.95 and rms < 1.5
+    if model == "flexure":
+        assert np.mean([r.sigma_mu[-1, 1] for r in results]) < 0.3 * ARCMIN
+
+
+# --- slave scale-factor / non-orthogonality errors ----------------------------------------
+
+def test_lever_arm_rate_noise_matches_monte_carlo():
+    """R of (omega_end - omega_start) x r / T from master gyro white noise, through the stencil."""
+    rng = np.random.default_rng(2)
+    n, dt, arw, r = 4000, 0.01, 1e-3, np.array([5.0, -1.0, 0.5])
+    seg = matching.SegmentData(*([None] * 10), None, None, None, None, np.full(n, dt), None, r)
+    for lag in (1, 2, 3, 10):
+        w1 = np.arange(lag + 4, n - 4, lag)
+        w0 = w1 - lag
+        samples = []
+        for _ in range(100):
+            omega = _sample_rates(rng.normal(0.0, arw * np.sqrt(dt), (n, 3)), np.full(n, dt))
+            samples.append(np.cross(omega[w1] - omega[w0], r) / (lag * dt))
+        cov = np.cov(np.concatenate(samples).T)
+        model = matching._lever_arm_rate_noise(seg, w0[:1], w1[:1], arw)[0]
+        np.testing.assert_allclose(cov, model, rtol=0, atol=0.05 * np.max(model))
+
+
+def test_scale_states_estimate_the_slave_scale_factors():
+    """Noise-free slave with only S + M errors: every K element inside 3 sigma; the roll-axis
+    gyro (1.1 rad/s wing rock) and the x accelerometer (g sin(roll)) well observed."""
+    run = make_run(5, slave_errors="scale", **WEAVE)
+    drawn = TACTICAL.draw(np.random.default_rng(5))      # make_run's draw (no flexure)
+    res = align(run, priors=priors(scale_errors=True))
+    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 17 + 18
+    assert res.state_names[17:] == transfer.SCALE_STATE_NAMES
+    for K, K_hat, sigma, prior in (
+            (drawn.gyro_matrix, res.gyro_matrix[-1], res.sigma_gyro_matrix[-1], 100e-6),
+            (drawn.accel_matrix, res.accel_matrix[-1], res.sigma_accel_matrix[-1], 300e-6)):
+        assert np.all(np.abs(K_hat - K) < 3.0 * sigma), (K_hat - K) / sigma
+    assert res.sigma_gyro_matrix[-1, 1, 1] < 0.2 * 100e-6
+    assert res.sigma_accel_matrix[-1, 0, 0] < 0.2 * 300e-6
+    assert np.all(np.abs(res.mu_error[-1]) < 3.0 * res.sigma_mu[-1])
+    s = res.summary()
+    assert len(s["gyro_scale_ppm"]) == 3 and len(s["accel_misalign_arcsec"]) == 6
+    json.dumps(s)
+
+
+def test_auto_sensor_errors_follow_the_priors(weave_run):
+    assert align(weave_run).sensor_errors == "bias"                      # zero scale priors
+    assert len(align(weave_run, model="nav", scheme="velocity").sigma0) == 14
+    graded = TransferPriors.from_grade(TACTICAL, NAVIGATION)
+    assert graded.sigma_gyro_scale == pytest.approx(100e-6)
+    assert graded.sigma_accel_misalign == pytest.approx(20.0 * ARCMIN / 60.0)
+    res = align(weave_run, model="flexure", flexure=LIGHT_FLEX, priors=priors(scale_errors=True))
+    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 23 + 18
+
+
+def test_full_tactical_error_set_inside_sigma():
+    """Bias, 100 ppm / 20 arcsec gyros, 300 ppm / 20 arcsec accelerometers, instability.
+
+    With the scale states the final mu errors sit inside 3 sigma (measured: all 60;
+    normalised rms 0.86) at 0.18-0.23 arcmin rms per axis, sigma ~0.25 arcmin -- a floor
+    set by the common rotation of both triads' non-orthogonality, which no measurement
+    separates from mu. Bias states alone claim 0.04-0.11 arcmin: half the errors outside.
+    """
+    runs = [make_run(seed, slave_errors="all", **WEAVE) for seed in range(20)]
+    full = [align(run, priors=priors(scale_errors=True)) for run in runs]
+    fraction, rms = _inside_3_sigma(full)
+    assert fraction >= 0.95
+    assert 0.3 < rms < 1.5
+    rms_error = np.sqrt(np.mean([r.mu_error[-1] ** 2 for r in full], axis=0))
+    assert np.all(rms_error < 0.3 * ARCMIN), rms_error / ARCMIN
+    bias_only, _ = _inside_3_sigma([align(run, priors=priors(scale_errors=True),
+                                          sensor_errors="bias") for run in runs])
+    assert bias_only < 0.8

@@ -1,0 +1,141 @@
+"""The campaign runner: pool and Dask agree, failures are recorded, interruption resumes."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from testbed.campaigns import runner
+from testbed.campaigns.spec import expand, parse_campaign
+from testbed.campaigns.runner import build_index, run_campaign
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _probe_campaign(seeds=3, **grid):
+    return parse_campaign({"name": "probe", "kind": "probe", "seed": 5, "seeds": seeds,
+                           "grid": grid or {"n": [1, 100]}})
+
+
+def test_failed_run_is_recorded_and_the_campaign_carries_on(tmp_path):
+    c = _probe_campaign(seeds=2, n=[3], fail_message=[None, "disk on fire"])
+    res = run_campaign(c, tmp_path, workers=2, progress=False)
+    assert (res.total, res.ok, res.failed) == (4, 2, 2)
+    failed = res.index[res.index["status"] == "failed"]
+    assert list(failed["error"]) == ["RuntimeError: disk on fire"] * 2
+    stored = json.loads((tmp_path / "runs" / failed["run_id"].iloc[0] / "result.json").read_text())
+    assert stored["status"] == "failed" and "disk on fire" in stored["traceback"]
+    # Rerun: the successes are skipped, the failures retried (and fail again), listed once.
+    again = run_campaign(c, tmp_path, workers=2, progress=False)
+    assert (again.skipped, again.ok, again.failed) == (2, 0, 2)
+    assert again.index["run_id"].is_unique and len(again.index) == 4
+
+
+def test_results_are_seeded_and_identical_across_worker_counts(tmp_path):
+    c = _probe_campaign(seeds=4)
+    a = run_campaign(c, tmp_path / "a", workers=1, progress=False).index
+    b = run_campaign(c, tmp_path / "b", workers=2, progress=False).index
+    cols = ["run_id", "mean", "first"]
+    pd.testing.assert_frame_equal(a[cols], b[cols], check_exact=True)
+    # Common random numbers: the two grid points share each seed's first draw; 4 seeds differ.
+    assert a["first"].nunique() == 4
+
+
+def _static_small():
+    return parse_campaign({"name": "s", "kind": "static", "seed": 3, "seeds": 2,
+                           "fixed": {"duration_s": 60.0, "rate_hz": 50.0},
+                           "grid": {"method": ["coarse", "kf"]}})
+
+
+def test_dask_local_cluster_gives_the_pool_results(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    c = _static_small()
+    pool = run_campaign(c, tmp_path / "pool", workers=2, progress=False).index
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                  dashboard_address=None) as cluster:
+        dask = run_campaign(c, tmp_path / "dask", cluster=cluster.scheduler_address,
+                            progress=False).index
+    metrics = [col for col in pool.columns if col.endswith(("_arcmin", "_s", "_dph", "_ug"))
+               and col not in ("elapsed_s", "duration_s", "filter_period_s")]
+    assert len(metrics) > 20 and (pool["status"] == "ok").all()
+    key = ["run_id"]
+    pd.testing.assert_frame_equal(pool.sort_values(key)[key + metrics].reset_index(drop=True),
+                                  dask.sort_values(key)[key + metrics].reset_index(drop=True),
+                                  check_exact=True)
+    h_pool = pd.read_parquet(tmp_path / "pool/runs" / pool["run_id"].iloc[-1] / "history.parquet")
+    h_dask = pd.read_parquet(tmp_path / "dask/runs" / pool["run_id"].iloc[-1] / "history.parquet")
+    pd.testing.assert_frame_equal(h_pool, h_dask, check_exact=True)
+
+
+def test_interrupted_campaign_resumes_skipping_finished_runs(tmp_path):
+    """SIGINT (Ctrl-C) to a running `sins-testbed campaign`, then rerun to completion."""
+    spec = tmp_path / "c.toml"
+    # 1 s runs: the whole campaign takes 12 s on 2 workers, so the Ctrl-C sent after 4 runs
+    # arrives with seconds to spare even on a loaded machine.
+    spec.write_text('name = "slow"\nkind = "probe"\nseeds = 12\n'
+                    '[grid]\nsleep_s = [1.0]\nlabel = ["a", "b"]\n')
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "testbed.cli", "campaign", str(spec),
+                             "--out", str(out), "--workers", "2"], cwd=ROOT,
+                            stderr=subprocess.PIPE, text=True)
+    runs = out / "runs"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if runs.exists() and len([p for p in runs.iterdir() if not p.name.startswith(".")]) >= 4:
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    done = {p.name: (p / "result.json").read_text() for p in runs.iterdir()}
+    assert 4 <= len(done) < 24
+    assert not any(name.startswith(".") for name in done)  # nothing half-written
+    c = parse_campaign({"name": "slow", "kind": "probe", "seeds": 12,
+                        "grid": {"sleep_s": [1.0], "label": ["a", "b"]}})
+    res = run_campaign(c, out, workers=2, progress=False)
+    assert res.skipped == len(done) and res.ok == 24 - len(done) and res.failed == 0
+    assert len(res.index) == 24 and res.index["run_id"].is_unique
+    for name, text in done.items():  # finished runs were not recomputed
+        assert (runs / name / "result.json").read_text() == text
+
+
+def test_crash_while_writing_loses_only_that_run(tmp_path, monkeypatch):
+    c = _probe_campaign(seeds=2)
+    specs = expand(c)
+    real = runner._write_json
+    calls = {"n": 0}
+
+    def crash_on_third(path, data):
+        if path.name == "result.json":
+            calls["n"] += 1
+            if calls["n"] == 3:
+                raise KeyboardInterrupt  # as if Ctrl-C arrived mid-write
+        real(path, data)
+
+    monkeypatch.setattr(runner, "_write_json", crash_on_third)
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(c, tmp_path, workers=1, progress=False)
+    monkeypatch.setattr(runner, "_write_json", real)
+    stored = [p for p in (tmp_path / "runs").iterdir()]
+    complete = [p for p in stored if not p.name.startswith(".")]
+    # The interrupted write is lost; the runs before it and those still in flight are kept.
+    assert len(complete) == len(specs) - 1
+    assert all((p / "result.json").exists() for p in complete)
+    assert sum(p.name.startswith(".tmp-") for p in stored) == 1  # the run being written
+    res = run_campaign(c, tmp_path, workers=1, progress=False)
+    assert (res.skipped, res.ok) == (len(specs) - 1, 1)
+    assert not any(p.name.startswith(".") for p in (tmp_path / "runs").iterdir())
+    assert len(build_index(tmp_path, specs)) == len(specs)
+
+
+def test_directory_of_another_campaign_is_refused(tmp_path):
+    run_campaign(_probe_campaign(seeds=1), tmp_path, workers=1, progress=False)
+    other = parse_campaign({"name": "other", "kind": "probe"})
+    with pytest.raises(ValueError, match="holds campaign 'probe'"):
+        run_campaign(other, tmp_path, workers=1, progress=False)

@@ -1,0 +1,153 @@
+"""The ``transfer`` run kind, the transfer-alignment studies and their report sections."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from reports import write_report
+from reports.data import CampaignData
+from reports.sections.transfer import claim_verdicts, flexure_floor, label_runs, varying
+from testbed.campaigns.spec import CampaignError, expand, parse_campaign
+from testbed.campaigns.runner import run_campaign
+from testbed.campaigns.kinds import KINDS, _cached_flight, get_kind
+from testbed.campaigns.studies import BEAT_ROCK_HZ, STUDIES
+
+TRANSFER_STUDIES = ("matching", "motion", "vibration", "filter-period", "flexure")
+
+
+def _same(a, b):
+    return all(x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
+               for x, y in zip(a.values(), b.values())) and list(a) == list(b)
+
+
+@pytest.fixture(scope="module")
+def short_run():
+    kind = get_kind("transfer")
+    params = kind.params.model_validate({"duration_s": 20.0, "vibration": "none",
+                                         "flexure": "rigid", "flexure_handling": "none"})
+    return kind, params, kind.run(params, np.random.default_rng(5))
+
+
+def test_transfer_kind_sane_metrics(short_run):
+    _, params, out = short_run
+    m = out.metrics
+    # velocity+attitude on wing rock, rigid wing: the 60 arcmin prior shrinks to a few arcmin
+    assert m["mu_err_norm_arcmin"] < 6.0
+    for a in "xyz":
+        assert 0.0 < m[f"sigma_mu_{a}_arcmin"] < 0.25 * params.sigma_mu0_arcmin
+        assert m[f"nerr_{a}"] == pytest.approx(m[f"mu_err_{a}_arcmin"] / m[f"sigma_mu_{a}_arcmin"])
+        t = m[f"t_1mrad_sigma_{a}_s"]
+        assert math.isnan(t) or 0.0 <= t <= 20.0
+    assert m["nees_mu"] == pytest.approx(sum(m[f"nerr_{a}"] ** 2 for a in "xyz"))
+    assert 0.05 < m["nis_mean"] < 20.0
+    # the slowest axis sets the all-axes time
+    times = [m[f"t_1mrad_err_{a}_s"] for a in "xyz"]
+    assert (math.isnan(m["t_1mrad_err_s"]) and any(map(math.isnan, times))) or \
+        m["t_1mrad_err_s"] == max(times)
+    assert m["theta_flex_rms_x_arcmin"] == 0.0  # rigid and no vibration
+
+
+def test_transfer_kind_tables(short_run):
+    _, _, out = short_run
+    hist, flight = out.tables["history"], out.tables["flight"]
+    assert np.all(np.diff(hist["t_s"]) > 0) and hist["t_s"].iloc[-1] == pytest.approx(20.0)
+    assert np.median(np.diff(hist["t_s"])) == pytest.approx(0.5)
+    assert {"mu_err_x_arcmin", "sigma_mu_z_arcmin", "phi_err_U_arcmin"} <= set(hist)
+    assert hist["mu_err_x_arcmin"].iloc[-1] == pytest.approx(out.metrics["mu_err_x_arcmin"])
+    # the wing rock of the built-in scenario: roll +-20 deg
+    assert 15.0 < flight["roll_deg"].max() < 25.0
+    assert flight["heading_deg"].between(80.0, 100.0).all()
+
+
+def test_transfer_kind_independent_of_the_flight_cache(short_run):
+    kind, params, out = short_run
+    _cached_flight.cache_clear()
+    again = kind.run(params, np.random.default_rng(5))
+    assert _same(out.metrics, again.metrics)
+    other = kind.run(params, np.random.default_rng(6))
+    assert other.metrics["mu_err_x_arcmin"] != out.metrics["mu_err_x_arcmin"]
+
+
+@pytest.mark.parametrize("raw, field", [
+    ({"scheme": "velocty"}, "scheme"),
+    ({"scenario": "loop"}, "scenario"),
+    ({"scenario": "level", "wing_rock_hz": 0.3}, "wing_rock_hz"),
+    ({"filter_period_s": 5.0}, "filter_period_s"),
+    ({"vibration": "huge"}, "vibration"),
+])
+def test_bad_params_name_the_field(raw, field):
+    with pytest.raises(CampaignError, match=field) as info:
+        parse_campaign({"name": "bad", "kind": "transfer", "grid": {k: [v] for k, v in
+                                                                     raw.items()}})
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("name", TRANSFER_STUDIES)
+def test_studies_validate_and_expand(name):
+    for quick, seeds, duration in ((True, (3, 5), 60.0), (False, (20, 30), 120.0)):
+        campaigns = STUDIES[name].campaigns(quick)
+        for c in campaigns:
+            specs = expand(c)
+            assert c.kind == "transfer" and c.seeds in range(seeds[0], seeds[1] + 1)
+            assert {s.params["duration_s"] for s in specs} == {duration}
+            assert len({s.run_id for s in specs}) == len(specs)
+
+
+def test_quick_sizes_fit_the_budget():
+    # ~0.7 s per run on one core: every transfer study together well inside 15 min on two
+    runs = sum(len(expand(c)) for n in TRANSFER_STUDIES for c in STUDIES[n].campaigns(True))
+    assert runs < 800
+
+
+def test_filter_period_grid_holds_the_beat_period():
+    periods = STUDIES["filter-period"].campaigns(True)[0].grid[0]["filter_period_s"]
+    assert any(np.isclose(p, 1 / (2 * BEAT_ROCK_HZ)) for p in periods)
+    assert min(periods) == 0.01 and max(periods) == 2.0
+
+
+def test_flexure_floor_closed_form():
+    # long record: sigma sqrt(4 / (beta T)); short record: sigma itself
+    beta = 2.146 / 8.0
+    assert flexure_floor(8.0, 8.0, 60.0) == pytest.approx(8.0 * np.sqrt(4 / (beta * 60.0)))
+    assert flexure_floor(8.0, 8.0, 1.0) == pytest.approx(8.0)
+    assert np.all(flexure_floor([1, 2, 3], [0.5, 0.5, 0.5], 120.0) < [1, 2, 3])
+
+
+def test_kind_is_registered():
+    assert "transfer" in KINDS and KINDS["transfer"].seeded
+
+
+@pytest.mark.slow
+def test_tiny_study_end_to_end(tmp_path):
+    campaign = parse_campaign({
+        "name": "tiny", "kind": "transfer", "seed": 3, "seeds": 2,
+        "fixed": {"duration_s": 15.0, "history_step_s": 1.0, "flight_step_s": 0.5},
+        "grid": {"scheme": ["velocity", "attitude", "velocity+attitude"],
+                 "vibration": ["none", "strong"]}})
+    res = run_campaign(campaign, tmp_path, workers=2, progress=False)
+    assert res.ok == 12 and res.failed == 0
+    html, pdf = write_report(tmp_path)
+    text = html.read_text()
+    for title in ("tiny: conclusions", "The notes&#39; claims", "Setup", "Flight: wing-rock",
+                  "Final errors and convergence times", "Error histories"):
+        assert title in text
+    assert pdf.stat().st_size > 20_000
+    # a number of the conclusions, recomputed from the index
+    data = CampaignData(tmp_path)
+    ok = data.ok
+    base = ok[ok["vibration"] == "none"] if "nominal" not in set(ok["vibration"]) else ok
+    rms = base.groupby("scheme")["mu_err_norm_arcmin"].apply(lambda x: np.sqrt(np.mean(x**2)))
+    assert f"{rms.idxmin()} is the most accurate scheme ({rms.min():.3g} arcmin" in text
+    verdicts = claim_verdicts(data, ok.assign(configuration=label_runs(ok, varying(ok))))
+    assert set(verdicts["scheme"]) <= {"velocity", "attitude", "velocity+attitude"}
+    assert set(verdicts["verdict"]) <= {"supported", "not supported"}
+    row = verdicts[(verdicts["scheme"] == "velocity") & (verdicts["claim (notes 7.4.2)"]
+                                                         == "accurate")].iloc[0]
+    shown = float(re.search(r"RMS \|error\| ([0-9.e+-]+) arcmin", row["numbers"]).group(1))
+    assert shown == pytest.approx(rms["velocity"], rel=2e-3)
+    assert isinstance(pd.read_parquet(tmp_path / "index.parquet"), pd.DataFrame)

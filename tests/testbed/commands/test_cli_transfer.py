@@ -1,0 +1,116 @@
+"""`sins-testbed transfer` on a JSBSim fly run and on plain files; one-line errors."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sinsalign.io import ImuRecord
+from testbed.cli import main
+from testbed.commands.transfer import onto_stamps
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fly") / "wing-rock"
+    assert main(["fly", "wing-rock", "--out", str(out), "--set", "duration_s=20"]) == 0
+    return out
+
+
+def _transfer(capsys, *argv):
+    code = main(["transfer", *argv])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_transfer_on_a_fly_run_directory(run_dir, tmp_path, capsys):
+    out = tmp_path / "t"
+    code, _, err = _transfer(capsys, str(run_dir), "--scheme", "velocity+attitude",
+                             "--filter-period-s", "0.1", "--out", str(out))
+    assert code == 0, err
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("mu_arcmin", "sigma_mu_arcmin", "phi_arcmin", "mu_error_arcmin"):
+        assert len(s[key]) == 3
+    # The filter's own sigma covers its error (3 sigma plus the 0.1' of unmodelled vibration).
+    assert np.all(np.abs(s["mu_error_arcmin"]) <= 3 * np.array(s["sigma_mu_arcmin"]) + 0.1)
+    # mu = [10, 20, 30]': heading and pitch axes well inside a few arcmin after 20 s.
+    assert abs(s["mu_error_arcmin"][0]) < 3 and abs(s["mu_error_arcmin"][2]) < 3
+    hist = pd.read_parquet(out / "transfer_history.parquet")
+    assert len(hist) == 200 and "sigma_mu_y_arcmin" in hist
+
+
+def test_files_give_the_same_result_as_the_run_directory(run_dir, tmp_path, capsys):
+    # Plain files carry no vibration statistics: zero them on the run directory too.
+    args = ["--scheme", "attitude", "--filter-period-s", "0.2", "--flexure", "none",
+            "--vibration-accel-rms-mps2", "0", "--vibration-rate-rms-dps", "0"]
+    assert _transfer(capsys, str(run_dir), *args, "--out", str(tmp_path / "a"))[0] == 0
+    code, _, err = _transfer(capsys, "--master-nav", str(run_dir / "nav_master.parquet"),
+                             "--master-imu", str(run_dir / "imu_master.parquet"),
+                             "--slave-imu", str(run_dir / "imu_slave.parquet"),
+                             "--lever-arm-m", "5,0,0", *args, "--out", str(tmp_path / "b"))
+    assert code == 0, err
+    a = json.loads((tmp_path / "a" / "summary.json").read_text())
+    b = json.loads((tmp_path / "b" / "summary.json").read_text())
+    np.testing.assert_allclose(a["mu_arcmin"], b["mu_arcmin"], rtol=0, atol=1e-9)
+
+
+def test_faster_slave_is_summed_onto_the_master_stamps():
+    t = np.arange(1, 9) * 0.005
+    imu = ImuRecord(t, np.arange(24.0).reshape(8, 3), np.ones((8, 3)))
+    out = onto_stamps(imu, np.arange(0, 5) * 0.01)
+    np.testing.assert_allclose(out.t, [0.01, 0.02, 0.03, 0.04])
+    np.testing.assert_allclose(out.dtheta[0], [3.0, 5.0, 7.0])
+    np.testing.assert_allclose(out.dv, 2.0)
+
+
+def _shifted(run_dir, tmp_path, shift_s, keep=None):
+    df = pd.read_parquet(run_dir / "imu_slave.parquet")
+    df["t_s"] += shift_s
+    if keep is not None:
+        df = df.iloc[keep]
+    path = tmp_path / "slave.parquet"
+    df.to_parquet(path)
+    return path
+
+
+@pytest.mark.parametrize("case, message", [
+    ("no overlap", "do not overlap"),
+    ("off-grid stamps", "time stamps do not contain the master's"),
+    ("nav too short", "master navigation covers"),
+    ("unknown scheme", "unknown matching scheme 'magic'"),
+    ("period too short", "shorter than the IMU interval"),
+    ("flexure unknown", "needs the flexure statistics"),
+    ("lever arm", "expected three comma-separated numbers"),
+    ("both inputs", "give either RUN_DIR or"),
+    ("not a run dir", "is not a fly run directory"),
+])
+def test_bad_transfer_input_is_one_line(run_dir, tmp_path, capsys, case, message):
+    nav, m_imu, s_imu = (str(run_dir / f) for f in
+                         ("nav_master.parquet", "imu_master.parquet", "imu_slave.parquet"))
+    scheme, period, extra, lever = "velocity", "0.1", ["--flexure", "none"], "5,0,0"
+    if case == "no overlap":
+        s_imu = str(_shifted(run_dir, tmp_path, 1000.0))
+    elif case == "off-grid stamps":
+        s_imu = str(_shifted(run_dir, tmp_path, 0.0013))
+    elif case == "nav too short":
+        df = pd.read_parquet(nav).iloc[:1000]
+        nav = str(tmp_path / "nav.parquet")
+        df.to_parquet(nav)
+    elif case == "unknown scheme":
+        scheme = "magic"
+    elif case == "period too short":
+        period = "0.001"
+    elif case == "flexure unknown":
+        extra = []
+    elif case == "lever arm":
+        lever = "5,0"
+    files = ["--master-nav", nav, "--master-imu", m_imu, "--slave-imu", s_imu,
+             "--lever-arm-m", lever]
+    if case == "both inputs":
+        files = [str(run_dir)] + files
+    elif case == "not a run dir":
+        files = [str(tmp_path)]
+    code, _, err = _transfer(capsys, *files, "--scheme", scheme, "--filter-period-s", period,
+                             *extra, "--out", str(tmp_path / "o"))
+    assert code == 2 and message in err and err.count("\n") == 1, err
