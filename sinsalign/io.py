@@ -7,6 +7,8 @@ as it is.
 
 from __future__ import annotations
 
+import contextlib
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -136,9 +138,31 @@ def write_table(df, path):
     path = Path(path)
     if path.suffix.lower() not in SUFFIXES:
         raise InputError(f"output file {path}: unsupported type '{path.suffix}' (use .csv or .parquet)")
+    with atomic_path(path) as tmp:
+        if path.suffix.lower() == ".csv":
+            df.to_csv(tmp, index=False, float_format="%.17g")
+        else:
+            df.to_parquet(tmp, index=False)
+
+
+@contextlib.contextmanager
+def atomic_path(path):
+    """A temporary path beside ``path`` that replaces it when the block ends without error.
+
+    Readers never see a half-written file: the file appears whole or not at all; on an
+    exception the temporary file is removed and ``path`` is left as it was.
+    """
+    path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
-    if path.suffix.lower() == ".csv":
-        df.to_csv(tmp, index=False, float_format="%.17g")
-    else:
-        df.to_parquet(tmp, index=False)
-    tmp.replace(path)
+    try:
+        yield tmp
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_json(data, path, indent=2, default=str):
+    """Write ``data`` as JSON (one trailing newline), atomically; returns ``path``."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=indent, default=default) + "\n")
+    return Path(path)
