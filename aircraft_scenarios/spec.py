@@ -21,6 +21,8 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationE
                       model_validator)
 
 from aircraft_scenarios.envelope import ENVELOPES, bundled_aircraft, envelope_for
+from sinsalign import vibration as si_vibration
+from sinsalign.units import ARCSEC, DEG
 
 __all__ = [
     "ScenarioError", "ScenarioSpec", "Wind", "Gusts", "Turbulence", "WingRock", "STurn",
@@ -214,7 +216,19 @@ class VibrationMode(_Model):
     angular_amplitude_arcsec: float = Field(0.0, ge=0.0, le=3600.0)
 
 
-class Vibration(_Model):
+class _VibrationEnvironment(_Model):
+    """Fields and SI conversion shared by :class:`Vibration` and :class:`EngineVibration`."""
+
+    def to_si(self) -> si_vibration.Vibration:
+        """The same environment as the SI model the truth and the filters use."""
+        modes = tuple(si_vibration.VibrationMode(m.freq_hz, m.accel_amplitude_mps2,
+                                                 m.angular_amplitude_arcsec * ARCSEC)
+                      for m in self.modes)
+        return si_vibration.Vibration(modes, self.broadband_accel_rms_mps2,
+                                      self.broadband_gyro_rms_dps * DEG)
+
+
+class Vibration(_VibrationEnvironment):
     """Vibration environment: sinusoidal modes plus broadband noise.
 
     Attributes
@@ -233,7 +247,7 @@ class Vibration(_Model):
     broadband_gyro_rms_dps: float = Field(0.0, ge=0.0, le=10.0)
 
 
-class EngineVibration(_Model):
+class EngineVibration(_VibrationEnvironment):
     """Airframe vibration driven by the running engine(s), at the master IMU.
 
     A small rigid-body oscillation of the fuselage at the master IMU, angular and linear,

@@ -81,6 +81,7 @@ from sinsalign.errors import InputError
 from sinsalign.units import ARCMIN, ARCSEC, DPH, UG
 from sinsalign.rotations import dcm_to_rotvec, misalignment, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution, strapdown
+from sinsalign.vibration import Vibration
 
 MODELS = ("nav", "mu", "flexure")
 SENSOR_ERRORS = ("auto", "bias", "bias+scale")
@@ -988,11 +989,11 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
         sets them): without them the filter is over-confident whenever the slave
         rotates fast (under 1.1 rad/s wing rock a 20 arcsec gyro non-orthogonality
         looks like a mounting misalignment).
-    vibration : sinsalign.matching.Vibration, optional
+    vibration : sinsalign.vibration.Vibration, optional
         The slave's vibration relative to the master (e.g. wing modes): its window-mean
         acceleration, rate, angle and velocity go into the R of the specific-force,
         rate, attitude and velocity rows. None: no vibration (the previous behaviour).
-    master_vibration : sinsalign.matching.Vibration, optional
+    master_vibration : sinsalign.vibration.Vibration, optional
         Airframe vibration shared by both IMUs (e.g. the engine's at the master): it
         cancels except through the sampled lever-arm term of specific-force matching,
         whose error goes into R.
@@ -1007,8 +1008,8 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     if not isinstance(priors, TransferPriors):
         raise ValueError("priors must be a TransferPriors")
     for name, v in (("vibration", vibration), ("master_vibration", master_vibration)):
-        if v is not None and not isinstance(v, matching.Vibration):
-            raise ValueError(f"{name} must be a sinsalign.matching.Vibration or None")
+        if v is not None and not isinstance(v, Vibration):
+            raise ValueError(f"{name} must be a sinsalign.vibration.Vibration or None")
     if not (np.isfinite(segment_s) and segment_s >= n_per * dt_imu):
         raise ValueError("segment_s must be >= the filter period")
     ts = np.concatenate([[slave_imu.t0], slave_imu.t])

@@ -48,8 +48,9 @@ from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.rotations import euler_to_dcm
 from sinsalign.strapdown import NAV_COLUMNS, NavSolution
 
-from testbed.truth.flexure import (BROADBAND_BAND_HZ, BROADBAND_TONES, SPAN_FACTOR,
-    AirframeVibration, FlexureMotion, airframe_vibration, flexure_motion, vibration_max_freq_hz)
+from sinsalign.vibration import BAND_HZ
+from testbed.truth.flexure import (BROADBAND_TONES, SPAN_FACTOR, AirframeVibration,
+    FlexureMotion, airframe_vibration, flexure_motion)
 from testbed.synth.imu import STREAMS, SyntheticImu, imu_to_frame, sensor_rngs, synthesize_imu
 from testbed.manifest import provenance
 from testbed.synth.master_ins import (InitialErrors, InitialErrorSigmas, draw_initial_errors,
@@ -156,7 +157,7 @@ def slave_rate_factor(spec):
     The slave sees its wing vibration and the airframe vibration it inherits.
     """
     s = spec.sensors
-    f_max = max(vibration_max_freq_hz(s.vibration), vibration_max_freq_hz(s.engine_vibration))
+    f_max = max(s.vibration.to_si().max_freq_hz, s.engine_vibration.to_si().max_freq_hz)
     return max(1, math.ceil(SAMPLES_PER_CYCLE * f_max / spec.rate_hz - 1e-9))
 
 
@@ -177,7 +178,7 @@ def check_master_vibration(spec):
         if m.freq_hz > f_ok and (m.accel_amplitude_mps2 > 0 or m.angular_amplitude_arcsec > 0):
             raise ValueError(f"sensors.engine_vibration.modes.{i}.freq_hz: {m.freq_hz:g} Hz "
                              f"{why}")
-    top = BROADBAND_BAND_HZ[1]
+    top = BAND_HZ[1]
     for name in ("broadband_accel_rms_mps2", "broadband_gyro_rms_dps"):
         if getattr(ev, name) > 0 and top > f_ok:
             raise ValueError(f"sensors.engine_vibration.{name}: the broadband band's top, "
@@ -187,8 +188,8 @@ def check_master_vibration(spec):
 def _master_truth(spec, rigid, omega, factor, rng):
     """Master truth and rates at the JSBSim steps, and its airframe vibration at the slave
     rate (None without: then the rigid truth itself)."""
-    ev = spec.sensors.engine_vibration
-    if vibration_max_freq_hz(ev) == 0.0:
+    ev = spec.sensors.engine_vibration.to_si()
+    if ev.is_empty:
         return rigid, omega, None
     check_master_vibration(spec)
     vib = airframe_vibration(fine_times(rigid.t, factor), ev, rng)
@@ -261,7 +262,7 @@ def synthesize_run(spec, flight, factor=None):
     rigid = offset_truth(nav_cg, omega, s.master_offset_m)
     truth_m, omega_m, vib = _master_truth(spec, rigid, omega, factor, rngs["engine_vibration"])
     t_f = fine_times(rigid.t, factor)
-    flex = flexure_motion(t_f, truth_m.t, n_g, s.lever_arm_m, s.flexure, s.vibration,
+    flex = flexure_motion(t_f, truth_m.t, n_g, s.lever_arm_m, s.flexure, s.vibration.to_si(),
                           rngs["flexure"], rngs["vibration"])
     truth_s = slave_truth(rigid, omega, s.lever_arm_m, np.asarray(s.mu_arcmin) * ARCMIN,
                           flex, factor, airframe=vib)
@@ -322,7 +323,7 @@ def _manifest(spec, p, flight_attrs):
         "slave_rate_hz": float(spec.rate_hz) * p.factor,
         "truth_gravity": "j2",
         "flexure_model": {"span_factor": SPAN_FACTOR,
-                          "broadband_band_hz": list(BROADBAND_BAND_HZ),
+                          "broadband_band_hz": list(BAND_HZ),
                           "broadband_tones": BROADBAND_TONES},
         "engine_vibration_model": {"applied": p.airframe is not None,
                                    "at": "master (rigid body), inherited by the slave",

@@ -23,12 +23,13 @@ import pandas as pd
 from sinsalign.transfer import matching
 from sinsalign.io import ImuRecord, read_imu, read_nav, read_table, write_table
 from sinsalign.errors import InputError
-from sinsalign.units import ARCMIN, ARCSEC
+from sinsalign.units import ARCMIN, DEG
+from sinsalign.vibration import Vibration
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution
 from sinsalign.transfer.filter import FlexureModel, TransferPriors, TransferTruth, transfer_align
 
-from testbed.truth.flexure import BROADBAND_BAND_HZ
+from aircraft_scenarios.spec import Vibration as SpecVibration
 from testbed.manifest import write_manifest
 
 #: How flexure enters the filter: ignored, as correlated measurement noise, or as states.
@@ -57,9 +58,9 @@ class TransferInputs:
         Truth of a simulated run.
     source : dict
         Where the inputs came from (for the manifest).
-    vibration : sinsalign.matching.Vibration or None
+    vibration : sinsalign.vibration.Vibration or None
         The slave's (wing) vibration relative to the master, where known.
-    master_vibration : sinsalign.matching.Vibration or None
+    master_vibration : sinsalign.vibration.Vibration or None
         Airframe (engine) vibration at the master, shared by the slave.
     """
 
@@ -72,8 +73,8 @@ class TransferInputs:
     flexure: FlexureModel | None
     truth: TransferTruth | None
     source: dict
-    vibration: matching.Vibration | None = None
-    master_vibration: matching.Vibration | None = None
+    vibration: Vibration | None = None
+    master_vibration: Vibration | None = None
 
 
 def onto_stamps(imu, edges, what="slave IMU"):
@@ -128,20 +129,15 @@ def flexure_model(sigma_arcmin, tau_s):
 
 
 def vibration_model(vibration):
-    """The filter's :class:`sinsalign.matching.Vibration` from a scenario's
+    """The filter's :class:`sinsalign.vibration.Vibration` from a scenario's
     ``sensors.vibration`` / ``sensors.engine_vibration`` (model or its JSON dict); None
     when there is none."""
     if vibration is None:
         return None
-    v = vibration if isinstance(vibration, dict) else vibration.model_dump(mode="json")
-    modes = tuple(matching.VibrationMode(m["freq_hz"], m.get("accel_amplitude_mps2", 0.0),
-                                         m.get("angular_amplitude_arcsec", 0.0) * ARCSEC)
-                  for m in v.get("modes", ()))
-    out = matching.Vibration(modes, v.get("broadband_accel_rms_mps2", 0.0),
-                             np.radians(v.get("broadband_gyro_rms_dps", 0.0)), BROADBAND_BAND_HZ)
-    empty = not any(a for m in modes for a in m[1:]) and not (
-        out.broadband_accel_rms_mps2 or out.broadband_rate_rms_rad_s)
-    return None if empty else out
+    if isinstance(vibration, dict):
+        vibration = SpecVibration.model_validate(vibration)
+    out = vibration.to_si()
+    return None if out.is_empty else out
 
 
 def broadband_vibration(accel_rms_mps2=0.0, rate_rms_dps=0.0):
@@ -150,8 +146,8 @@ def broadband_vibration(accel_rms_mps2=0.0, rate_rms_dps=0.0):
                         ("--vibration-rate-rms-dps", rate_rms_dps)):
         if not (np.isfinite(value) and value >= 0):
             raise InputError(f"{name} must be >= 0, got {value}")
-    return vibration_model({"broadband_accel_rms_mps2": accel_rms_mps2,
-                            "broadband_gyro_rms_dps": rate_rms_dps})
+    out = Vibration((), accel_rms_mps2, rate_rms_dps * DEG)
+    return None if out.is_empty else out
 
 
 def inputs_from_products(p, spec):

@@ -20,7 +20,7 @@ linear vibration adds ``d_vib``.
 Vibration is a sum of cosines (angles and displacements, with their exact derivatives):
 each discrete mode acts on all three axes with the mode's amplitude and an independent
 random phase per axis; broadband vibration is a random-phase multisine of
-:data:`BROADBAND_TONES` tones per axis at random frequencies in :data:`BROADBAND_BAND_HZ`,
+:data:`BROADBAND_TONES` tones per axis at random frequencies in the vibration's band,
 with equal amplitudes giving the configured RMS (linear: acceleration; angular: rate).
 Everything is analytic in time, so it can be evaluated at any rate.
 
@@ -40,22 +40,20 @@ from scipy.interpolate import CubicSpline
 from scipy.linalg import expm
 from scipy.signal import lfilter
 
-from sinsalign.units import ARCMIN, ARCSEC
+from sinsalign.gauss_markov import BETA_PER_TAU
+from sinsalign.units import ARCMIN
 
-__all__ = ["SPAN_FACTOR", "BROADBAND_BAND_HZ", "BROADBAND_TONES", "BETA_PER_TAU",
+__all__ = ["SPAN_FACTOR", "BROADBAND_TONES", "BETA_PER_TAU",
            "FlexureMotion", "Multisine", "gm2_discrete", "gauss_markov2", "quasi_static",
-           "vibration_multisines", "flexure_motion", "vibration_max_freq_hz", "AirframeVibration",
+           "vibration_multisines", "flexure_motion", "AirframeVibration",
            "airframe_vibration"]
 
 #: Tip deflection / (tip slope * span) of a uniformly loaded cantilever (w L^4/8EI over
 #: w L^3/6EI times L): the bending displacement is this fraction of a rigid rotation's.
 SPAN_FACTOR = 0.75
-#: Band of the broadband (random) vibration [Hz]: the structural band of the wing modes.
-BROADBAND_BAND_HZ = (5.0, 30.0)
 #: Tones per axis of the broadband multisine.
 BROADBAND_TONES = 32
 #: beta * tau of the second-order Gauss-Markov model (autocorrelation 1/e at lag tau).
-BETA_PER_TAU = 2.146
 
 
 @dataclass
@@ -267,26 +265,24 @@ def _modes(rng, freqs_hz, amplitudes):
     return Multisine(np.tile(a, (3, 1)), np.tile(w, (3, 1)), phase)
 
 
-def _broadband(rng, rms):
-    """Random-phase multisine in BROADBAND_BAND_HZ with RMS ``rms`` per axis (of x'')."""
-    lo, hi = BROADBAND_BAND_HZ
+def _broadband(rng, rms, band_hz):
+    """Random-phase multisine in ``band_hz`` with RMS ``rms`` per axis (of x'')."""
+    lo, hi = band_hz
     w = 2.0 * np.pi * rng.uniform(lo, hi, (3, BROADBAND_TONES))
     phase = rng.uniform(0.0, 2.0 * np.pi, (3, BROADBAND_TONES))
     return Multisine(rms * np.sqrt(2.0 / BROADBAND_TONES) / w**2, w, phase)
 
 
 def vibration_multisines(rng, vibration):
-    """Angular and linear vibration from a scenario's ``sensors.vibration`` (or
-    ``sensors.engine_vibration``, which has the same fields).
+    """Angular and linear vibration of a :class:`sinsalign.vibration.Vibration`.
 
     Parameters
     ----------
     rng : numpy.random.Generator
         Draws the phases and broadband frequencies (always the same number of draws for a
         given number of modes, so a seed means the same realisation whatever the amplitudes).
-    vibration : aircraft_scenarios.spec.Vibration or EngineVibration
-        ``modes`` (``freq_hz``, ``accel_amplitude_mps2``, ``angular_amplitude_arcsec``),
-        ``broadband_accel_rms_mps2``, ``broadband_gyro_rms_dps``.
+    vibration : sinsalign.vibration.Vibration
+        Modes and broadband RMS in SI units; broadband tones lie in ``vibration.band_hz``.
 
     Returns
     -------
@@ -297,23 +293,14 @@ def vibration_multisines(rng, vibration):
     """
     freqs = [m.freq_hz for m in vibration.modes]
     w = 2.0 * np.pi * np.asarray(freqs, dtype=float)
-    ang = _modes(rng, freqs, [m.angular_amplitude_arcsec * ARCSEC for m in vibration.modes])
+    ang = _modes(rng, freqs, [m.angular_amplitude_rad for m in vibration.modes])
     lin = _modes(rng, freqs, np.asarray([m.accel_amplitude_mps2 for m in vibration.modes])
                  / w**2)
     # Broadband angular rate of RMS r is an angle multisine with amplitudes a_k = r_k / w_k.
-    bb_ang = _broadband(rng, np.radians(vibration.broadband_gyro_rms_dps))
+    bb_ang = _broadband(rng, vibration.broadband_rate_rms_rad_s, vibration.band_hz)
     bb_ang.amplitude *= bb_ang.omega
-    bb_lin = _broadband(rng, vibration.broadband_accel_rms_mps2)
+    bb_lin = _broadband(rng, vibration.broadband_accel_rms_mps2, vibration.band_hz)
     return ang + bb_ang, lin + bb_lin
-
-
-def vibration_max_freq_hz(vibration):
-    """Highest vibration frequency present [Hz] (0 without vibration)."""
-    f = [m.freq_hz for m in vibration.modes
-         if m.accel_amplitude_mps2 > 0 or m.angular_amplitude_arcsec > 0]
-    if vibration.broadband_accel_rms_mps2 > 0 or vibration.broadband_gyro_rms_dps > 0:
-        f.append(BROADBAND_BAND_HZ[1])
-    return max(f, default=0.0)
 
 
 # --- everything together -----------------------------------------------------------------
@@ -332,7 +319,8 @@ def flexure_motion(t, t_nodes, load_factor_g, r_ms_m, flexure, vibration, rng_fl
         Rigid lever arm master -> slave, master-body axes [m].
     flexure : aircraft_scenarios.spec.Flexure
         ``bending_rad_per_g``, ``sigma_arcmin``, ``tau_s`` (per axis).
-    vibration : aircraft_scenarios.spec.Vibration
+    vibration : sinsalign.vibration.Vibration
+        The wing's vibration at the slave.
     rng_flexure, rng_vibration : numpy.random.Generator
         Streams of the dynamic flexure and of the vibration phases.
 
@@ -391,8 +379,8 @@ def airframe_vibration(t, engine_vibration, rng):
     ----------
     t : ndarray, shape (n,)
         Uniformly spaced times [s].
-    engine_vibration : aircraft_scenarios.spec.EngineVibration
-        Modes and broadband RMS, as in :func:`vibration_multisines`.
+    engine_vibration : sinsalign.vibration.Vibration
+        The airframe's vibration driven by the engine(s).
     rng : numpy.random.Generator
         The ``engine_vibration`` stream (phases and broadband frequencies).
 

@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sinsalign.transfer.matching import (Vibration, VibrationMode, gm2_accel_projection,
-    gm2_rate_increment_var)
+from sinsalign.vibration import Vibration, VibrationMode
+from sinsalign.transfer.matching import gm2_accel_projection, gm2_rate_increment_var
 from sinsalign.units import ARCMIN, ARCSEC
 from testbed.truth.flexure import gauss_markov2
 

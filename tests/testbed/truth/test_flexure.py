@@ -5,6 +5,7 @@ import pytest
 from scipy.linalg import expm
 
 from aircraft_scenarios.spec import Flexure, Vibration, VibrationMode
+from sinsalign.vibration import BAND_HZ
 from testbed.truth import flexure as fx
 from sinsalign.units import ARCMIN, ARCSEC
 
@@ -124,7 +125,7 @@ def test_vibration_amplitudes_and_broadband_rms():
     vib = Vibration(modes=(VibrationMode(freq_hz=12.0, accel_amplitude_mps2=0.3,
                                          angular_amplitude_arcsec=8.0),),
                     broadband_accel_rms_mps2=0.0, broadband_gyro_rms_dps=0.0)
-    ang, lin = fx.vibration_multisines(np.random.default_rng(1), vib)
+    ang, lin = fx.vibration_multisines(np.random.default_rng(1), vib.to_si())
     t = np.arange(20_001) / 1000.0
     _, _, acc = lin.evaluate(t)
     th, _, _ = ang.evaluate(t)
@@ -132,7 +133,7 @@ def test_vibration_amplitudes_and_broadband_rms():
     np.testing.assert_allclose(np.abs(th).max(axis=0), 8.0 * ARCSEC, rtol=1e-3)
 
     bb = Vibration(modes=(), broadband_accel_rms_mps2=0.05, broadband_gyro_rms_dps=0.02)
-    ang, lin = fx.vibration_multisines(np.random.default_rng(2), bb)
+    ang, lin = fx.vibration_multisines(np.random.default_rng(2), bb.to_si())
     t = np.arange(200_001) / 400.0
     f = np.fft.rfftfreq(len(t), 1 / 400.0)
     _, _, acc = lin.evaluate(t)
@@ -141,7 +142,7 @@ def test_vibration_amplitudes_and_broadband_rms():
     np.testing.assert_allclose(np.sqrt(np.mean(acc**2, axis=0)), 0.05, rtol=0.03)
     np.testing.assert_allclose(np.sqrt(np.mean(rate**2, axis=0)), np.radians(0.02), rtol=0.03)
     spec = np.abs(np.fft.rfft(acc[:, 0])) ** 2
-    inside = (f >= fx.BROADBAND_BAND_HZ[0]) & (f <= fx.BROADBAND_BAND_HZ[1])
+    inside = (f >= BAND_HZ[0]) & (f <= BAND_HZ[1])
     assert spec[inside].sum() > 0.999 * spec.sum()
 
 
@@ -152,7 +153,7 @@ def test_flexure_motion_displacement_is_the_span_factor_of_the_bending():
     r = np.array([5.0, 0.5, -0.2])
     flex = Flexure(bending_rad_per_g=(1e-4, 1e-3, 0.0), sigma_arcmin=(1, 2, 1), tau_s=0.5)
     quiet = Vibration(modes=(), broadband_accel_rms_mps2=0.0)
-    m = fx.flexure_motion(t, t_nodes, n_g, r, flex, quiet, np.random.default_rng(1),
+    m = fx.flexure_motion(t, t_nodes, n_g, r, flex, quiet.to_si(), np.random.default_rng(1),
                           np.random.default_rng(2))
     np.testing.assert_allclose(m.d, fx.SPAN_FACTOR * np.cross(m.theta, r), atol=1e-15)
     np.testing.assert_allclose(m.d_dot, fx.SPAN_FACTOR * np.cross(m.theta_dot, r), atol=1e-15)
@@ -161,13 +162,13 @@ def test_flexure_motion_displacement_is_the_span_factor_of_the_bending():
                           flex.tau_s)
     np.testing.assert_allclose(m.theta, qs[0] + gm[0], atol=1e-16)
     # same seeds, same bytes
-    m2 = fx.flexure_motion(t, t_nodes, n_g, r, flex, Vibration(), np.random.default_rng(1),
+    m2 = fx.flexure_motion(t, t_nodes, n_g, r, flex, Vibration().to_si(), np.random.default_rng(1),
                            np.random.default_rng(2))
-    m3 = fx.flexure_motion(t, t_nodes, n_g, r, flex, Vibration(), np.random.default_rng(1),
+    m3 = fx.flexure_motion(t, t_nodes, n_g, r, flex, Vibration().to_si(), np.random.default_rng(1),
                            np.random.default_rng(2))
     assert m2.theta.tobytes() == m3.theta.tobytes() and m2.d.tobytes() == m3.d.tobytes()
-    assert fx.vibration_max_freq_hz(Vibration()) == fx.BROADBAND_BAND_HZ[1]
-    assert fx.vibration_max_freq_hz(quiet) == 0.0
+    assert Vibration().to_si().max_freq_hz == BAND_HZ[1]
+    assert quiet.to_si().max_freq_hz == 0.0 and quiet.to_si().is_empty
 
 
 def test_airframe_vibration_amplitudes_and_subsampling():
@@ -175,7 +176,7 @@ def test_airframe_vibration_amplitudes_and_subsampling():
     ev = EngineVibration(modes=(VibrationMode(freq_hz=12.5, accel_amplitude_mps2=0.1,
                                               angular_amplitude_arcsec=2.0),))
     t = np.arange(8001) / 400.0                     # 20 s, 250 cycles of 12.5 Hz
-    vib = fx.airframe_vibration(t, ev, np.random.default_rng(5))
+    vib = fx.airframe_vibration(t, ev.to_si(), np.random.default_rng(5))
     w = 2 * np.pi * 12.5
     np.testing.assert_allclose(np.sqrt(2) * vib.alpha.std(axis=0), 2.0 * ARCSEC, rtol=1e-3)
     np.testing.assert_allclose(np.sqrt(2) * vib.d.std(axis=0), 0.1 / w**2, rtol=1e-3)
@@ -184,5 +185,5 @@ def test_airframe_vibration_amplitudes_and_subsampling():
     sub = vib.every(4)
     np.testing.assert_array_equal(sub.t, t[::4])
     np.testing.assert_array_equal(sub.d_dot, vib.d_dot[::4])
-    again = fx.airframe_vibration(t, ev, np.random.default_rng(5))
+    again = fx.airframe_vibration(t, ev.to_si(), np.random.default_rng(5))
     np.testing.assert_array_equal(again.alpha, vib.alpha)

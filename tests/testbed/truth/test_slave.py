@@ -99,7 +99,7 @@ def _slave(duration_s=20.0, rate_hz=100.0, factor=2, r=(5.0, 0.3, 0.1), mu_arcmi
     df = synthetic_flight(duration_s=duration_s, rate_hz=rate_hz, **flight)
     nav, omega, n_g = cg_truth_from_frame(df)
     tf = sl.fine_times(nav.t, factor)
-    flex = flexure_motion(tf, nav.t, n_g, r, flexure, vibration, np.random.default_rng(1),
+    flex = flexure_motion(tf, nav.t, n_g, r, flexure, vibration.to_si(), np.random.default_rng(1),
                           np.random.default_rng(2))
     mu = np.asarray(mu_arcmin) * ARCMIN
     return nav, flex, mu, sl.slave_truth(nav, omega, r, mu, flex, factor)
@@ -177,7 +177,7 @@ ENGINE = EngineVibration(modes=(VibrationMode(freq_hz=12.8, accel_amplitude_mps2
 def _vibrated(duration_s=1.0, rate_hz=2000.0, engine=ENGINE):
     df = synthetic_flight(duration_s=duration_s, rate_hz=rate_hz)
     nav, omega, _ = cg_truth_from_frame(df)
-    vib = airframe_vibration(nav.t, engine, np.random.default_rng(7))
+    vib = airframe_vibration(nav.t, engine.to_si(), np.random.default_rng(7))
     return nav, omega, vib, *sl.vibrated_truth(nav, omega, vib)
 
 
@@ -215,9 +215,9 @@ def test_slave_on_the_vibrating_master_inherits_its_vibration():
     df = synthetic_flight(duration_s=10.0, rate_hz=100.0)
     nav, omega, n_g = cg_truth_from_frame(df)
     tf = sl.fine_times(nav.t, 3)
-    flex = flexure_motion(tf, nav.t, n_g, r, Flexure(), Vibration(), np.random.default_rng(1),
+    flex = flexure_motion(tf, nav.t, n_g, r, Flexure(), Vibration().to_si(), np.random.default_rng(1),
                           np.random.default_rng(2))
-    vib = airframe_vibration(tf, ENGINE, np.random.default_rng(3))
+    vib = airframe_vibration(tf, ENGINE.to_si(), np.random.default_rng(3))
     mu = np.array([10.0, 20.0, 30.0]) * ARCMIN
     s = sl.slave_truth(nav, omega, r, mu, flex, 3, airframe=vib)
     m, _ = sl.vibrated_truth(nav, omega, vib.every(3))
