@@ -93,6 +93,34 @@ class ImuGrade:
     def accel_instability_mps2(self):
         return self.accel_bias_instability_ug * UG
 
+    @property
+    def gyro_instability_rw(self):
+        """Density of the random walk that stands for the gyro bias instability in a filter
+        [rad/s/sqrt(s)]: ``sigma sqrt(2 / tau)``, the Gauss-Markov growth over times short
+        against its correlation time tau."""
+        return self.gyro_instability_rad_s * np.sqrt(2.0 / self.gyro_bias_corr_s)
+
+    @property
+    def accel_instability_rw(self):
+        """As :attr:`gyro_instability_rw`, for the accelerometers [m/s^2/sqrt(s)]."""
+        return self.accel_instability_mps2 * np.sqrt(2.0 / self.accel_bias_corr_s)
+
+    def bias_sigmas(self, gyro_input_rad_s=0.0, accel_input_mps2=0.0):
+        """1-sigma of the constant biases a filter carries, gyro [rad/s] and accel [m/s^2].
+
+        The turn-on bias and the bias instability, plus the scale-factor and
+        non-orthogonality errors as the biases ``(S + M) |input|`` they make under a constant
+        input, for filters without scale states (the static filter: the Earth rate and g).
+        With zero inputs, bias and instability alone.
+        """
+        def one(bias, instability, scale_ppm, misalign_arcsec, u):
+            return float(np.linalg.norm([bias, instability, scale_ppm * 1e-6 * u,
+                                         misalign_arcsec * ARCSEC * u]))
+        return (one(self.gyro_bias_rad_s, self.gyro_instability_rad_s, self.gyro_scale_ppm,
+                    self.gyro_misalign_arcsec, gyro_input_rad_s),
+                one(self.accel_bias_mps2, self.accel_instability_mps2, self.accel_scale_ppm,
+                    self.accel_misalign_arcsec, accel_input_mps2))
+
     def scaled(self, **changes):
         """A copy with some fields changed (e.g. ``scaled(gyro_bias_dph=1.0)``)."""
         return replace(self, **changes)

@@ -55,7 +55,7 @@ import numpy as np
 
 from sinsalign import earth, kalman
 from sinsalign.errormodel import static_F
-from sinsalign.units import ARCMIN, ARCSEC
+from sinsalign.units import ARCMIN
 from sinsalign.rotations import dcm_to_euler, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution, strapdown
 
@@ -67,12 +67,6 @@ _STATIC_TOL_RAD = 1e-4
 #: it keeps S invertible when a noise-free record meets a noise-free sensor model.
 _SIGMA_Z_FLOOR_MPS = 1e-7
 _H = np.hstack([np.eye(3), np.zeros((3, 9))])
-
-
-def _static_bias_sigma(bias, instability, scale_ppm, misalign_arcsec, input_magnitude):
-    """1-sigma equivalent bias on a static base: bias, instability, (S + M) |input|."""
-    return float(np.linalg.norm([bias, instability, scale_ppm * 1e-6 * input_magnitude,
-                                 misalign_arcsec * ARCSEC * input_magnitude]))
 
 
 @dataclass(frozen=True)
@@ -141,20 +135,17 @@ class AlignmentPriors:
             Velocity disturbance of the base (wind, people boarding) [m/s].
         """
         quant = grade.accel_quant_mps
-        bi_g = grade.gyro_instability_rad_s
-        bi_a = grade.accel_instability_mps2
+        sigma_eps0, sigma_nabla0 = grade.bias_sigmas(earth.OMEGA_IE,
+                                                     float(earth.gravity_somigliana(0.0, 0.0)))
         return cls(
             sigma_phi0=np.asarray(sigma_phi0_arcmin, dtype=float) * ARCMIN,
             sigma_dv0=sigma_dv0_mps,
-            sigma_eps0=_static_bias_sigma(grade.gyro_bias_rad_s, bi_g, grade.gyro_scale_ppm,
-                                          grade.gyro_misalign_arcsec, earth.OMEGA_IE),
-            sigma_nabla0=_static_bias_sigma(grade.accel_bias_mps2, bi_a, grade.accel_scale_ppm,
-                                            grade.accel_misalign_arcsec,
-                                            float(earth.gravity_somigliana(0.0, 0.0))),
+            sigma_eps0=sigma_eps0,
+            sigma_nabla0=sigma_nabla0,
             arw=grade.arw_rad_rts,
             vrw=grade.vrw_mps_rts,
-            eps_rw=bi_g * np.sqrt(2.0 / grade.gyro_bias_corr_s),
-            nabla_rw=bi_a * np.sqrt(2.0 / grade.accel_bias_corr_s),
+            eps_rw=grade.gyro_instability_rw,
+            nabla_rw=grade.accel_instability_rw,
             # A pulse quantiser with carried residual: a uniform, non-accumulating error.
             sigma_z=float(np.hypot(quant / np.sqrt(12.0), sway_velocity_mps)),
         )

@@ -274,14 +274,14 @@ class TransferPriors:
         ``sigma sqrt(2 / tau)``; the scale-factor and non-orthogonality sigmas are
         the grade's. ``changes`` override any other field.
         """
-        bi_g, bi_a = slave.gyro_instability_rad_s, slave.accel_instability_mps2
+        sigma_eps0, sigma_nabla0 = slave.bias_sigmas()
         fields = dict(
             sigma_mu0=np.full(3, sigma_mu0_arcmin * ARCMIN),
-            sigma_eps0=float(np.hypot(slave.gyro_bias_rad_s, bi_g)),
-            sigma_nabla0=float(np.hypot(slave.accel_bias_mps2, bi_a)),
+            sigma_eps0=sigma_eps0,
+            sigma_nabla0=sigma_nabla0,
             arw=slave.arw_rad_rts, vrw=slave.vrw_mps_rts,
-            eps_rw=bi_g * np.sqrt(2.0 / slave.gyro_bias_corr_s),
-            nabla_rw=bi_a * np.sqrt(2.0 / slave.accel_bias_corr_s),
+            eps_rw=slave.gyro_instability_rw,
+            nabla_rw=slave.accel_instability_rw,
             master_arw=0.0 if master is None else master.arw_rad_rts,
             master_vrw=0.0 if master is None else master.vrw_mps_rts,
             sigma_gyro_scale=slave.gyro_scale_ppm * 1e-6,
