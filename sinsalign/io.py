@@ -41,6 +41,25 @@ class ImuRecord:
     dtheta: np.ndarray
     dv: np.ndarray
 
+    def __post_init__(self):
+        # The one check of an IMU record: every aligner and reader relies on it.
+        self.t = np.asarray(self.t, dtype=float)
+        self.dtheta = np.asarray(self.dtheta, dtype=float)
+        self.dv = np.asarray(self.dv, dtype=float)
+        if self.t.ndim != 1 or len(self.t) < 2:
+            raise InputError(f"IMU record: t needs shape (n,) with n >= 2, got {self.t.shape}")
+        for name in ("dtheta", "dv"):
+            shape = getattr(self, name).shape
+            if shape != (len(self.t), 3):
+                raise InputError(f"IMU record: {name} needs shape ({len(self.t)}, 3), got {shape}")
+        for name in ("t", "dtheta", "dv"):
+            bad = np.flatnonzero(~np.isfinite(getattr(self, name)).reshape(len(self.t), -1)
+                                 .all(axis=1))
+            if bad.size:
+                raise InputError(f"IMU record: {name} has NaN or infinite values "
+                                 f"({bad.size} rows, first at row {bad[0]})")
+        check_increasing(self.t, "IMU record: t_s")
+
     def __len__(self):
         return len(self.t)
 
@@ -67,6 +86,15 @@ class ImuRecord:
         """The increments whose intervals end in (t_start, t_end]."""
         k = (self.t > t_start) & (self.t <= t_end)
         return ImuRecord(self.t[k], self.dtheta[k], self.dv[k])
+
+
+def check_increasing(t, what):
+    """Raise an InputError naming the first row where ``t`` (n,) does not increase."""
+    step = np.flatnonzero(np.diff(t) <= 0)
+    if step.size:
+        k = step[0] + 1
+        raise InputError(f"{what} does not increase at row {k} "
+                         f"({float(t[k - 1]):.9g} then {float(t[k]):.9g})")
 
 
 def read_table(path, what="table"):
@@ -104,12 +132,7 @@ def _numeric(df, columns, path, what):
             raise InputError(f"{what} file {path}: column {c} has NaN or infinite values "
                              f"({bad.size} rows, first at row {bad[0]})")
         out[c] = values
-    t = out["t_s"]
-    step = np.flatnonzero(np.diff(t) <= 0)
-    if step.size:
-        k = step[0] + 1
-        raise InputError(f"{what} file {path}: t_s does not increase at row {k} "
-                         f"({t[k - 1]!r} then {t[k]!r})")
+    check_increasing(out["t_s"], f"{what} file {path}: t_s")
     return out
 
 

@@ -1,4 +1,4 @@
-"""DESIGN.md file formats: round trips and one-line errors for bad files."""
+"""The IMU and trajectory file formats (docs/conventions.md): round trips and one-line errors."""
 
 import numpy as np
 import pytest
@@ -44,7 +44,8 @@ def _write(tmp_path, df, name="imu.csv"):
     (lambda df: df.drop(columns="dv_z_mps"), "lacks column(s) dv_z_mps"),
     (lambda df: df.assign(dv_x_mps=np.where(df.index == 7, np.nan, df.dv_x_mps)),
      "column dv_x_mps has NaN or infinite values (1 rows, first at row 7)"),
-    (lambda df: df.assign(t_s=df.t_s.where(df.index != 5, df.t_s[3])), "t_s does not increase at row 5"),
+    (lambda df: df.assign(t_s=df.t_s.where(df.index != 5, df.t_s[3])),
+     "t_s does not increase at row 5 (0.05 then 0.04)"),
     (lambda df: df.iloc[:0], "has no rows"),
     (lambda df: df.assign(dtheta_x_rad="abc"), "column dtheta_x_rad is not numeric"),
 ])
@@ -63,3 +64,16 @@ def test_missing_unreadable_and_wrong_type_files(tmp_path):
         read_imu(tmp_path / "bad.parquet")
     with pytest.raises(InputError, match="unsupported type '.txt'"):
         read_imu(tmp_path / "imu.txt")
+
+
+@pytest.mark.parametrize("t, dtheta, message", [
+    (np.array([0.0, 0.1, 0.1]), np.zeros((3, 3)), "t_s does not increase at row 2 (0.1 then 0.1)"),
+    (np.array([0.0, 0.1, 0.2]), np.zeros((3, 2)), "dtheta needs shape (3, 3), got (3, 2)"),
+    (np.array([0.0, 0.1, np.nan]), np.zeros((3, 3)), "t has NaN or infinite values (1 rows, first at row 2)"),
+    (np.array([0.0]), np.zeros((1, 3)), "t needs shape (n,) with n >= 2"),
+])
+def test_imu_record_is_validated_once_on_construction(t, dtheta, message):
+    with pytest.raises(InputError) as err:
+        ImuRecord(t, dtheta, np.zeros((len(t), 3)))
+    assert str(err.value).startswith("IMU record: ") and message in str(err.value)
+    assert "np.float64" not in str(err.value) and "\n" not in str(err.value)
