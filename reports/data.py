@@ -10,12 +10,9 @@ from pathlib import Path
 import pandas as pd
 
 from sinsalign.errors import InputError
+from testbed.campaigns.storage import (CAMPAIGN_FILE, INDEX_FILE, RESULT_FILE, RUNS_DIR,
+                                       STUDIES_FILE, STUDY_FILE)
 
-CAMPAIGN_FILE = "campaign.json"
-STUDY_FILE = "study.json"
-#: Written by ``study all``: the studies of a directory, in order.
-STUDIES_FILE = "studies.json"
-INDEX_FILE = "index.parquet"
 
 
 @dataclass
@@ -50,10 +47,10 @@ class CampaignData:
         return idx[idx["status"] == "ok"] if len(idx) else idx
 
     def table(self, run_id, name):
-        return pd.read_parquet(self.path / "runs" / run_id / f"{name}.parquet")
+        return pd.read_parquet(self.path / RUNS_DIR / run_id / f"{name}.parquet")
 
     def result(self, run_id):
-        return json.loads((self.path / "runs" / run_id / "result.json").read_text())
+        return json.loads((self.path / RUNS_DIR / run_id / RESULT_FILE).read_text())
 
 
 def load(directory):

@@ -49,13 +49,10 @@ import pandas as pd
 from sinsalign.errors import InputError
 
 from testbed.campaigns.spec import CampaignError, expand
+from testbed.campaigns.storage import CAMPAIGN_FILE, INDEX_FILE, RESULT_FILE, RUNS_DIR
 from testbed.manifest import provenance
 from testbed.campaigns.kinds import RunOutput, get_kind
 
-CAMPAIGN_FILE = "campaign.json"
-INDEX_FILE = "index.parquet"
-RESULT_FILE = "result.json"
-RUNS_DIR = "runs"
 _TMP_PREFIX = ".tmp-"
 _OLD_PREFIX = ".old-"
 

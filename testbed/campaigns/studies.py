@@ -23,11 +23,10 @@ from typing import Callable
 from sinsalign.errors import InputError
 
 from testbed.campaigns.spec import parse_campaign
+from testbed.campaigns.storage import STUDIES_FILE, STUDY_FILE
 from testbed.manifest import provenance
 from testbed.campaigns.runner import run_campaign
 
-STUDY_FILE = "study.json"
-STUDIES_FILE = "studies.json"
 
 
 @dataclass(frozen=True)
