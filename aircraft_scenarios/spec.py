@@ -22,6 +22,7 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationE
 
 from aircraft_scenarios.envelope import ENVELOPES, bundled_aircraft, envelope_for
 from sinsalign import vibration as si_vibration
+from sinsalign.errors import InputError
 from sinsalign.units import ARCSEC, DEG
 
 __all__ = [
@@ -48,7 +49,7 @@ def _broadcast3(value: Any) -> Any:
 Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_broadcast3)]
 
 
-class ScenarioError(ValueError):
+class ScenarioError(InputError):
     """A scenario could not be loaded or is invalid; the message is one line."""
 
 

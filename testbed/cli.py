@@ -1,8 +1,15 @@
-"""The ``sins-testbed`` command line (DESIGN.md §5).
+"""The ``sins-testbed`` command line (conventions: docs/conventions.md).
 
-Each sub-command parses its arguments, calls one orchestrating function and
-prints a short result. Bad input of any kind ends in a one-line message on
-stderr and exit status 2; nothing a user can do should produce a traceback.
+Each sub-command parses its arguments, calls one orchestrating function and prints a
+short result. The error contract: bad input (:class:`sinsalign.errors.InputError` and its
+subclasses, a scenario or campaign file that does not validate, a flight that cannot be
+flown) ends in one line on stderr and exit status 2; anything else is a bug and keeps its
+traceback (exit 1).
+
+The module imports only the standard library, so ``--help`` answers at once: the
+orchestrators and their numerical libraries load inside the command that needs them.
+The choices the parser lists are literal tuples here; a test checks them against the
+library's own lists.
 """
 
 from __future__ import annotations
@@ -11,15 +18,43 @@ import argparse
 import json
 import sys
 
-from pydantic import ValidationError
-
-from sinsalign.errors import InputError
-
 EXIT_BAD_INPUT = 2
+
+#: Static alignment methods (testbed.commands.align.METHODS).
+METHODS = ("coarse", "pi", "kf")
+#: IMU grades (sinsalign.sensors.GRADES).
+GRADES = ("navigation", "tactical", "mems")
+#: Normal-gravity models (sinsalign.earth.gravity_n).
+GRAVITY_MODELS = ("j2", "somigliana")
+#: Matching schemes (sinsalign.transfer.matching.SCHEMES).
+SCHEMES = ("position", "velocity", "angular-rate", "acceleration", "attitude",
+           "attitude-matrix", "velocity+attitude", "velocity+angular-rate",
+           "velocity+attitude-matrix")
+#: Flexure handling of the transfer filter (testbed.commands.transfer.FLEXURE_HANDLING).
+FLEXURE_HANDLING = ("none", "noise", "states")
+#: Transfer measurements (sinsalign.transfer.filter).
+MEASUREMENTS = ("average", "sample")
+#: Built-in studies (testbed.campaigns.studies.STUDIES).
+STUDIES = ("static", "matching", "motion", "vibration", "filter-period", "flexure")
+
+
+class _HelpFormatter(argparse.HelpFormatter):
+    """Help that states each option's default (when it has one worth stating)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if ("default" not in text and action.default not in (None, False, argparse.SUPPRESS)
+                and action.option_strings):
+            text += " (default: %(default)s)"
+        return text
 
 
 class _Parser(argparse.ArgumentParser):
     """argparse whose errors are one line, like every other error here."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
@@ -28,9 +63,7 @@ class _Parser(argparse.ArgumentParser):
 def _cmd_list(args):
     from aircraft_scenarios import list_builtin
     from aircraft_scenarios.envelope import ENVELOPES
-    from sinsalign.transfer.matching import SCHEMES
-    from sinsalign.sensors import GRADES
-    from testbed.campaigns.studies import STUDIES
+    from sinsalign.sensors import GRADES as grades
 
     print("scenarios:")
     for s in list_builtin():
@@ -40,11 +73,11 @@ def _cmd_list(args):
         where = " and ".join(w for w, ok in (("in flight", e.airborne), ("on the ground", e.ground)) if ok)
         print(f"  {e.name:6s} {where}")
     print("IMU grades:")
-    for g in GRADES.values():
+    for g in grades.values():
         print(f"  {g.name:11s} gyro bias {g.gyro_bias_dph:g} deg/h, accel bias "
               f"{g.accel_bias_ug:g} ug, ARW {g.arw_deg_rth:g} deg/sqrt(h), "
               f"VRW {g.vrw_ug_rthz:g} ug/sqrt(Hz)")
-    print("alignment methods (align): coarse, pi, kf")
+    print("alignment methods (align):", ", ".join(METHODS))
     print("matching schemes (transfer):", ", ".join(SCHEMES))
     print("studies:", ", ".join(STUDIES))
     return 0
@@ -53,10 +86,16 @@ def _cmd_list(args):
 def _cmd_align(args):
     from testbed.commands.align import run_align
 
-    summary = run_align(args.imu, lat_deg=args.lat_deg, lon_deg=args.lon_deg, h_m=args.h_m,
+    for name, value, default, unit in (("--lon-deg", args.lon_deg, 0.0, "deg"),
+                                       ("--h-m", args.h_m, 0.0, "m")):
+        if value is None:
+            print(f"assumed {name} {default:g} [{unit}] (not given)")
+    summary = run_align(args.imu, lat_deg=args.lat_deg,
+                        lon_deg=0.0 if args.lon_deg is None else args.lon_deg,
+                        h_m=0.0 if args.h_m is None else args.h_m,
                         method=args.method, grade=args.grade, out_dir=args.out,
                         filter_period_s=args.filter_period_s,
-                        base_motion_mps=args.base_motion_mps)
+                        base_motion_mps=args.base_motion_mps, gravity=args.gravity)
     print(json.dumps({k: summary[k] for k in ("method", "pitch_deg", "roll_deg", "yaw_deg")
                       if k in summary}))
     print(f"wrote {args.out}")
@@ -64,11 +103,9 @@ def _cmd_align(args):
 
 
 def _cmd_fly(args):
-    from aircraft_scenarios import apply_overrides, load_scenario
-    from testbed.commands.fly import run_fly
+    from testbed.commands.fly import fly_scenario
 
-    spec = apply_overrides(load_scenario(args.scenario), args.set or [])
-    summary = run_fly(spec, args.out, overwrite=args.overwrite)
+    summary = fly_scenario(args.scenario, args.set or [], args.out, overwrite=args.overwrite)
     print(json.dumps(summary, default=str))
     print(f"wrote {args.out}")
     return 0
@@ -85,42 +122,20 @@ def _vec3(text):
 
 
 def _cmd_transfer(args):
-    from testbed.commands import transfer as tr
+    from testbed.commands.transfer import transfer_command
 
-    files = (args.master_nav, args.master_imu, args.slave_imu)
-    if args.run_dir is not None:
-        if any(f is not None for f in files) or args.lever_arm_m is not None:
-            raise InputError("give either RUN_DIR or --master-nav/--master-imu/--slave-imu/"
-                             "--lever-arm-m, not both")
-        inputs = tr.inputs_from_run_dir(args.run_dir)
-        if args.grade is not None:
-            inputs.slave_grade = args.grade
-    else:
-        missing = [n for n, v in zip(("--master-nav", "--master-imu", "--slave-imu",
-                                      "--lever-arm-m"), (*files, args.lever_arm_m)) if v is None]
-        if missing:
-            raise InputError(f"missing {', '.join(missing)} (or give a fly RUN_DIR)")
-        inputs = tr.inputs_from_files(*files, args.lever_arm_m, args.grade or "tactical",
-                                      args.master_grade)
-    if (args.flexure_sigma_arcmin is None) != (args.flexure_tau_s is None):
-        raise InputError("give both --flexure-sigma-arcmin and --flexure-tau-s, or neither")
-    if args.flexure_sigma_arcmin is not None:
-        inputs.flexure = tr.flexure_model(args.flexure_sigma_arcmin, args.flexure_tau_s)
-    if args.flexure != "none" and inputs.flexure is None and args.run_dir is None:
-        raise InputError(f"--flexure {args.flexure} needs the flexure statistics: give "
-                         "--flexure-sigma-arcmin and --flexure-tau-s, or --flexure none")
-    if args.vibration_accel_rms_mps2 is not None or args.vibration_rate_rms_dps is not None:
-        inputs.vibration = tr.broadband_vibration(args.vibration_accel_rms_mps2 or 0.0,
-                                                  args.vibration_rate_rms_dps or 0.0)
-    result = tr.run_transfer(inputs, args.scheme, args.filter_period_s,
-                             flexure_handling=args.flexure, measurement=args.measurement)
-    options = {"scheme": args.scheme, "filter_period_s": args.filter_period_s,
-               "flexure": args.flexure, "measurement": args.measurement,
-               "vibration_accel_rms_mps2": args.vibration_accel_rms_mps2,
-               "vibration_rate_rms_dps": args.vibration_rate_rms_dps}
-    summary = tr.write_transfer(result, inputs, args.out, options)
-    keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin")
+    summary = transfer_command(
+        args.out, args.scheme, args.filter_period_s, run_dir=args.run_dir,
+        master_nav=args.master_nav, master_imu=args.master_imu, slave_imu=args.slave_imu,
+        lever_arm_m=args.lever_arm_m, grade=args.grade, master_grade=args.master_grade,
+        flexure=args.flexure, flexure_sigma_arcmin=args.flexure_sigma_arcmin,
+        flexure_tau_s=args.flexure_tau_s, measurement=args.measurement,
+        vibration_accel_rms_mps2=args.vibration_accel_rms_mps2,
+        vibration_rate_rms_dps=args.vibration_rate_rms_dps)
+    keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "flexure")
     print(json.dumps({k: summary[k] for k in keys if k in summary}))
+    if "flexure_note" in summary:
+        print(summary["flexure_note"])
     print(f"wrote {args.out}")
     return 0
 
@@ -154,9 +169,66 @@ def _cmd_report(args):
     return 0
 
 
+def _add_align(sub):
+    s = sub.add_parser("align", help="static-base alignment of an IMU file")
+    s.add_argument("imu", help="IMU file (.csv or .parquet; format: docs/conventions.md)")
+    s.add_argument("--lat-deg", type=float, required=True, help="latitude [deg]")
+    s.add_argument("--lon-deg", type=float, default=None,
+                   help="longitude [deg] (default: 0, said in the output)")
+    s.add_argument("--h-m", type=float, default=None,
+                   help="height above the ellipsoid [m] (default: 0, said in the output)")
+    s.add_argument("--method", required=True, choices=METHODS, help="alignment method")
+    s.add_argument("--grade", default="navigation", choices=GRADES,
+                   help="the filter's sensor model")
+    s.add_argument("--gravity", default="j2", choices=GRAVITY_MODELS,
+                   help="normal gravity the record was made with (somigliana: as PSINS and "
+                        "most simulators make it)")
+    s.add_argument("--filter-period-s", type=float, default=None,
+                   help="Kalman filter period [s] (kf only; default 0.1 s)")
+    s.add_argument("--base-motion-mps", type=float, default=None,
+                   help="velocity jitter of the base [m/s] (kf only; default: estimated)")
+    s.add_argument("--out", required=True, help="output directory")
+    s.set_defaults(func=_cmd_align)
+
+
+def _add_transfer(sub):
+    s = sub.add_parser("transfer", help="transfer alignment of a slave IMU to a master INS")
+    s.add_argument("run_dir", nargs="?", default=None,
+                   help="a fly run directory (instead of the four file options)")
+    s.add_argument("--master-nav", help="master navigation solution (trajectory format)")
+    s.add_argument("--master-imu", help="master IMU increments")
+    s.add_argument("--slave-imu", help="slave IMU increments")
+    s.add_argument("--lever-arm-m", type=_vec3, metavar="X,Y,Z",
+                   help="master to slave lever arm, master-body axes [m]")
+    s.add_argument("--scheme", required=True, choices=SCHEMES, metavar="SCHEME",
+                   help=f"matching scheme: {', '.join(SCHEMES)}")
+    s.add_argument("--filter-period-s", type=float, required=True, help="filter period [s]")
+    s.add_argument("--grade", default=None, choices=GRADES,
+                   help="slave IMU grade of the filter model (default: the run's, or tactical)")
+    s.add_argument("--master-grade", default="navigation", choices=GRADES,
+                   help="master IMU grade")
+    s.add_argument("--flexure", choices=FLEXURE_HANDLING, default=None,
+                   help="flexure as measurement noise, as states, or ignored (default: noise "
+                        "when the flexure statistics are known -- a run directory or "
+                        "--flexure-sigma-arcmin/--flexure-tau-s -- otherwise none, said in "
+                        "the summary)")
+    s.add_argument("--flexure-sigma-arcmin", type=_vec3, metavar="X,Y,Z",
+                   help="dynamic flexure sigma per master-body axis [arcmin] (default: the run's)")
+    s.add_argument("--flexure-tau-s", type=_vec3, metavar="X,Y,Z",
+                   help="flexure correlation time per axis [s]")
+    s.add_argument("--measurement", choices=MEASUREMENTS, default="average",
+                   help="measurements averaged over the filter period or sampled")
+    s.add_argument("--vibration-accel-rms-mps2", type=float, default=None,
+                   help="the slave's broadband vibration, acceleration RMS per axis [m/s^2] "
+                        "(5-30 Hz; replaces the run's vibration)")
+    s.add_argument("--vibration-rate-rms-dps", type=float, default=None,
+                   help="the slave's broadband vibration, angular-rate RMS per axis [deg/s]")
+    s.add_argument("--out", required=True, help="output directory")
+    s.set_defaults(func=_cmd_transfer)
+
+
 def _add_campaign_commands(sub):
-    """The ``campaign``, ``study`` and ``report`` sub-commands (DESIGN.md section 5)."""
-    from testbed.campaigns.studies import STUDIES
+    """The ``campaign``, ``study`` and ``report`` sub-commands."""
 
     def execution(s):
         s.add_argument("--out", required=True, help="campaign / study directory (reused to resume)")
@@ -171,7 +243,8 @@ def _add_campaign_commands(sub):
     s.set_defaults(func=_cmd_campaign)
 
     s = sub.add_parser("study", help="run a built-in study and write its report")
-    s.add_argument("name", help=f"study name ({', '.join(STUDIES)}) or 'all'")
+    s.add_argument("name", choices=STUDIES + ("all",), metavar="NAME",
+                   help=f"study name: {', '.join(STUDIES)}, or all")
     s.add_argument("--quick", action="store_true", help="small size (seconds, not minutes)")
     execution(s)
     s.set_defaults(func=_cmd_study)
@@ -182,6 +255,7 @@ def _add_campaign_commands(sub):
 
 
 def build_parser():
+    """The complete ``sins-testbed`` argument parser (docs/cli.md is generated from it)."""
     p = _Parser(prog="sins-testbed",
                 description="Strapdown INS alignment testbed: JSBSim flights, IMU synthesis, "
                             "static and transfer alignment, study reports.")
@@ -189,49 +263,8 @@ def build_parser():
 
     s = sub.add_parser("list", help="built-in scenarios, aircraft, IMU grades, methods")
     s.set_defaults(func=_cmd_list)
-
-    s = sub.add_parser("align", help="static-base alignment of an IMU file")
-    s.add_argument("imu", help="IMU file (.csv or .parquet, DESIGN.md format)")
-    s.add_argument("--lat-deg", type=float, required=True, help="latitude [deg]")
-    s.add_argument("--lon-deg", type=float, default=0.0, help="longitude [deg]")
-    s.add_argument("--h-m", type=float, default=0.0, help="height above the ellipsoid [m]")
-    s.add_argument("--method", required=True, choices=("coarse", "pi", "kf"))
-    s.add_argument("--grade", default="navigation", help="the filter's sensor model")
-    s.add_argument("--filter-period-s", type=float, default=None,
-                   help="Kalman filter period [s] (kf only; default 0.1 s)")
-    s.add_argument("--base-motion-mps", type=float, default=None,
-                   help="velocity jitter of the base [m/s] (kf only; default: estimated)")
-    s.add_argument("--out", required=True, help="output directory")
-    s.set_defaults(func=_cmd_align)
-
-    s = sub.add_parser("transfer", help="transfer alignment of a slave IMU to a master INS")
-    s.add_argument("run_dir", nargs="?", default=None,
-                   help="a fly run directory (instead of the four file options)")
-    s.add_argument("--master-nav", help="master navigation solution (trajectory format)")
-    s.add_argument("--master-imu", help="master IMU increments")
-    s.add_argument("--slave-imu", help="slave IMU increments")
-    s.add_argument("--lever-arm-m", type=_vec3, metavar="X,Y,Z",
-                   help="master to slave lever arm, master-body axes [m]")
-    s.add_argument("--scheme", required=True, help="matching scheme (see `list`)")
-    s.add_argument("--filter-period-s", type=float, required=True, help="filter period [s]")
-    s.add_argument("--grade", default=None,
-                   help="slave IMU grade of the filter model (default: the run's, or tactical)")
-    s.add_argument("--master-grade", default="navigation", help="master IMU grade")
-    s.add_argument("--flexure", choices=("none", "noise", "states"), default="noise",
-                   help="flexure as measurement noise (default), as states, or ignored")
-    s.add_argument("--flexure-sigma-arcmin", type=_vec3, metavar="X,Y,Z",
-                   help="dynamic flexure sigma per master-body axis [arcmin] (default: the run's)")
-    s.add_argument("--flexure-tau-s", type=_vec3, metavar="X,Y,Z",
-                   help="flexure correlation time per axis [s]")
-    s.add_argument("--measurement", choices=("average", "sample"), default="average",
-                   help="measurements averaged over the filter period or sampled")
-    s.add_argument("--vibration-accel-rms-mps2", type=float, default=None,
-                   help="the slave's broadband vibration, acceleration RMS per axis [m/s^2] "
-                        "(5-30 Hz; replaces the run's vibration)")
-    s.add_argument("--vibration-rate-rms-dps", type=float, default=None,
-                   help="the slave's broadband vibration, angular-rate RMS per axis [deg/s]")
-    s.add_argument("--out", required=True, help="output directory")
-    s.set_defaults(func=_cmd_transfer)
+    _add_align(sub)
+    _add_transfer(sub)
 
     s = sub.add_parser("fly", help="fly a scenario and synthesise its IMU data")
     s.add_argument("scenario", help="TOML file or built-in name (see `list`)")
@@ -245,6 +278,21 @@ def build_parser():
     return p
 
 
+def _bad_input_message(exc):
+    """The one-line message of a bad-input exception, or None when ``exc`` is a bug."""
+    from sinsalign.errors import InputError
+
+    if isinstance(exc, InputError):
+        text = str(exc).strip()
+        return text.splitlines()[0] if text else type(exc).__name__
+    pydantic = sys.modules.get("pydantic")  # only loaded when a command validated a file
+    if pydantic is not None and isinstance(exc, pydantic.ValidationError):
+        err = exc.errors()[0]
+        where = ".".join(str(x) for x in err["loc"]) or "input"
+        return f"{where}: {err['msg']}"
+    return None
+
+
 def main(argv=None):
     parser = build_parser()
     try:
@@ -253,17 +301,15 @@ def main(argv=None):
         return exc.code
     try:
         return args.func(args)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        where = ".".join(str(x) for x in err["loc"]) or "input"
-        print(f"sins-testbed {args.command}: error: {where}: {err['msg']}", file=sys.stderr)
-    except (InputError, ValueError, FileNotFoundError) as exc:
-        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        print(f"sins-testbed {args.command}: error: {message}", file=sys.stderr)
     except KeyboardInterrupt:
         print(f"sins-testbed {args.command}: interrupted", file=sys.stderr)
         return 130
-    return EXIT_BAD_INPUT
+    except Exception as exc:
+        message = _bad_input_message(exc)
+        if message is None:
+            raise                   # a bug: the traceback, exit status 1
+        print(f"sins-testbed {args.command}: error: {message}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -49,6 +49,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from sinsalign import earth
+from sinsalign.errors import InputError
 from sinsalign.rotations import dcm_to_euler, orthonormalize
 from sinsalign.strapdown import Rz, body_frame_integrals
 
@@ -155,9 +156,9 @@ def check_increments(t, dtheta, dv):
 def check_latitude(lat):
     """Reject latitudes where heading cannot be found from the Earth rate."""
     if not np.isfinite(lat) or abs(lat) >= np.pi / 2:
-        raise ValueError(f"latitude must be inside (-90, 90) deg, got {np.degrees(lat)}")
+        raise InputError(f"latitude must be inside (-90, 90) deg, got {np.degrees(lat)}")
     if abs(lat) > np.radians(MAX_LAT_DEG):
-        raise ValueError(
+        raise InputError(
             f"latitude {np.degrees(lat):.2f} deg is too close to the pole for self-alignment: "
             f"the horizontal Earth rate Omega cos L ({earth.OMEGA_IE * np.cos(lat):.2e} rad/s) "
             f"cannot give heading beyond |L| = {MAX_LAT_DEG} deg")
@@ -179,11 +180,11 @@ def _check_static(rec):
     g = np.linalg.norm(rec.g_n)
     f = np.linalg.norm(rec.f_b)
     if abs(f - g) > SPECIFIC_FORCE_TOL * g:
-        raise ValueError(f"record is not static: mean specific force {f:.4g} m/s^2, "
+        raise InputError(f"record is not static: mean specific force {f:.4g} m/s^2, "
                          f"expected g = {g:.4g} m/s^2")
     w = np.linalg.norm(rec.omega_ib_b)
     if w > MAX_MEAN_RATE:
-        raise ValueError(f"record is not static: mean angular rate {np.degrees(w) * 3600:.4g} deg/h, "
+        raise InputError(f"record is not static: mean angular rate {np.degrees(w) * 3600:.4g} deg/h, "
                          f"expected about the Earth rate {np.degrees(earth.OMEGA_IE) * 3600:.4g} deg/h")
 
 
@@ -271,7 +272,7 @@ def inertial_frame(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
     g = np.linalg.norm(rec.g_n)
     f_i = np.linalg.norm(V_b0[-1]) / tau[-1]
     if abs(f_i - g) > SPECIFIC_FORCE_TOL * g:
-        raise ValueError(f"record is not static: mean specific force {f_i:.4g} m/s^2 in the "
+        raise InputError(f"record is not static: mean specific force {f_i:.4g} m/s^2 in the "
                          f"inertial frame, expected g = {g:.4g} m/s^2")
     C_ne = earth.C_ne(lat, lon)
     V_e0 = -_earth_rotation_integral(tau) @ (C_ne @ rec.g_n)

@@ -53,6 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sinsalign import earth
+from sinsalign.errors import InputError
 from sinsalign.static.coarse import check_increments, check_latitude
 from sinsalign.rotations import dcm_to_euler, orthonormalize, rotvec_to_dcm
 from sinsalign.strapdown import Rz, body_frame_integrals
@@ -265,7 +266,7 @@ def align(t, dtheta, dv, C_bn0, lat, lon=0.0, h=0.0, gravity="j2", fit_rate_hz=1
     step = max(1, int(round(1.0 / (fit_rate_hz * np.median(np.diff(tau))))))
     idx = np.arange(step, len(tau), step)
     if len(idx) < 10:
-        raise ValueError(f"record too short for identification: {len(idx)} fit samples")
+        raise InputError(f"record too short for identification: {len(idx)} fit samples")
     T = tau[idx[-1]]
     s = tau[idx] / T
     # Regress on normalised time: the columns t, t^2, t^3 differ by 1e5 over minutes.

@@ -541,7 +541,7 @@ def _axis_metrics(res):
 def run_transfer_kind(p, rng):
     """One transfer alignment: fly (cached), synthesise the IMUs with a drawn seed, align."""
     from sinsalign.units import ARCMIN
-    from testbed.commands.fly import synthesize_run
+    from testbed.synth.run import synthesize_run
     from testbed.commands.transfer import inputs_from_products, run_transfer
 
     seed = int(rng.integers(0, 2**62))

@@ -7,7 +7,6 @@ The reported attitude is the one at the last sample of the record.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -18,8 +17,8 @@ from sinsalign.static import coarse, pi as pi_align
 from sinsalign.errormodel import STATIC_STATE_NAMES
 from sinsalign.static.kf import AlignmentPriors, fine_align
 from sinsalign.errors import InputError
-from sinsalign.io import read_imu, write_table
-from sinsalign.units import ARCMIN
+from sinsalign.io import read_imu, write_json, write_table
+from sinsalign.units import ARCMIN, DPH, UG
 from sinsalign.rotations import dcm_to_euler
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution, strapdown
@@ -27,6 +26,8 @@ from sinsalign.strapdown import NavSolution, strapdown
 from testbed.manifest import write_manifest
 
 METHODS = ("coarse", "pi", "kf")
+#: Normal-gravity models the record may have been made with.
+GRAVITY_MODELS = ("j2", "somigliana")
 #: Rate of the attitude history written for coarse and pi [Hz].
 HISTORY_RATE_HZ = 10.0
 #: Window of the moving average that separates base vibration from the velocity error [s].
@@ -49,18 +50,18 @@ def _check_site(lat_deg, lon_deg, h_m):
         raise InputError(f"--h-m {h_m} is outside the plausible range -500 ... 20000 m")
 
 
-def _mechanised_history(imu, C_bn0, site):
+def _mechanised_history(imu, C_bn0, site, gravity="j2"):
     """The attitude propagated from an aligned start, decimated, as a trajectory table."""
     lat, lon, h = site
     init = NavSolution(imu.t0, lat, lon, h, np.zeros(3), C_bn0)
-    nav = strapdown(imu.t, imu.dtheta, imu.dv, init)
+    nav = strapdown(imu.t, imu.dtheta, imu.dv, init, gravity=gravity)
     step = max(1, int(round(1.0 / (HISTORY_RATE_HZ * np.median(imu.dt)))))
     idx = np.unique(np.r_[np.arange(0, len(nav), step), len(nav) - 1])
     return NavSolution(nav.t[idx], nav.lat[idx], nav.lon[idx], nav.h[idx],
                        nav.v_n[idx], nav.C_bn[idx]).to_frame()
 
 
-def base_motion_velocity(imu, C_bn0, site, grade):
+def base_motion_velocity(imu, C_bn0, site, grade, gravity="j2"):
     """Velocity jitter of the base (engine vibration, people, wind) [m/s], from the record.
 
     The mechanised velocity minus its 0.2 s moving average holds the base's vibration
@@ -68,7 +69,8 @@ def base_motion_velocity(imu, C_bn0, site, grade):
     The Kalman filter adds the result to its velocity-measurement noise.
     """
     lat, lon, h = site
-    nav = strapdown(imu.t, imu.dtheta, imu.dv, NavSolution(imu.t0, lat, lon, h, np.zeros(3), C_bn0))
+    nav = strapdown(imu.t, imu.dtheta, imu.dv, NavSolution(imu.t0, lat, lon, h, np.zeros(3), C_bn0),
+                    gravity=gravity)
     n = max(3, int(round(JITTER_WINDOW_S / np.median(imu.dt))))
     residual = nav.v_n - uniform_filter1d(nav.v_n, n, axis=0, mode="nearest")
     jitter2 = float(np.mean(residual**2))
@@ -88,12 +90,14 @@ def _kf_history(res):
 
 
 def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="navigation",
-              filter_period_s=None, base_motion_mps=None):
+              filter_period_s=None, base_motion_mps=None, gravity="j2"):
     """Align the IMU record in ``imu_path``; write ``summary.json``, a history and a manifest.
 
     ``base_motion_mps`` is the base's velocity jitter the Kalman filter allows for
     (``kf`` only); by default it is estimated from the record
-    (:func:`base_motion_velocity`).
+    (:func:`base_motion_velocity`). ``gravity`` is the normal-gravity model the record
+    was made with, ``"j2"`` or ``"somigliana"`` (:func:`sinsalign.earth.gravity_n`):
+    the wrong one tilts the level by about 0.4 arcsec.
 
     Returns
     -------
@@ -103,6 +107,9 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; use one of {', '.join(METHODS)}")
     _check_site(lat_deg, lon_deg, h_m)
+    if gravity not in GRAVITY_MODELS:
+        raise InputError(f"unknown gravity model {gravity!r}; use one of "
+                         f"{', '.join(GRAVITY_MODELS)}")
     imu_grade = get_grade(grade)
     for name, value in (("--filter-period-s", filter_period_s),
                         ("--base-motion-mps", base_motion_mps)):
@@ -120,34 +127,34 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
 
     # The analytic method checks that the record is static (mean rate and specific force
     # near the Earth rate and g); i0 alone would accept a rotating record.
-    analytic = coarse.analytic(*args)
-    start = coarse.inertial_frame(*args)
+    analytic = coarse.analytic(*args, gravity=gravity)
+    start = coarse.inertial_frame(*args, gravity=gravity)
     summary = {"method": method, "grade": grade, "lat_deg": lat_deg, "lon_deg": lon_deg,
-               "h_m": h_m, "t_start_s": float(imu.t0), "t_end_s": float(imu.t[-1]),
+               "h_m": h_m, "gravity": gravity, "t_start_s": float(imu.t0), "t_end_s": float(imu.t[-1]),
                "n_samples": len(imu)}
     if method == "coarse":
         summary.update(_attitude_dict(start.C_bn))
         summary["coarse_methods"] = {
             "inertial_frame": _attitude_dict(start.C_bn),
             "analytic": _attitude_dict(analytic.C_bn),
-            "double_vector": _attitude_dict(coarse.double_vector(*args).C_bn),
+            "double_vector": _attitude_dict(coarse.double_vector(*args, gravity=gravity).C_bn),
         }
-        history = _mechanised_history(imu, start.C_bn0, site)
+        history = _mechanised_history(imu, start.C_bn0, site, gravity)
     elif method == "pi":
-        res = pi_align.align(imu.t, imu.dtheta, imu.dv, start.C_bn0, *site)
+        res = pi_align.align(imu.t, imu.dtheta, imu.dv, start.C_bn0, *site, gravity=gravity)
         summary.update(_attitude_dict(res.C_bn))
         summary["sigma_phi_arcmin"] = (np.sqrt(np.diag(res.cov_phi)) / ARCMIN).tolist()
-        history = _mechanised_history(imu, res.C_bn0, site)
+        history = _mechanised_history(imu, res.C_bn0, site, gravity)
     else:
         if base_motion_mps is None:
-            base_motion_mps = base_motion_velocity(imu, start.C_bn0, site, imu_grade)
+            base_motion_mps = base_motion_velocity(imu, start.C_bn0, site, imu_grade, gravity)
         priors = AlignmentPriors.from_grade(imu_grade, sway_velocity_mps=base_motion_mps)
         res = fine_align(imu.t, imu.dtheta, imu.dv, *site, start.C_bn0, priors,
-                         filter_period_s=filter_period_s or 0.1)
+                         filter_period_s=filter_period_s or 0.1, gravity=gravity)
         summary.update(_attitude_dict(res.C_bn))
         summary["sigma_phi_arcmin"] = res.sigma_phi_arcmin.tolist()
-        summary["gyro_bias_dph"] = (np.degrees(res.gyro_bias) * 3600.0).tolist()
-        summary["accel_bias_ug"] = (res.accel_bias / 9.80665e-6).tolist()
+        summary["gyro_bias_dph"] = (res.gyro_bias / DPH).tolist()
+        summary["accel_bias_ug"] = (res.accel_bias / UG).tolist()
         summary["filter_period_s"] = filter_period_s or 0.1
         summary["base_motion_mps"] = base_motion_mps
         summary["mean_nis"] = float(np.mean(res.nis))
@@ -159,13 +166,7 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
     write_table(history, out / name)
     write_manifest(out, command="align", inputs={
         "imu": str(imu_path), "lat_deg": lat_deg, "lon_deg": lon_deg, "h_m": h_m,
-        "method": method, "grade": grade, "filter_period_s": filter_period_s,
+        "method": method, "grade": grade, "gravity": gravity, "filter_period_s": filter_period_s,
         "base_motion_mps": base_motion_mps})
-    _write_json(out / "summary.json", summary)
+    write_json(summary, out / "summary.json")
     return summary
-
-
-def _write_json(path, data):
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n")
-    tmp.replace(path)

@@ -21,9 +21,9 @@ import numpy as np
 import pandas as pd
 
 from sinsalign.transfer import matching
-from sinsalign.io import ImuRecord, read_imu, read_nav, read_table, write_table
+from sinsalign.io import ImuRecord, read_imu, read_nav, read_table, write_json, write_table
 from sinsalign.errors import InputError
-from sinsalign.units import ARCMIN, DEG
+from sinsalign.units import ARCMIN, DEG, DPH, UG
 from sinsalign.vibration import Vibration
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution
@@ -261,9 +261,9 @@ def history_frame(result):
     data = {"t_s": result.t, "nis": result.nis}
     series = {"mu": (result.mu, result.sigma_mu, ARCMIN, "arcmin", "xyz"),
               "phi": (result.phi, result.sigma_phi, ARCMIN, "arcmin", "ENU"),
-              "gyro_bias": (result.gyro_bias, result.sigma_gyro_bias, np.radians(1 / 3600),
+              "gyro_bias": (result.gyro_bias, result.sigma_gyro_bias, DPH,
                             "dph", "xyz"),
-              "accel_bias": (result.accel_bias, result.sigma_accel_bias, 9.80665e-6, "ug", "xyz")}
+              "accel_bias": (result.accel_bias, result.sigma_accel_bias, UG, "ug", "xyz")}
     if result.theta is not None:
         series["theta_flex"] = (result.theta, result.sigma_theta, ARCMIN, "arcmin", "xyz")
     for name, (x, s, unit, suffix, axes) in series.items():
@@ -278,20 +278,95 @@ def history_frame(result):
     return pd.DataFrame(data)
 
 
-def write_transfer(result, inputs, out_dir, options):
-    """Write ``summary.json``, ``transfer_history.parquet`` and ``manifest.json``."""
+def record_duration_s(imu):
+    """Length of an IMU record [s]: from the start of its first interval to its last stamp."""
+    return float(imu.t[-1] - imu.t0)
+
+
+def write_transfer(result, inputs, out_dir, options, notes=None):
+    """Write ``summary.json``, ``transfer_history.parquet`` and ``manifest.json``.
+
+    ``duration_s`` is the aligned record's length (:func:`record_duration_s`), not the
+    span of the filter epochs (which starts one filter period late). ``notes`` (dict)
+    are added to the summary as they are.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary = {"scheme": result.scheme, "model": result.model,
                **result.summary(),
+               "duration_s": record_duration_s(inputs.slave_imu),
                # A whole number of IMU intervals; drop the rounding noise of the sum.
-               "filter_period_s": round(result.filter_period_s, 9)}
+               "filter_period_s": round(result.filter_period_s, 9),
+               **(notes or {})}
     write_table(history_frame(result), out / "transfer_history.parquet")
     write_manifest(out, command="transfer", inputs={**inputs.source, **options,
                                                     "lever_arm_m": inputs.lever_arm_m.tolist(),
                                                     "slave_grade": inputs.slave_grade,
                                                     "master_grade": inputs.master_grade})
-    tmp = out / "summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2) + "\n")
-    tmp.replace(out / "summary.json")
+    write_json(summary, out / "summary.json")
     return summary
+
+
+def _gather_inputs(run_dir, master_nav, master_imu, slave_imu, lever_arm_m, grade,
+                   master_grade):
+    files = (master_nav, master_imu, slave_imu)
+    if run_dir is not None:
+        if any(f is not None for f in files) or lever_arm_m is not None:
+            raise InputError("give either RUN_DIR or --master-nav/--master-imu/--slave-imu/"
+                             "--lever-arm-m, not both")
+        inputs = inputs_from_run_dir(run_dir)
+        if grade is not None:
+            inputs.slave_grade = grade
+        return inputs
+    missing = [n for n, v in zip(("--master-nav", "--master-imu", "--slave-imu",
+                                  "--lever-arm-m"), (*files, lever_arm_m)) if v is None]
+    if missing:
+        raise InputError(f"missing {', '.join(missing)} (or give a fly RUN_DIR)")
+    return inputs_from_files(*files, lever_arm_m, grade or "tactical", master_grade)
+
+
+def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_nav=None,
+                     master_imu=None, slave_imu=None, lever_arm_m=None, grade=None,
+                     master_grade="navigation", flexure=None, flexure_sigma_arcmin=None,
+                     flexure_tau_s=None, measurement="average",
+                     vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None):
+    """``sins-testbed transfer``: gather the inputs, align, write the run directory.
+
+    The inputs come from a fly ``run_dir`` or from the three files and the lever arm.
+    ``flexure`` None (the default) means ``"noise"`` when the flexure statistics are
+    known (the run's, or ``flexure_sigma_arcmin`` / ``flexure_tau_s``) and ``"none"``
+    otherwise; the summary's ``flexure`` says which, and ``flexure_note`` why when the
+    default fell back to none. The vibration options replace the inputs' slave vibration.
+
+    Returns
+    -------
+    dict
+        The summary (also in ``out_dir/summary.json``).
+    """
+    inputs = _gather_inputs(run_dir, master_nav, master_imu, slave_imu, lever_arm_m, grade,
+                            master_grade)
+    if (flexure_sigma_arcmin is None) != (flexure_tau_s is None):
+        raise InputError("give both --flexure-sigma-arcmin and --flexure-tau-s, or neither")
+    if flexure_sigma_arcmin is not None:
+        inputs.flexure = flexure_model(flexure_sigma_arcmin, flexure_tau_s)
+    known = inputs.flexure is not None or run_dir is not None or flexure_sigma_arcmin is not None
+    notes = {}
+    if flexure is None:
+        flexure = "noise" if known else "none"
+        if not known:
+            notes["flexure_note"] = ("no flexure statistics given (--flexure-sigma-arcmin, "
+                                     "--flexure-tau-s): flexure ignored, as --flexure none")
+    elif flexure != "none" and not known:
+        raise InputError(f"--flexure {flexure} needs the flexure statistics: give "
+                         "--flexure-sigma-arcmin and --flexure-tau-s, or --flexure none")
+    notes["flexure"] = flexure
+    if vibration_accel_rms_mps2 is not None or vibration_rate_rms_dps is not None:
+        inputs.vibration = broadband_vibration(vibration_accel_rms_mps2 or 0.0,
+                                               vibration_rate_rms_dps or 0.0)
+    result = run_transfer(inputs, scheme, filter_period_s, flexure_handling=flexure,
+                          measurement=measurement)
+    options = {"scheme": scheme, "filter_period_s": filter_period_s, "flexure": flexure,
+               "measurement": measurement,
+               "vibration_accel_rms_mps2": vibration_accel_rms_mps2,
+               "vibration_rate_rms_dps": vibration_rate_rms_dps}
+    return write_transfer(result, inputs, out_dir, options, notes)

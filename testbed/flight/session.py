@@ -21,6 +21,7 @@ from typing import Iterator
 import jsbsim
 
 from aircraft_scenarios.spec import ScenarioSpec
+from sinsalign.errors import InputError
 
 __all__ = ["FlightError", "TrimError", "CollectingLogger", "quiet_jsbsim", "NodeCache",
            "build_fdm", "FT", "KTS"]
@@ -29,8 +30,9 @@ FT = 0.3048            # m per ft
 KTS = 1852.0 / 3600.0  # m/s per knot
 
 
-class FlightError(RuntimeError):
-    """JSBSim could not fly the scenario (model load, initial condition, divergence)."""
+class FlightError(InputError):
+    """JSBSim could not fly the scenario (model load, initial condition, trim, divergence,
+    descent into the ground): bad input, a one-line message naming the scenario."""
 
 
 class TrimError(FlightError):
@@ -96,12 +98,12 @@ class NodeCache:
         self._nodes: dict[str, jsbsim.FGPropertyNode] = {}
 
     def node(self, path: str) -> jsbsim.FGPropertyNode:
-        """The node at ``path``; raises FlightError when the aircraft has no such property."""
+        """The node at ``path``; KeyError (a testbed bug) when the aircraft has no such property."""
         n = self._nodes.get(path)
         if n is None:
             n = self._pm.get_node(path)
             if n is None:
-                raise FlightError(f"JSBSim property {path!r} does not exist for this aircraft")
+                raise KeyError(f"JSBSim property {path!r} does not exist for this aircraft")
             self._nodes[path] = n
         return n
 
@@ -190,7 +192,8 @@ def build_fdm(spec: ScenarioSpec, logger: CollectingLogger | None = None) -> jsb
     fdm.disable_output()
     if not _load_model(fdm, spec.aircraft):
         detail = logger.last_errors() if logger else ""
-        raise FlightError(f"aircraft: JSBSim could not load {spec.aircraft!r} {detail}".strip())
+        raise FlightError(f"scenario {spec.name!r}: JSBSim could not load aircraft "
+                          f"{spec.aircraft!r} {detail}".strip())
     fdm.set_dt(spec.dt_s)
 
     wn, we = _wind_ned_fps(spec)
@@ -233,9 +236,10 @@ def build_fdm(spec: ScenarioSpec, logger: CollectingLogger | None = None) -> jsb
     try:
         ok = fdm.run_ic()
     except jsbsim.BaseError as err:
-        raise FlightError(f"initial condition rejected by JSBSim: {err}") from None
+        raise FlightError(f"scenario {spec.name!r}: JSBSim rejected the initial condition: "
+                          f"{err}") from None
     if not ok:
-        raise FlightError("initial condition rejected by JSBSim")
+        raise FlightError(f"scenario {spec.name!r}: JSBSim rejected the initial condition")
 
     fdm["propulsion/set-running"] = -1  # all engines running
     if fdm.get_property_manager().hasNode("fcs/mixture-cmd-norm"):
@@ -254,9 +258,10 @@ def build_fdm(spec: ScenarioSpec, logger: CollectingLogger | None = None) -> jsb
         detail = logger.last_errors() if logger else ""
         kind = "ground" if spec.on_ground else "full"
         raise TrimError(
-            f"trim: JSBSim {kind} trim of {spec.aircraft} failed at alt_m={spec.alt_m:g}, "
+            f"scenario {spec.name!r}: JSBSim {kind} trim of {spec.aircraft} failed at alt_m={spec.alt_m:g}, "
             f"speed_mps={spec.speed_mps:g}, lat_deg={spec.lat_deg:g} {detail}".strip()
         ) from None
     except jsbsim.BaseError as err:
-        raise TrimError(f"trim: JSBSim trim of {spec.aircraft} failed: {err}") from None
+        raise TrimError(f"scenario {spec.name!r}: JSBSim trim of {spec.aircraft} failed: "
+                        f"{err}") from None
     return fdm

@@ -256,18 +256,19 @@ def fly_truth(spec: ScenarioSpec, *, progress=None) -> pd.DataFrame:
                 gust_set[1](ge)
                 gust_set[2](gd)
             if not run():
-                raise FlightError(f"JSBSim stopped the simulation at t={t:.3f} s "
+                raise FlightError(f"scenario {spec.name!r}: JSBSim stopped the simulation at "
+                                  f"t={t:.3f} s "
                                   f"{logger.last_errors()}".strip())
             if not ground and (k % every == 0) and nodes.get("position/h-agl-ft") < 50.0:
-                raise FlightError(f"flight: {spec.aircraft} descended to the ground at "
+                raise FlightError(f"scenario {spec.name!r}: {spec.aircraft} descended to the ground at "
                                   f"t={t:.1f} s (controller lost the aircraft)")
         t_sim_log0 = t_sim0 + n_settle * dt
         sim_t = buf[:, 31] - t_sim_log0
         t_s = np.arange(n_log + 1) / spec.rate_hz
         if np.max(np.abs(sim_t - t_s)) > 1e-6:
-            raise FlightError("JSBSim sim time drifted from k*dt (internal error)")
+            raise RuntimeError("JSBSim sim time drifted from k*dt (internal error)")
         if not np.all(np.isfinite(buf)):
-            raise FlightError(f"flight: JSBSim state became non-finite "
+            raise FlightError(f"scenario {spec.name!r}: JSBSim state became non-finite "
                               f"{logger.last_errors()}".strip())
 
     df = _truth_table(buf, cmd, t_s, len(wheels))

@@ -39,7 +39,8 @@ import numpy as np
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm, skew
 from sinsalign.strapdown import inertial_to_nav, nav_to_inertial
 
-from testbed.truth.flexure import AirframeVibration, FlexureMotion
+from testbed.truth.flexure import FlexureMotion
+from testbed.truth.vibration import AirframeVibration
 
 __all__ = ["right_jacobian", "right_jacobian_inv", "omega_ib_from_attitude", "offset_truth",
            "fine_times", "hermite_upsample", "vibrated_truth", "slave_truth"]

@@ -86,7 +86,7 @@ def test_gm2_accel_projection_limits_and_residual():
 def test_light_flexure_nominal_vibration_matching_is_honest(scheme):
     from aircraft_scenarios import apply_overrides, load_scenario
     from testbed.flight.simulate import fly_truth
-    from testbed.commands.fly import synthesize_run
+    from testbed.synth.run import synthesize_run
     from testbed.campaigns.kinds import FLEXURE_PRESETS, VIBRATION_PRESETS, _toml
     from testbed.commands.transfer import inputs_from_products, run_transfer
 

@@ -92,7 +92,7 @@ def test_bad_imu_records(tmp_path, capsys, imu_frame, kind, message):
     (["--lat-deg", "95"], "beyond +-90"),
     (["--lat-deg", "89.5"], "too close to the pole"),
     (["--lat-deg", "34", "--method", "magic"], "invalid choice: 'magic'"),
-    (["--lat-deg", "34", "--grade", "consumer"], "unknown IMU grade 'consumer'"),
+    (["--lat-deg", "34", "--grade", "consumer"], "invalid choice: 'consumer'"),
     (["--lat-deg", "34", "--filter-period-s", "0.001"], "shorter than the IMU interval"),
     (["--lat-deg", "nan"], "--lat-deg must be a finite number"),
 ])

@@ -13,6 +13,7 @@ from aircraft_scenarios import apply_overrides, load_scenario
 from testbed.flight.simulate import JSBSIM_GRAVITY, TRAJECTORY_COLUMNS, TRUTH_COLUMNS, fly_truth
 from testbed.flight.frames import (C_bn_from_euler, C_bn_from_jsbsim_euler, euler_from_C_bn,
     frd_to_rfu, wrap_pi)
+from sinsalign.errors import InputError
 from testbed.flight.session import TrimError
 
 _CACHE = {}
@@ -220,7 +221,8 @@ def test_trim_failure_is_a_clear_error():
     with pytest.raises(TrimError) as info:
         fly_truth(spec)
     msg = str(info.value)
-    assert msg.startswith("trim:") and "737" in msg and "\n" not in msg
+    assert isinstance(info.value, InputError)             # bad input: exit 2, one line
+    assert msg.startswith("scenario 'level': JSBSim full trim of 737 failed") and "\n" not in msg
 
 
 def test_deterministic_with_seed():

@@ -7,7 +7,7 @@ from sinsalign.units import ARCSEC
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import increments_from_trajectory, strapdown
 from testbed.synth import imu as im
-from testbed.commands.fly import cg_truth_from_frame, synthetic_flight
+from testbed.synth.run import cg_truth_from_frame, synthetic_flight
 from testbed.synth.master_ins import nav_errors
 
 

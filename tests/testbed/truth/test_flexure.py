@@ -1,13 +1,14 @@
-"""Flexure and vibration models: exact discretisation, stated statistics, exact derivatives."""
+"""Flexure models: exact discretisation, stated statistics, exact derivatives."""
 
 import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from aircraft_scenarios.spec import Flexure, Vibration, VibrationMode
+from aircraft_scenarios.spec import Flexure, Vibration
 from sinsalign.vibration import BAND_HZ
+from sinsalign.gauss_markov import BETA_PER_TAU
 from testbed.truth import flexure as fx
-from sinsalign.units import ARCMIN, ARCSEC
+from sinsalign.units import ARCMIN
 
 
 def _autocorr(x, lags):
@@ -59,7 +60,7 @@ def test_gm2_statistics_sigma_rate_and_correlation_time():
     sigma = np.array([1.0, 2.0, 0.5]) * ARCMIN
     tau = np.array([0.5, 1.0, 0.3])
     th, thd, thdd = fx.gauss_markov2(np.random.default_rng(3), dt * np.arange(n), sigma, tau)
-    beta = fx.BETA_PER_TAU / tau
+    beta = BETA_PER_TAU / tau
     # Sampling error of the std over 8000 tau: about 1 %; 3 % is > 3 sigma.
     np.testing.assert_allclose(th.std(axis=0), sigma, rtol=0.03)
     np.testing.assert_allclose(thd.std(axis=0), beta * sigma, rtol=0.03)
@@ -106,46 +107,6 @@ def test_quasi_static_bending_follows_the_load_factor_exactly():
         fx.quasi_static(t_nodes, n_g[:-1], b, t)
 
 
-def test_multisine_is_the_cosine_sum_with_exact_derivatives():
-    rng = np.random.default_rng(5)
-    m = fx.Multisine(rng.uniform(0, 1, (3, 7)), rng.uniform(30, 190, (3, 7)),
-                     rng.uniform(0, 6, (3, 7)))
-    m.amplitude[1, 2] = 0.0
-    t = 3.0 + np.arange(10_001) / 400.0
-    x, xd, xdd = m.evaluate(t)
-    for i in range(3):
-        arg = np.outer(t, m.omega[i]) + m.phase[i]
-        a, w = m.amplitude[i], m.omega[i]
-        np.testing.assert_allclose(x[:, i], np.cos(arg) @ a, atol=1e-12)
-        np.testing.assert_allclose(xd[:, i], -np.sin(arg) @ (a * w), atol=1e-10)
-        np.testing.assert_allclose(xdd[:, i], -np.cos(arg) @ (a * w**2), atol=1e-8)
-
-
-def test_vibration_amplitudes_and_broadband_rms():
-    vib = Vibration(modes=(VibrationMode(freq_hz=12.0, accel_amplitude_mps2=0.3,
-                                         angular_amplitude_arcsec=8.0),),
-                    broadband_accel_rms_mps2=0.0, broadband_gyro_rms_dps=0.0)
-    ang, lin = fx.vibration_multisines(np.random.default_rng(1), vib.to_si())
-    t = np.arange(20_001) / 1000.0
-    _, _, acc = lin.evaluate(t)
-    th, _, _ = ang.evaluate(t)
-    np.testing.assert_allclose(np.abs(acc).max(axis=0), 0.3, rtol=1e-3)
-    np.testing.assert_allclose(np.abs(th).max(axis=0), 8.0 * ARCSEC, rtol=1e-3)
-
-    bb = Vibration(modes=(), broadband_accel_rms_mps2=0.05, broadband_gyro_rms_dps=0.02)
-    ang, lin = fx.vibration_multisines(np.random.default_rng(2), bb.to_si())
-    t = np.arange(200_001) / 400.0
-    f = np.fft.rfftfreq(len(t), 1 / 400.0)
-    _, _, acc = lin.evaluate(t)
-    _, rate, _ = ang.evaluate(t)
-    # Equal-amplitude multisine: exact power sum(a^2/2) = rms^2; 500 s averages the beats.
-    np.testing.assert_allclose(np.sqrt(np.mean(acc**2, axis=0)), 0.05, rtol=0.03)
-    np.testing.assert_allclose(np.sqrt(np.mean(rate**2, axis=0)), np.radians(0.02), rtol=0.03)
-    spec = np.abs(np.fft.rfft(acc[:, 0])) ** 2
-    inside = (f >= BAND_HZ[0]) & (f <= BAND_HZ[1])
-    assert spec[inside].sum() > 0.999 * spec.sum()
-
-
 def test_flexure_motion_displacement_is_the_span_factor_of_the_bending():
     t_nodes = 0.005 * np.arange(2001)
     n_g = 1.0 + 0.3 * np.sin(2 * np.pi * 0.2 * t_nodes)
@@ -169,21 +130,3 @@ def test_flexure_motion_displacement_is_the_span_factor_of_the_bending():
     assert m2.theta.tobytes() == m3.theta.tobytes() and m2.d.tobytes() == m3.d.tobytes()
     assert Vibration().to_si().max_freq_hz == BAND_HZ[1]
     assert quiet.to_si().max_freq_hz == 0.0 and quiet.to_si().is_empty
-
-
-def test_airframe_vibration_amplitudes_and_subsampling():
-    from aircraft_scenarios.spec import EngineVibration
-    ev = EngineVibration(modes=(VibrationMode(freq_hz=12.5, accel_amplitude_mps2=0.1,
-                                              angular_amplitude_arcsec=2.0),))
-    t = np.arange(8001) / 400.0                     # 20 s, 250 cycles of 12.5 Hz
-    vib = fx.airframe_vibration(t, ev.to_si(), np.random.default_rng(5))
-    w = 2 * np.pi * 12.5
-    np.testing.assert_allclose(np.sqrt(2) * vib.alpha.std(axis=0), 2.0 * ARCSEC, rtol=1e-3)
-    np.testing.assert_allclose(np.sqrt(2) * vib.d.std(axis=0), 0.1 / w**2, rtol=1e-3)
-    np.testing.assert_allclose(vib.alpha_dot.std(axis=0), w * vib.alpha.std(axis=0),
-                               rtol=1e-3)
-    sub = vib.every(4)
-    np.testing.assert_array_equal(sub.t, t[::4])
-    np.testing.assert_array_equal(sub.d_dot, vib.d_dot[::4])
-    again = fx.airframe_vibration(t, ev.to_si(), np.random.default_rng(5))
-    np.testing.assert_array_equal(again.alpha, vib.alpha)

@@ -9,8 +9,10 @@ from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
 from sinsalign.strapdown import nav_to_inertial
 from testbed.truth import slave as sl
-from testbed.truth.flexure import BETA_PER_TAU, FlexureMotion, airframe_vibration, flexure_motion
-from testbed.commands.fly import cg_truth_from_frame, synthetic_flight
+from sinsalign.gauss_markov import BETA_PER_TAU
+from testbed.truth.flexure import FlexureMotion, flexure_motion
+from testbed.truth.vibration import airframe_vibration
+from testbed.synth.run import cg_truth_from_frame, synthetic_flight
 
 QUIET = Vibration(modes=(), broadband_accel_rms_mps2=0.0)
 
