@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
-from scipy.signal import lfilter
+from scipy.linalg.lapack import dtbtrs
 
 from sinsalign.units import ARCSEC, DPH, UG
 
@@ -204,14 +204,10 @@ def _gauss_markov(rng, n, dt, sigma, tau):
     a = np.exp(-dt / tau)
     w = rng.normal(0.0, 1.0, (n, 3)) * (sigma * np.sqrt(1.0 - a**2))[:, None]
     w[0] = rng.normal(0.0, sigma, 3)
-    # b_k = a_k b_{k-1} + w_k as a linear filter; a varies only if dt does.
-    if np.allclose(a, a[0]):
-        return lfilter([1.0], [1.0, -a[0]], w, axis=0)
-    out = np.empty_like(w)
-    out[0] = w[0]
-    for k in range(1, n):
-        out[k] = a[k] * out[k - 1] + w[k]
-    return out
+    # b_k = a_k b_{k-1} + w_k: a unit lower-bidiagonal system, forward substitution
+    # (LAPACK tbtrs; scipy.signal's lfilter would cost half a second of import).
+    ab = np.vstack([np.ones(n), np.append(-a[1:], 0.0)])
+    return dtbtrs(ab, w, uplo="L")[0]
 
 
 def _quantise(x, quantum):

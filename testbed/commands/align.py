@@ -14,6 +14,7 @@ import pandas as pd
 from scipy.ndimage import uniform_filter1d
 
 from sinsalign.static import coarse, pi as pi_align
+from sinsalign.earth import GRAVITY_MODELS
 from sinsalign.errormodel import STATIC_STATE_NAMES
 from sinsalign.static.kf import AlignmentPriors, fine_align
 from sinsalign.errors import InputError
@@ -26,8 +27,6 @@ from sinsalign.strapdown import NavSolution, strapdown
 from testbed.manifest import write_manifest
 
 METHODS = ("coarse", "pi", "kf")
-#: Normal-gravity models the record may have been made with.
-GRAVITY_MODELS = ("j2", "somigliana")
 #: Rate of the attitude history written for coarse and pi [Hz].
 HISTORY_RATE_HZ = 10.0
 #: Window of the moving average that separates base vibration from the velocity error [s].

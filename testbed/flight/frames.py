@@ -4,9 +4,11 @@ JSBSim: body Forward-Right-Down (FRD), local North-East-Down (NED), feet, 3-2-1 
 (psi yaw clockwise from North, theta pitch nose-up positive, phi roll right-wing-down positive),
 ``C_frd^ned = Rz(psi) Ry(theta) Rx(phi)``.
 
-Testbed (DESIGN.md): body Right-Forward-Up (RFU), local East-North-Up (ENU), SI,
-``C_b^n = Rz(psi) Rx(theta) Ry(gamma)`` with pitch theta about x (right), roll gamma about
-y (forward), yaw psi about z (up), psi positive counter-clockwise from North.
+Testbed (conventions: docs/conventions.md): body Right-Forward-Up (RFU), local
+East-North-Up (ENU), SI, ``C_b^n = Rz(psi) Rx(theta) Ry(gamma)`` with pitch theta about x
+(right), roll gamma about y (forward), yaw psi about z (up), psi positive counter-clockwise
+from North -- :func:`sinsalign.rotations.euler_to_dcm` and
+:func:`sinsalign.rotations.dcm_to_euler`, the one definition of the convention.
 
 The same permutation ``P = [[0,1,0],[1,0,0],[0,0,-1]]`` maps FRD to RFU and NED to ENU
 (``P = P^T = P^-1``), so ``C_rfu^enu = P C_frd^ned P``. Both Euler sequences are
@@ -23,8 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["FT_TO_M", "SLUG_TO_KG", "LBF_TO_N", "P_FRD_RFU", "frd_to_rfu", "ned_to_enu",
-           "C_ned_frd_from_euler", "C_bn_from_jsbsim_euler", "euler_from_C_bn", "C_bn_from_euler",
-           "wrap_pi"]
+           "C_ned_frd_from_euler", "C_bn_from_jsbsim_euler"]
 
 FT_TO_M = 0.3048
 SLUG_TO_KG = 14.593902937206364   # 1 slug = 1 lbf s^2/ft = 4.4482216152605 N / 0.3048 m/s^2
@@ -90,47 +91,3 @@ def C_bn_from_jsbsim_euler(phi: np.ndarray, theta: np.ndarray, psi: np.ndarray) 
     C = C_ned_frd_from_euler(phi, theta, psi)
     P = P_FRD_RFU
     return P @ C @ P
-
-
-def C_bn_from_euler(pitch: np.ndarray, roll: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """``C_b^n = Rz(yaw) Rx(pitch) Ry(roll)`` (DESIGN.md convention), angles in rad, (N, 3, 3)."""
-    th, ga, ps = (np.asarray(a, dtype=float) for a in (pitch, roll, yaw))
-    ct, st = np.cos(th), np.sin(th)
-    cg, sg = np.cos(ga), np.sin(ga)
-    cp, sp = np.cos(ps), np.sin(ps)
-    C = np.empty(th.shape + (3, 3))
-    C[..., 0, 0] = cp * cg - sp * st * sg
-    C[..., 0, 1] = -sp * ct
-    C[..., 0, 2] = cp * sg + sp * st * cg
-    C[..., 1, 0] = sp * cg + cp * st * sg
-    C[..., 1, 1] = cp * ct
-    C[..., 1, 2] = sp * sg - cp * st * cg
-    C[..., 2, 0] = -ct * sg
-    C[..., 2, 1] = st
-    C[..., 2, 2] = ct * cg
-    return C
-
-
-def euler_from_C_bn(C_bn: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """DESIGN.md Euler angles from ``C_b^n`` (RFU -> ENU).
-
-    ``theta = asin(T32)``, ``gamma = atan2(-T31, T33)``, ``psi = atan2(-T12, T22)``.
-
-    Parameters
-    ----------
-    C_bn : (..., 3, 3) array
-
-    Returns
-    -------
-    pitch, roll, yaw : (...) arrays, rad; yaw in (-pi, pi], counter-clockwise from North.
-    """
-    C = np.asarray(C_bn, dtype=float)
-    pitch = np.arcsin(np.clip(C[..., 2, 1], -1.0, 1.0))
-    roll = np.arctan2(-C[..., 2, 0], C[..., 2, 2])
-    yaw = np.arctan2(-C[..., 0, 1], C[..., 1, 1])
-    return pitch, roll, yaw
-
-
-def wrap_pi(a: np.ndarray) -> np.ndarray:
-    """Wrap angle(s) to [-pi, pi), rad."""
-    return (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi

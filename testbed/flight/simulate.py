@@ -3,7 +3,7 @@
 :func:`fly_truth` builds and trims an ``FGFDMExec`` (inside the call: it cannot be pickled),
 flies the settle period and the manoeuvre with the Python pilots of
 :mod:`aircraft_scenarios.controllers`, and returns the truth of the aircraft CG as a
-``pandas.DataFrame`` in DESIGN.md conventions (ENU, body RFU, SI).
+``pandas.DataFrame`` in the testbed conventions (ENU, body RFU, SI; docs/conventions.md).
 
 Timing (JSBSim 1.3.3 ``FGFDMExec::Run``: time is incremented, then Propagate integrates the
 state from t[k-1] to t[k] with the derivatives computed at the end of the previous step, then
@@ -46,12 +46,13 @@ import jsbsim
 from aircraft_scenarios.controllers import G0, PilotInput, Trim, make_pilot
 from aircraft_scenarios.schedules import BankSchedule, HeadingSchedule, SpeedSchedule
 from aircraft_scenarios.spec import ScenarioSpec
-from testbed.flight.frames import FT_TO_M, C_bn_from_jsbsim_euler, euler_from_C_bn
+from sinsalign.rotations import dcm_to_euler
+from testbed.flight.frames import FT_TO_M, C_bn_from_jsbsim_euler
 from testbed.flight.session import FlightError, NodeCache, build_fdm, quiet_jsbsim
 
 __all__ = ["fly_truth", "TRUTH_COLUMNS", "TRAJECTORY_COLUMNS", "JSBSIM_GRAVITY", "FlightError"]
 
-#: DESIGN.md trajectory format (the first ten columns of the truth table).
+#: Trajectory format (docs/conventions.md) (the first ten columns of the truth table).
 TRAJECTORY_COLUMNS = ["t_s", "lat_deg", "lon_deg", "h_m", "ve_mps", "vn_mps", "vu_mps",
                       "pitch_deg", "roll_deg", "yaw_deg"]
 
@@ -289,7 +290,7 @@ def _truth_table(buf: np.ndarray, cmd: np.ndarray, t_s: np.ndarray, n_wheels: in
                  ) -> pd.DataFrame:
     """Convert the raw JSBSim buffer (FRD/NED, ft) to the truth table (RFU/ENU, SI)."""
     C_bn = C_bn_from_jsbsim_euler(buf[:, 6], buf[:, 7], buf[:, 8])
-    pitch, roll, yaw = euler_from_C_bn(C_bn)
+    pitch, roll, yaw = dcm_to_euler(C_bn)
     mass = buf[:, 18]
     fx, fy, fz = (buf[:, 15 + i] / mass * FT_TO_M for i in range(3))   # lbf/slug = ft/s^2
     cols = {

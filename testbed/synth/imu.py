@@ -24,7 +24,7 @@ from sinsalign.strapdown import increments_from_trajectory
 __all__ = ["IMU_COLUMNS", "STREAMS", "sensor_rngs", "SyntheticImu", "synthesize_imu",
            "imu_to_frame", "imu_from_frame"]
 
-#: DESIGN.md IMU table columns.
+#: IMU table columns (docs/conventions.md).
 IMU_COLUMNS = ("t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad",
                "dv_x_mps", "dv_y_mps", "dv_z_mps")
 
@@ -101,13 +101,13 @@ def synthesize_imu(truth, grade, rng, imu_errors=True, gravity="j2"):
 
 
 def imu_to_frame(imu):
-    """The DESIGN.md IMU table of a :class:`SyntheticImu` (or any object with t, dtheta, dv)."""
+    """The IMU table (docs/conventions.md) of a :class:`SyntheticImu` (or any object with t, dtheta, dv)."""
     data = np.column_stack([imu.t, imu.dtheta, imu.dv])
     return pd.DataFrame(data, columns=list(IMU_COLUMNS))
 
 
 def imu_from_frame(df):
-    """(t, dtheta, dv) of a DESIGN.md IMU table; ValueError naming a missing column."""
+    """(t, dtheta, dv) of an IMU table (docs/conventions.md); ValueError naming a missing column."""
     missing = [c for c in IMU_COLUMNS if c not in df.columns]
     if missing:
         raise ValueError(f"IMU table: missing column(s) {', '.join(missing)}")

@@ -73,7 +73,7 @@ def draw_initial_errors(rng, sigmas=InitialErrorSigmas()):
 def perturb(state, errors):
     """A single-sample NavSolution with the initial errors applied.
 
-    Attitude ``exp(-[phi x]) C_bn`` (DESIGN.md phi convention), position moved by ``dr_n``
+    Attitude ``exp(-[phi x]) C_bn`` (phi convention: docs/conventions.md), position moved by ``dr_n``
     metres ENU, velocity plus ``dv_n``.
     """
     R_M, R_N = earth.radii(state.lat)

@@ -112,7 +112,7 @@ def cg_truth_from_frame(df):
     Parameters
     ----------
     df : pandas.DataFrame
-        Needs the trajectory columns (DESIGN.md) and ``load_factor_g``.
+        Needs the trajectory columns (docs/conventions.md) and ``load_factor_g``.
 
     Returns
     -------

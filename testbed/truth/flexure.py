@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline
-from scipy.signal import lfilter
+from scipy.linalg.lapack import dtbtrs
 
 from sinsalign.gauss_markov import BETA_PER_TAU
 from sinsalign.kalman import van_loan
@@ -120,10 +120,19 @@ def _gm2_axis(rng, n, dt, beta, sigma):
     L = np.linalg.cholesky(Qd)
     x0 = rng.normal(size=2) * np.array([sigma, beta * sigma])
     u = rng.normal(size=(n, 2)) @ L.T      # u_k drives x_{k+1} = Phi x_k + u_k
-    a = [1.0, -np.trace(Phi), np.linalg.det(Phi)]
-    th = lfilter([0.0, 1.0, -Phi[1, 1]], a, u[:, 0]) + lfilter([0.0, 0.0, Phi[0, 1]], a, u[:, 1])
-    thd = lfilter([0.0, 0.0, Phi[1, 0]], a, u[:, 0]) + lfilter([0.0, 1.0, -Phi[0, 0]], a, u[:, 1])
-    return np.column_stack([th, thd]) + _homogeneous(beta, x0, dt * np.arange(n))
+    # The driven part as an ARMA(2, 2) per component: denominator det(I - Phi z^-1),
+    # numerators adj(I z - Phi) z^-2, i.e. u_{k-1} plus adj terms of u_{k-2}.
+    drive = np.zeros((n, 2))
+    drive[1:] += u[:-1]
+    drive[2:] += u[:-2] @ np.array([[-Phi[1, 1], Phi[0, 1]], [Phi[1, 0], -Phi[0, 0]]]).T
+    ab = np.zeros((3, n))                  # y_k - tr(Phi) y_{k-1} + det(Phi) y_{k-2}
+    ab[0] = 1.0
+    ab[1, :-1] = -np.trace(Phi)
+    ab[2, :-2] = np.linalg.det(Phi)
+    # Forward substitution (LAPACK tbtrs), not scipy.signal.lfilter: its import costs
+    # half a second of every fly run.
+    x = dtbtrs(ab, drive, uplo="L")[0]
+    return x + _homogeneous(beta, x0, dt * np.arange(n))
 
 
 def gauss_markov2(rng, t, sigma, tau):

@@ -15,6 +15,7 @@ def test_list_shows_builtins_aircraft_and_grades(capsys):
         assert word in out
 
 
+@pytest.mark.slow
 def test_fly_short_level_flight_writes_the_run_directory(tmp_path, capsys):
     out = tmp_path / "run"
     code = main(["fly", "level", "--out", str(out), "--set", "duration_s=4",

@@ -9,12 +9,24 @@ import pytest
 from sinsalign.io import ImuRecord
 from testbed.cli import main
 from testbed.commands.transfer import onto_stamps
+from testbed.synth.run import synthetic_flight
 
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
+    """A 20 s wing-rock run directory written by ``fly``, on an analytic flight (no JSBSim:
+    the JSBSim transfer runs are in test_transfer_jsbsim.py, marked slow)."""
+    import testbed.flight.simulate
+
+    def analytic(spec, progress=None):
+        df = synthetic_flight(duration_s=spec.duration_s, rate_hz=spec.rate_hz, rock_deg=20.0)
+        df.attrs["jsbsim_version"] = "synthetic"
+        return df
+
     out = tmp_path_factory.mktemp("fly") / "wing-rock"
-    assert main(["fly", "wing-rock", "--out", str(out), "--set", "duration_s=20"]) == 0
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(testbed.flight.simulate, "fly_truth", analytic)
+        assert main(["fly", "wing-rock", "--out", str(out), "--set", "duration_s=20"]) == 0
     return out
 
 
@@ -55,6 +67,26 @@ def test_files_give_the_same_result_as_the_run_directory(run_dir, tmp_path, caps
     np.testing.assert_allclose(a["mu_arcmin"], b["mu_arcmin"], rtol=0, atol=1e-9)
 
 
+def test_plain_files_work_with_the_defaults_and_say_so(run_dir, tmp_path, capsys):
+    # No flexure statistics in plain files: flexure ignored by default, said in the summary.
+    code, out, err = _transfer(capsys, "--master-nav", str(run_dir / "nav_master.parquet"),
+                               "--master-imu", str(run_dir / "imu_master.parquet"),
+                               "--slave-imu", str(run_dir / "imu_slave.parquet"),
+                               "--lever-arm-m", "5,0,0", "--scheme", "velocity+attitude",
+                               "--filter-period-s", "0.1", "--out", str(tmp_path / "p"))
+    assert code == 0, err
+    s = json.loads((tmp_path / "p" / "summary.json").read_text())
+    assert s["flexure"] == "none" and "no flexure statistics" in s["flexure_note"]
+    assert "no flexure statistics" in out
+    # The record's length: 20 s of 200 Hz increments, t0 one interval before the first stamp.
+    assert s["duration_s"] == pytest.approx(20.0, abs=1e-9)
+    code, _, err = _transfer(capsys, str(run_dir), "--scheme", "velocity",
+                             "--filter-period-s", "0.1", "--out", str(tmp_path / "r"))
+    assert code == 0, err
+    s = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert s["flexure"] == "noise" and "flexure_note" not in s
+
+
 def test_faster_slave_is_summed_onto_the_master_stamps():
     t = np.arange(1, 9) * 0.005
     imu = ImuRecord(t, np.arange(24.0).reshape(8, 3), np.ones((8, 3)))
@@ -78,7 +110,7 @@ def _shifted(run_dir, tmp_path, shift_s, keep=None):
     ("no overlap", "do not overlap"),
     ("off-grid stamps", "time stamps do not contain the master's"),
     ("nav too short", "master navigation covers"),
-    ("unknown scheme", "unknown matching scheme 'magic'"),
+    ("unknown scheme", "invalid choice: 'magic'"),
     ("period too short", "shorter than the IMU interval"),
     ("flexure unknown", "needs the flexure statistics"),
     ("lever arm", "expected three comma-separated numbers"),
@@ -102,7 +134,7 @@ def test_bad_transfer_input_is_one_line(run_dir, tmp_path, capsys, case, message
     elif case == "period too short":
         period = "0.001"
     elif case == "flexure unknown":
-        extra = []
+        extra = ["--flexure", "noise"]
     elif case == "lever arm":
         lever = "5,0"
     files = ["--master-nav", nav, "--master-imu", m_imu, "--slave-imu", s_imu,

@@ -83,7 +83,8 @@ def test_writing_is_atomic(tmp_path, monkeypatch, flight):
 
     def boom(*args, **kwargs):
         raise RuntimeError("disk full")
-    monkeypatch.setattr(fly, "plot_flight", boom)
+    import testbed.commands.flight_picture
+    monkeypatch.setattr(testbed.commands.flight_picture, "plot_flight", boom)  # in the worker
     with pytest.raises(RuntimeError, match="disk full"):
         fly.run_fly(spec, tmp_path / "run")
     assert list(tmp_path.iterdir()) == []                 # no half run, no temp dir

@@ -50,6 +50,8 @@ from testbed.flight.simulate import fly_truth
 from testbed.synth.run import synthesize_run
 from testbed.commands.transfer import inputs_from_products, run_transfer
 
+pytestmark = pytest.mark.slow          # every test here flies JSBSim
+
 SCHEME = "velocity+attitude"
 N_SEEDS = 20
 RIGID = ["sensors.flexure.sigma_arcmin=[0,0,0]", "sensors.flexure.bending_rad_per_g=[0,0,0]"]
@@ -138,7 +140,6 @@ def rigid_mc(wing_rock):
     return MonteCarlo(wing_rock, RIGID, range(N_SEEDS), (5, 10, 20, 40, 60))
 
 
-@pytest.mark.slow
 def test_rigid_wing_rock_is_honest_over_seeds(rigid_mc):
     for t in (20, 60):
         _assert_honest(rigid_mc, t)
@@ -147,7 +148,6 @@ def test_rigid_wing_rock_is_honest_over_seeds(rigid_mc):
     assert np.all(np.sqrt(np.mean(z**2, axis=0)) < 1.5), rigid_mc.table()
 
 
-@pytest.mark.slow
 def test_rigid_wing_rock_half_arcmin_at_20s_holds_for_pitch_and_yaw_axes_only(rigid_mc):
     """Issue claim: every mu axis within 0.5' after 20 s. Measured: x, z yes (1 sigma), y no."""
     s20, e20, s60 = rigid_mc.sigma(20), rigid_mc.rms(20), rigid_mc.sigma(60)
@@ -160,7 +160,6 @@ def test_rigid_wing_rock_half_arcmin_at_20s_holds_for_pitch_and_yaw_axes_only(ri
     assert s60[1] < 0.8 * s20[1] and s60[1] > 0.8, rigid_mc.table()
 
 
-@pytest.mark.slow
 def test_rigid_roll_axis_mu_is_tied_to_lateral_accelerometer_bias(rigid_mc):
     """The filter says why mu_y is slow: mu_y and nabla_x stay strongly correlated."""
     assert np.all(np.abs(rigid_mc.corr_mu_y_nabla_x) > 0.7), rigid_mc.corr_mu_y_nabla_x
@@ -183,7 +182,6 @@ def test_larger_manoeuvres_in_the_envelope_observe_the_roll_axis_better(
 
 # --- (b) light random flexure -----------------------------------------------------------
 
-@pytest.mark.slow
 @pytest.mark.parametrize("handling", ["noise", "states"])
 def test_light_flexure_every_axis_within_3_arcmin(wing_rock, handling):
     mc = MonteCarlo(wing_rock, LIGHT, range(N_SEEDS), (20, 60), flexure=handling)
@@ -198,7 +196,6 @@ def test_light_flexure_every_axis_within_3_arcmin(wing_rock, handling):
 
 # --- (c) heavy flexure ------------------------------------------------------------------
 
-@pytest.mark.slow
 @pytest.mark.parametrize("handling", ["noise", "states"])
 def test_heavy_flexure_is_honest_and_shows_its_floor(wing_rock, handling):
     times = (5, 10, 20, 40, 60)

@@ -1,7 +1,7 @@
 """JSBSim flights (real JSBSim, no mocks): frames, timing, and each built-in manoeuvre.
 
 Each 120 s built-in flight takes well under a second of wall time (jsbsim 1.3.3, 200 Hz), so
-only the multi-scenario sweeps are marked slow.
+every test that flies JSBSim is marked slow.
 """
 
 import math
@@ -11,8 +11,8 @@ import pytest
 
 from aircraft_scenarios import apply_overrides, load_scenario
 from testbed.flight.simulate import JSBSIM_GRAVITY, TRAJECTORY_COLUMNS, TRUTH_COLUMNS, fly_truth
-from testbed.flight.frames import (C_bn_from_euler, C_bn_from_jsbsim_euler, euler_from_C_bn,
-    frd_to_rfu, wrap_pi)
+from sinsalign.rotations import dcm_to_euler, euler_to_dcm
+from testbed.flight.frames import C_bn_from_jsbsim_euler, frd_to_rfu
 from sinsalign.errors import InputError
 from testbed.flight.session import TrimError
 
@@ -36,40 +36,27 @@ def amplitude_at(t, y, f_hz):
 
 # ------------------------------------------------------------------------- frames (no JSBSim)
 
-def test_euler_dcm_round_trip():
-    rng = np.random.default_rng(3)
-    pitch = rng.uniform(-1.4, 1.4, 500)
-    roll = rng.uniform(-np.pi, np.pi, 500)
-    yaw = rng.uniform(-np.pi, np.pi, 500)
-    C = C_bn_from_euler(pitch, roll, yaw)
-    assert np.allclose(np.einsum("kji,kjl->kil", C, C), np.eye(3), atol=1e-14)
-    p2, r2, y2 = euler_from_C_bn(C)
-    assert np.allclose(p2, pitch, atol=1e-12)
-    assert np.allclose(wrap_pi(r2 - roll), 0, atol=1e-12)
-    assert np.allclose(wrap_pi(y2 - yaw), 0, atol=1e-12)
-
-
 def test_jsbsim_euler_maps_to_design_euler():
     rng = np.random.default_rng(4)
     phi, theta, psi = (rng.uniform(-3, 3, 200), rng.uniform(-1.4, 1.4, 200),
                        rng.uniform(0, 2 * np.pi, 200))
     C = C_bn_from_jsbsim_euler(phi, theta, psi)
-    assert np.allclose(C, C_bn_from_euler(theta, phi, -psi), atol=1e-14)
+    assert np.allclose(C, euler_to_dcm(theta, phi, -psi), atol=1e-14)
 
 
 def test_signs_nose_up_and_right_wing_down():
     # nose up 10 deg: the forward axis y_b points up (positive U component), pitch > 0
     C = C_bn_from_jsbsim_euler(np.array([0.0]), np.radians([10.0]), np.array([0.0]))[0]
     assert (C @ [0, 1, 0])[2] > 0
-    assert math.degrees(euler_from_C_bn(C)[0]) == pytest.approx(10.0)
+    assert math.degrees(dcm_to_euler(C)[0]) == pytest.approx(10.0)
     # right wing down 10 deg: x_b (right wing) gets a negative U component, roll > 0
     C = C_bn_from_jsbsim_euler(np.radians([10.0]), np.array([0.0]), np.array([0.0]))[0]
     assert (C @ [1, 0, 0])[2] < 0
-    assert math.degrees(euler_from_C_bn(C)[1]) == pytest.approx(10.0)
+    assert math.degrees(dcm_to_euler(C)[1]) == pytest.approx(10.0)
     # heading east (JSBSim psi = 90 deg): nose points east, yaw = -90 deg
     C = C_bn_from_jsbsim_euler(np.array([0.0]), np.array([0.0]), np.radians([90.0]))[0]
     assert np.allclose(C @ [0, 1, 0], [1, 0, 0], atol=1e-15)
-    assert math.degrees(euler_from_C_bn(C)[2]) == pytest.approx(-90.0)
+    assert math.degrees(dcm_to_euler(C)[2]) == pytest.approx(-90.0)
 
 
 def test_frd_to_rfu():
@@ -78,6 +65,7 @@ def test_frd_to_rfu():
 
 # ------------------------------------------------------------------------- truth table
 
+@pytest.mark.slow
 def test_columns_and_time_base():
     df = flown("level")
     assert list(df.columns[:10]) == TRAJECTORY_COLUMNS
@@ -89,6 +77,7 @@ def test_columns_and_time_base():
     assert df.attrs["scenario"]["name"] == "level"
 
 
+@pytest.mark.slow
 def test_level_flight_heading_east():
     df = flown("level")
     assert np.all(np.abs(df.yaw_deg + 90.0) < 1.0)
@@ -100,10 +89,11 @@ def test_level_flight_heading_east():
     assert np.mean(df.f_z_mps2) == pytest.approx(9.8, abs=0.1)
 
 
+@pytest.mark.slow
 def test_parked_gravity_direction_and_no_motion():
     df = flown("parked")
     f_b = df[["f_x_mps2", "f_y_mps2", "f_z_mps2"]].values
-    C = C_bn_from_euler(*(np.radians(df[c].values) for c in ("pitch_deg", "roll_deg",
+    C = euler_to_dcm(*(np.radians(df[c].values) for c in ("pitch_deg", "roll_deg",
                                                               "yaw_deg")))
     f_n = np.einsum("kij,kj->ki", C, f_b)
     # at rest f is the reaction to gravity: [0, 0, +g] in ENU, nearly [0, 0, +g] in RFU
@@ -119,6 +109,7 @@ def test_parked_gravity_direction_and_no_motion():
     assert np.allclose(w, 7.292115e-5, rtol=1e-3)
 
 
+@pytest.mark.slow
 def test_parked_with_gusts_sways():
     calm, gusty = flown("parked"), flown("parked-gusty")
     assert np.ptp(gusty.pitch_deg) > 0.3 > 10 * np.ptp(calm.pitch_deg)
@@ -127,6 +118,7 @@ def test_parked_with_gusts_sways():
     assert np.all(gusty.wow_all == 1.0)
 
 
+@pytest.mark.slow
 def test_wing_rock_amplitude_within_10_percent():
     df = flown("wing-rock")
     amp = amplitude_at(df.t_s.values, df.roll_deg.values, 0.2)
@@ -134,6 +126,7 @@ def test_wing_rock_amplitude_within_10_percent():
     assert np.max(np.abs(df.h_m - 3000.0)) < 30.0
 
 
+@pytest.mark.slow
 def test_s_turn_banks_within_10_percent():
     df = flown("s-turn")
     cmd = df.cmd_roll_deg.values
@@ -143,6 +136,7 @@ def test_s_turn_banks_within_10_percent():
     assert np.max(np.abs(df.h_m - 3000.0)) < 30.0
 
 
+@pytest.mark.slow
 def test_accel_decel_tracks_speed():
     df = flown("accel-decel")
     assert df.cmd_speed_mps.min() == 180.0 and df.cmd_speed_mps.max() == 200.0
@@ -150,6 +144,7 @@ def test_accel_decel_tracks_speed():
     assert np.max(np.abs(df.h_m - 3000.0)) < 30.0
 
 
+@pytest.mark.slow
 def test_taxi_speed_heading_and_wheels():
     df = flown("taxi")
     speed = np.hypot(df.ve_mps, df.vn_mps)
@@ -161,6 +156,7 @@ def test_taxi_speed_heading_and_wheels():
     assert heading[int(40 * 200)] == pytest.approx(90.0, abs=3.0)
 
 
+@pytest.mark.slow
 def test_truth_is_jsbsim_integration_consistent():
     """Attitude steps by omega_ib[k] dt; ECI velocity steps by AB2 of f[k] and gravity."""
     df = flown("wing-rock", "duration_s=10")
@@ -171,7 +167,7 @@ def test_truth_is_jsbsim_integration_consistent():
     C_ne[:, 0] = np.stack([-so, -sl * co, cl * co], 1)
     C_ne[:, 1] = np.stack([co, -sl * so, cl * so], 1)
     C_ne[:, 2] = np.stack([0 * sl, cl, sl], 1)
-    C_bn = C_bn_from_euler(*(np.radians(df[c].values) for c in ("pitch_deg", "roll_deg",
+    C_bn = euler_to_dcm(*(np.radians(df[c].values) for c in ("pitch_deg", "roll_deg",
                                                                  "yaw_deg")))
     wie = JSBSIM_GRAVITY["omega_ie_radps"]
     e = wie * df.t_s.values
@@ -202,6 +198,7 @@ def test_truth_is_jsbsim_integration_consistent():
     assert np.max(np.abs(dv[1:] - dt * (1.5 * a_i[1:-1] - 0.5 * a_i[:-2]))) < 1e-8
 
 
+@pytest.mark.slow
 def test_height_is_ellipsoidal():
     df = flown("level", "duration_s=1")
     r_e = df[["ecef_x_m", "ecef_y_m", "ecef_z_m"]].values[0]
@@ -215,6 +212,7 @@ def test_height_is_ellipsoidal():
     assert h == pytest.approx(3000.0, abs=1.0)  # after the 5 s settle
 
 
+@pytest.mark.slow
 def test_trim_failure_is_a_clear_error():
     # validation would refuse 50 m/s for the 737; bypass it to reach JSBSim's trim
     spec = load_scenario("level").model_copy(update={"speed_mps": 50.0})
@@ -225,6 +223,7 @@ def test_trim_failure_is_a_clear_error():
     assert msg.startswith("scenario 'level': JSBSim full trim of 737 failed") and "\n" not in msg
 
 
+@pytest.mark.slow
 def test_deterministic_with_seed():
     a = flown("parked-gusty", "duration_s=5")
     b = fly_truth(apply_overrides(load_scenario("parked-gusty"), ["duration_s=5"]))
@@ -240,6 +239,7 @@ def test_deterministic_with_seed():
     (0.2, 20.0, ("speed_mps=150",)), (0.2, 20.0, ("speed_mps=240", "alt_m=8000")),
     (0.2, 20.0, ("turbulence.severity=3",)),
 ])
+@pytest.mark.slow
 def test_wing_rock_sweep(f_hz, amp_deg, extra):
     df = flown("wing-rock", f"wing_rock.frequency_hz={f_hz}",
                f"wing_rock.amplitude_deg={amp_deg}", "duration_s=60", *extra)

@@ -38,7 +38,7 @@ def test_gm2_discretisation_is_exact_and_stationary():
     np.testing.assert_allclose(Qd, P - Phi @ P @ Phi.T, rtol=1e-9, atol=1e-22)
 
 
-def test_gm2_lfilter_equals_the_state_recursion():
+def test_gm2_filtered_drive_equals_the_state_recursion():
     beta, sigma, dt, n = 4.292, 1e-3, 0.0025, 3000
     x = fx._gm2_axis(np.random.default_rng(7), n, dt, beta, sigma)
     rng = np.random.default_rng(7)
