@@ -115,14 +115,19 @@ def common_records(slave, master):
     return onto_stamps(slave, np.concatenate([[m.t0], m.t])), m
 
 
+def _plain(values):
+    """Numbers as a user wrote them (no numpy reprs in messages)."""
+    return np.asarray(values, dtype=float).tolist()
+
+
 def flexure_model(sigma_arcmin, tau_s):
     """The filter's flexure statistics, or None when there is no dynamic flexure."""
     sigma = np.asarray(sigma_arcmin, dtype=float) * ARCMIN
     tau = np.asarray(tau_s, dtype=float)
     if not (np.all(np.isfinite(sigma)) and np.all(sigma >= 0)):
-        raise InputError(f"flexure sigma must be >= 0 arcmin, got {sigma_arcmin}")
+        raise InputError(f"flexure sigma must be >= 0 arcmin, got {_plain(sigma_arcmin)}")
     if not (np.all(np.isfinite(tau)) and np.all(tau > 0)):
-        raise InputError(f"flexure correlation time must be > 0 s, got {tau_s}")
+        raise InputError(f"flexure correlation time must be > 0 s, got {_plain(tau_s)}")
     if not np.any(sigma > 0):
         return None
     return FlexureModel(sigma_rad=sigma, tau_s=tau)
@@ -197,7 +202,8 @@ def inputs_from_files(master_nav, master_imu, slave_imu, lever_arm_m, slave_grad
     :func:`broadband_vibration`."""
     r = np.asarray(lever_arm_m, dtype=float)
     if r.shape != (3,) or not np.all(np.isfinite(r)):
-        raise InputError(f"--lever-arm-m must be three finite numbers X,Y,Z, got {lever_arm_m}")
+        raise InputError(f"--lever-arm-m must be three finite numbers X,Y,Z, got "
+                         f"{_plain(lever_arm_m)}")
     slave, master = common_records(read_imu(slave_imu), read_imu(master_imu))
     return TransferInputs(slave, master, read_nav(master_nav), r, slave_grade, master_grade,
                           flexure, None, {"master_nav": str(master_nav),

@@ -8,7 +8,8 @@ import pytest
 
 from sinsalign.io import ImuRecord
 from testbed.cli import main
-from testbed.commands.transfer import onto_stamps
+from sinsalign.errors import InputError
+from testbed.commands.transfer import flexure_model, onto_stamps
 from testbed.synth.run import synthetic_flight
 
 
@@ -85,6 +86,15 @@ def test_plain_files_work_with_the_defaults_and_say_so(run_dir, tmp_path, capsys
     assert code == 0, err
     s = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert s["flexure"] == "noise" and "flexure_note" not in s
+
+
+def test_messages_show_numbers_not_numpy_reprs():
+    with pytest.raises(InputError) as info:
+        flexure_model(np.array([-1.0, 0.0, 2.0]), np.float64(1.0) * np.ones(3))
+    assert str(info.value) == "flexure sigma must be >= 0 arcmin, got [-1.0, 0.0, 2.0]"
+    with pytest.raises(InputError) as info:
+        flexure_model([1.0, 1.0, 1.0], (np.float64(0.5), np.float64(0.0), np.float64(1.0)))
+    assert "np." not in str(info.value) and "[0.5, 0.0, 1.0]" in str(info.value)
 
 
 def test_faster_slave_is_summed_onto_the_master_stamps():
