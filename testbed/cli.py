@@ -243,8 +243,8 @@ def _add_campaign_commands(sub):
     s.set_defaults(func=_cmd_campaign)
 
     s = sub.add_parser("study", help="run a built-in study and write its report")
-    s.add_argument("name", choices=STUDIES + ("all",), metavar="NAME",
-                   help=f"study name: {', '.join(STUDIES)}, or all")
+    # Listed, not argparse choices: the study module names the choices when it refuses one.
+    s.add_argument("name", metavar="NAME", help=f"study name: {', '.join(STUDIES)}, or all")
     s.add_argument("--quick", action="store_true", help="small size (seconds, not minutes)")
     execution(s)
     s.set_defaults(func=_cmd_study)

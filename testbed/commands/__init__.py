@@ -1,1 +1,3 @@
 """Orchestrators behind the command line: fly, align, transfer."""
+
+__all__ = ["align", "flight_picture", "fly", "transfer"]

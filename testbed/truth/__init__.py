@@ -1,1 +1,3 @@
-"""Truth kinematics of the slave IMU: lever arm, mounting, flexure, vibration."""
+"""Truth kinematics of the IMUs: lever arm, mounting, wing flexure, vibration."""
+
+__all__ = ["flexure", "slave", "vibration"]

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from aircraft_scenarios import apply_overrides, load_scenario
 from sinsalign.units import ARCMIN
@@ -143,9 +144,12 @@ def rigid_mc(wing_rock):
 def test_rigid_wing_rock_is_honest_over_seeds(rigid_mc):
     for t in (20, 60):
         _assert_honest(rigid_mc, t)
-    # the normalised errors are not inflated either: rms(err / sigma) per axis
+    # the normalised errors are not inflated either: an honest filter's sum of z^2 over
+    # N seeds is chi-square with N degrees of freedom; it stays under the 95 % band's top
+    # (the roll axis is conservative, below the band's bottom: see the module docstring)
     z = rigid_mc.err[:, -1] / rigid_mc.sig[:, -1]
-    assert np.all(np.sqrt(np.mean(z**2, axis=0)) < 1.5), rigid_mc.table()
+    n = len(z)
+    assert np.all(np.sum(z**2, axis=0) <= chi2.ppf(0.975, n)), rigid_mc.table()
 
 
 def test_rigid_wing_rock_half_arcmin_at_20s_holds_for_pitch_and_yaw_axes_only(rigid_mc):
