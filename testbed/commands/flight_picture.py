@@ -162,13 +162,11 @@ class PictureWorker:
         return Path(png_path)
 
     def close(self):
-        """Stop the worker (if it still runs)."""
+        """Stop the worker (if it still runs): it has answered, or is no longer needed."""
         if self._proc is not None:
             self._conn.close()
-            self._proc.join(timeout=5.0)
-            if self._proc.is_alive():
-                self._proc.kill()
-                self._proc.join()
+            self._proc.kill()
+            self._proc.join()
             self._proc = None
 
     def __enter__(self):

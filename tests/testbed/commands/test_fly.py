@@ -113,4 +113,4 @@ def test_a_picture_worker_never_asked_to_draw_stops():
 
     with PictureWorker() as worker:
         proc = worker._proc
-    assert proc is None or (not proc.is_alive() and proc.exitcode == 0)
+    assert proc is None or not proc.is_alive()
