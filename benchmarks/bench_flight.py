@@ -1,4 +1,4 @@
-"""Benchmark: bare JSBSim stepping vs :func:`testbed.flight.fly_truth`.
+"""Benchmark: bare JSBSim stepping vs :func:`testbed.flight.simulate.fly_truth`.
 
 A 120 s flight at 200 Hz (built-in ``level``, 737): bare ``fdm.run()`` loop after the same
 trim, versus the full truth flight (pilot, logging, conversion). Median of 5 runs each,

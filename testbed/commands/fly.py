@@ -1,8 +1,9 @@
 """``sins-testbed fly``: fly a scenario, synthesise its IMU data, write the run directory.
 
 :func:`fly_scenario` is the command's orchestrator: load the scenario, apply the
-overrides, :func:`run_fly`. :func:`run_fly` flies it (:func:`testbed.flight.simulate.fly_truth`),
-synthesises truths, IMUs and master INS (:func:`testbed.synth.run.synthesize_run`) and writes
+overrides, :func:`run_fly`. :func:`run_fly` flies it
+(:func:`testbed.flight.simulate.fly_truth`), synthesises truths, IMUs and master INS
+(:func:`testbed.synth.run.synthesize_run`) and writes
 the run directory atomically (a temporary sibling directory renamed at the end):
 ``truth_master.parquet``, ``truth_slave.parquet`` (trajectory format at every JSBSim step,
 plus extra columns), ``imu_master.parquet`` (JSBSim rate), ``imu_slave.parquet`` (the slave
@@ -42,7 +43,8 @@ RUN_FILES = ("truth_master.parquet", "truth_slave.parquet", "imu_master.parquet"
 
 
 def run_tables(p):
-    """The run directory's tables (name -> DataFrame) of a :class:`FlyProducts`."""
+    """The run directory's tables (name -> DataFrame) of a
+    :class:`testbed.synth.run.FlyProducts`."""
     master = p.truth_master.to_frame()
     for i, c in enumerate(OMEGA_COLUMNS):
         master[c] = p.omega_im_m[:, i]
@@ -188,7 +190,7 @@ def run_fly(spec, out_dir, *, overwrite=False, progress=None):
     overwrite : bool
         Replace an existing directory.
     progress : callable, optional
-        Passed to :func:`testbed.flight.fly_truth`.
+        Passed to :func:`testbed.flight.simulate.fly_truth`.
 
     Returns
     -------

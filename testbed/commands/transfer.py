@@ -156,7 +156,7 @@ def broadband_vibration(accel_rms_mps2=0.0, rate_rms_dps=0.0):
 
 
 def inputs_from_products(p, spec):
-    """Inputs of a fly run held in memory (:class:`testbed.fly.FlyProducts`)."""
+    """Inputs of a fly run held in memory (:class:`testbed.synth.run.FlyProducts`)."""
     s = spec.sensors
     slave, master = common_records(ImuRecord(p.imu_slave.t, p.imu_slave.dtheta, p.imu_slave.dv),
                                    ImuRecord(p.imu_master.t, p.imu_master.dtheta, p.imu_master.dv))

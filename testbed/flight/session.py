@@ -258,7 +258,8 @@ def build_fdm(spec: ScenarioSpec, logger: CollectingLogger | None = None) -> jsb
         detail = logger.last_errors() if logger else ""
         kind = "ground" if spec.on_ground else "full"
         raise TrimError(
-            f"scenario {spec.name!r}: JSBSim {kind} trim of {spec.aircraft} failed at alt_m={spec.alt_m:g}, "
+            f"scenario {spec.name!r}: JSBSim {kind} trim of {spec.aircraft} failed at "
+            f"alt_m={spec.alt_m:g}, "
             f"speed_mps={spec.speed_mps:g}, lat_deg={spec.lat_deg:g} {detail}".strip()
         ) from None
     except jsbsim.BaseError as err:

@@ -261,7 +261,8 @@ def fly_truth(spec: ScenarioSpec, *, progress=None) -> pd.DataFrame:
                                   f"t={t:.3f} s "
                                   f"{logger.last_errors()}".strip())
             if not ground and (k % every == 0) and nodes.get("position/h-agl-ft") < 50.0:
-                raise FlightError(f"scenario {spec.name!r}: {spec.aircraft} descended to the ground at "
+                raise FlightError(f"scenario {spec.name!r}: {spec.aircraft} descended to the "
+                                  f"ground at "
                                   f"t={t:.1f} s (controller lost the aircraft)")
         t_sim_log0 = t_sim0 + n_settle * dt
         sim_t = buf[:, 31] - t_sim_log0

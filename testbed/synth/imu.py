@@ -101,7 +101,8 @@ def synthesize_imu(truth, grade, rng, imu_errors=True, gravity="j2"):
 
 
 def imu_to_frame(imu):
-    """The IMU table (docs/conventions.md) of a :class:`SyntheticImu` (or any object with t, dtheta, dv)."""
+    """The IMU table (docs/conventions.md) of a :class:`SyntheticImu` (or any object with
+    t, dtheta, dv)."""
     data = np.column_stack([imu.t, imu.dtheta, imu.dv])
     return pd.DataFrame(data, columns=list(IMU_COLUMNS))
 

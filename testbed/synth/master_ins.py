@@ -73,8 +73,8 @@ def draw_initial_errors(rng, sigmas=InitialErrorSigmas()):
 def perturb(state, errors):
     """A single-sample NavSolution with the initial errors applied.
 
-    Attitude ``exp(-[phi x]) C_bn`` (phi convention: docs/conventions.md), position moved by ``dr_n``
-    metres ENU, velocity plus ``dv_n``.
+    Attitude ``exp(-[phi x]) C_bn`` (phi convention: docs/conventions.md), position moved
+    by ``dr_n`` metres ENU, velocity plus ``dv_n``.
     """
     R_M, R_N = earth.radii(state.lat)
     lat = state.lat + errors.dr_n[1] / (R_M + state.h)

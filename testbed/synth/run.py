@@ -121,7 +121,7 @@ def cg_truth_from_frame(df):
         Body rates at the samples, from the attitude history
         (:func:`omega_ib_from_attitude`), not the table's ``omega_ib`` columns:
         JSBSim turns its attitude over each step with the rate logged at the step's
-        start (see :mod:`testbed.flight`), so the logged rate is half a step ahead of
+        start (see :mod:`testbed.flight.simulate`), so the logged rate is half a step ahead of
         the attitude. The lever-arm velocity and acceleration of every offset point
         must follow the attitude (with the logged rates, acceleration matching under
         wing rock was off by 2 arcmin on error-free data).
@@ -233,7 +233,7 @@ def synthesize_run(spec, flight, factor=None):
     ----------
     spec : aircraft_scenarios.ScenarioSpec
     flight : pandas.DataFrame
-        :func:`testbed.flight.fly_truth` output (or :func:`synthetic_flight`).
+        :func:`testbed.flight.simulate.fly_truth` output (or :func:`synthetic_flight`).
     factor : int, optional
         Slave samples per JSBSim step; default :func:`slave_rate_factor`.
 

@@ -2,7 +2,7 @@
 
 Every flight is flown once per module (a fixture; ~0.3 s per 60 s of JSBSim); the
 Monte-Carlo runs vary only the sensor seed (IMU errors, master INS initial errors,
-flexure and vibration draws) through :func:`testbed.fly.synthesize_run`. The true
+flexure and vibration draws) through :func:`testbed.synth.run.synthesize_run`. The true
 mounting misalignment is the scenario's fixed mu = [10', 20', 30'] (not drawn from the
 filter's 60' prior), so a seed average of the error need not be zero while the filter
 is still converging; honesty is judged per seed against the filter's own sigma.
