@@ -57,6 +57,7 @@ from sinsalign import earth, kalman
 from sinsalign.errormodel import static_F
 from sinsalign.units import ARCMIN
 from sinsalign.rotations import dcm_to_euler, rotvec_to_dcm
+from sinsalign.static.priors import AlignmentPriors
 from sinsalign.strapdown import NavSolution, strapdown
 
 DV, PHI, EPS, NABLA = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
@@ -67,103 +68,6 @@ _STATIC_TOL_RAD = 1e-4
 #: it keeps S invertible when a noise-free record meets a noise-free sensor model.
 _SIGMA_Z_FLOOR_MPS = 1e-7
 _H = np.hstack([np.eye(3), np.zeros((3, 9))])
-
-
-@dataclass(frozen=True)
-class AlignmentPriors:
-    """The filter's sensor model: initial 1-sigma values and noise densities (SI).
-
-    Attributes
-    ----------
-    sigma_phi0 : ndarray, shape (3,)
-        Initial misalignment sigma [rad] (the coarse alignment's accuracy).
-    sigma_dv0 : float
-        Initial velocity-error sigma [m/s].
-    sigma_eps0, sigma_nabla0 : float
-        Gyro [rad/s] and accelerometer [m/s^2] bias sigma per axis.
-    arw, vrw : float
-        Angle [rad/sqrt(s)] and velocity [(m/s)/sqrt(s)] random walk.
-    eps_rw, nabla_rw : float
-        Bias drift densities [rad/s/sqrt(s)], [m/s^2/sqrt(s)].
-    sigma_z : float
-        Velocity measurement noise [m/s]: quantisation, base sway. (The VRW is
-        process noise: the mechanised velocity integrates it.)
-    """
-
-    sigma_phi0: np.ndarray
-    sigma_dv0: float
-    sigma_eps0: float
-    sigma_nabla0: float
-    arw: float
-    vrw: float
-    eps_rw: float = 0.0
-    nabla_rw: float = 0.0
-    sigma_z: float = 0.0
-
-    def __post_init__(self):
-        object.__setattr__(self, "sigma_phi0", np.broadcast_to(
-            np.asarray(self.sigma_phi0, dtype=float), (3,)).copy())
-        values = np.concatenate([self.sigma_phi0, [
-            self.sigma_dv0, self.sigma_eps0, self.sigma_nabla0, self.arw, self.vrw,
-            self.eps_rw, self.nabla_rw, self.sigma_z]])
-        if not np.all(np.isfinite(values)) or np.any(values < 0):
-            raise ValueError("alignment priors must be finite and >= 0")
-        if np.any(self.sigma_phi0 == 0):
-            raise ValueError("sigma_phi0 must be > 0 on every axis")
-
-    @classmethod
-    def from_grade(cls, grade, sigma_phi0_arcmin=(3.0, 3.0, 10.0), sigma_dv0_mps=1e-3,
-                   sway_velocity_mps=0.0):
-        """Priors matching an IMU grade (:class:`sinsalign.sensors.ImuGrade`).
-
-        The bias sigma combines the turn-on bias, the bias instability and the
-        scale-factor and non-orthogonality errors, which on a static base act as
-        constant biases of up to ``(S + M) |input|`` (input: the Earth rate for the
-        gyros, g for the accelerometers; 2" of accelerometer non-orthogonality is
-        already 10 ug). The instability (first-order Gauss-Markov, correlation
-        time tau) is modelled as a random walk of density ``sigma sqrt(2 / tau)``,
-        its growth over times short against tau.
-
-        Parameters
-        ----------
-        grade : ImuGrade
-        sigma_phi0_arcmin : array_like, shape (3,)
-            Accuracy of the coarse alignment [arcmin].
-        sigma_dv0_mps : float
-            Initial velocity uncertainty [m/s].
-        sway_velocity_mps : float
-            Velocity disturbance of the base (wind, people boarding) [m/s].
-        """
-        quant = grade.accel_quant_mps
-        sigma_eps0, sigma_nabla0 = grade.bias_sigmas(earth.OMEGA_IE,
-                                                     float(earth.gravity_somigliana(0.0, 0.0)))
-        return cls(
-            sigma_phi0=np.asarray(sigma_phi0_arcmin, dtype=float) * ARCMIN,
-            sigma_dv0=sigma_dv0_mps,
-            sigma_eps0=sigma_eps0,
-            sigma_nabla0=sigma_nabla0,
-            arw=grade.arw_rad_rts,
-            vrw=grade.vrw_mps_rts,
-            eps_rw=grade.gyro_instability_rw,
-            nabla_rw=grade.accel_instability_rw,
-            # A pulse quantiser with carried residual: a uniform, non-accumulating error.
-            sigma_z=float(np.hypot(quant / np.sqrt(12.0), sway_velocity_mps)),
-        )
-
-    def P0(self):
-        """Initial covariance, shape (12, 12)."""
-        sig = np.concatenate([np.full(3, self.sigma_dv0), self.sigma_phi0,
-                              np.full(3, self.sigma_eps0), np.full(3, self.sigma_nabla0)])
-        return np.diag(sig**2)
-
-    def GQG(self):
-        """Continuous process noise ``G Qc G^T``, shape (12, 12).
-
-        The noise is the same on every sensor axis, so ``C_bn q I C_bn^T = q I``:
-        it does not depend on the attitude.
-        """
-        q = np.repeat([self.vrw, self.arw, self.eps_rw, self.nabla_rw], 3) ** 2
-        return np.diag(q)
 
 
 @dataclass

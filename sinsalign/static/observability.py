@@ -1,432 +1,41 @@
-"""Observability of static-base alignment: PWCS rank, SVD degree, covariance degree.
+"""Observability of static-base and two-position alignment (course notes 7.2 (6)).
 
-Piece-wise constant systems (PWCS, Goshen-Meskin & Bar-Itzhack 1992): on
-segments j = 1..r the model ``x' = F_j x``, ``y = H_j x`` is constant and lasts
-``T_j``. With ``O_j = [H_j; H_j F_j; ...; H_j F_j^(n-1)]`` and
-``Phi_j = exp(F_j T_j)`` the *total observability matrix* (TOM) is::
+The analyses build ``F``, ``Q``, ``H``, ``R`` and ``P0`` of the real static
+filter (:func:`sinsalign.errormodel.static_F` and an
+:class:`~sinsalign.static.priors.AlignmentPriors`, discretised at the filter's
+period as :func:`~sinsalign.static.kf.fine_align` does), so the degrees they
+report describe the filter whose results are printed beside them.
 
-    Q_r = [O_1; O_2 Phi_1; O_3 Phi_2 Phi_1; ...]
+Public names
+------------
+static_base_analysis, two_position_analysis
+    Rank, SVD and covariance degrees of observability of one case.
+AlignmentObservability
+    Their result.
 
-and the system is observable iff ``rank Q_r = n``. The *stripped* matrix (SOM)
-``[O_1; O_2; ...; O_r]`` has the same rank when ``null(O_j) ⊂ null(F_j)`` for
-every j (:func:`som_condition`); this holds for the static INS error model,
-whose unobservable states stay constant. The analysis here uses the TOM, which
-needs no condition.
-
-Scaling. Misalignments [rad], gyro biases [rad/s] and accelerometer biases
-[m/s^2] differ by orders of magnitude, so ranks and SVDs are computed on the
-*scaled* system ``z = x / s`` (``s`` the prior 1-sigma of each state, i.e.
-``Q -> Q diag(s)``), and each row of the scaled TOM is normalised to unit
-length (every derivative of every measurement weighted alike). Neither step
-changes the rank or the null space; both make the numerical rank decision
-clean: the rank is the number of singular values above ``rtol`` times the
-largest.
-
-SVD degree of observability: with ``Q z = y``, ``z = sum_i (u_i^T y / s_i) v_i``;
-each singular value (descending) is given to the not yet assigned state with
-the largest ``|v_i|`` component, so every state gets one singular value,
-normalised by the largest. The null-space values go first to the states that
-pivoted QR finds dominant in the null space.
-
-Covariance degree: ``eta_i = sigma_i(0) / sigma_i(end)`` from the discrete
-Kalman covariance recursion (the notes' P0/Pk is ``eta**2``); ``eta ~ 1``
-means the measurements taught the filter nothing about state i.
+Notes
+-----
+The machinery (TOM, scaled SVD, covariance run) is :mod:`sinsalign.observability`;
+the scale of each state is its prior 1-sigma. On a static base the velocity
+measurement leaves three directions unobservable: a constant ``phi`` balanced by
+the n-frame biases ``nabla^n = [g phi_N, -g phi_E, 0]``, ``eps^n = -omega_ie^n x phi``.
+A heading change between two positions makes them observable.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
-from scipy.linalg import expm, qr, solve
 
 from sinsalign import kalman
 from sinsalign.errormodel import STATIC_STATE_NAMES, static_F
+from sinsalign.observability import (RANK_RTOL, Segment, SvdObservability, covariance_run,
+                                     svd_observability, total_observability_matrix)
 from sinsalign.profiles import swaying_base
-from sinsalign.units import ARCMIN, DPH
 from sinsalign.rotations import euler_to_dcm
-from sinsalign.units import UG
-
-#: Default relative tolerance of the numerical rank (on the scaled, row-normalised TOM).
-RANK_RTOL = 1e-10
-#: Relative size of a scaled null-space coefficient printed in a direction.
-_PRINT_RTOL = 1e-6
-
-
-class Segment(NamedTuple):
-    """One constant piece of a PWCS.
-
-    Attributes
-    ----------
-    F : ndarray, shape (n, n)
-        Dynamics [1/s].
-    H : ndarray, shape (m, n)
-        Measurement matrix.
-    duration_s : float
-        Length of the segment [s] (the last segment's length is not used).
-    """
-
-    F: np.ndarray
-    H: np.ndarray
-    duration_s: float
-
-
-def _check_system(F, H):
-    F = np.asarray(F, dtype=float)
-    H = np.asarray(H, dtype=float)
-    if F.ndim != 2 or F.shape[0] != F.shape[1]:
-        raise ValueError(f"F must be square (n, n), got shape {F.shape}")
-    if H.ndim != 2 or H.shape[1] != F.shape[0]:
-        raise ValueError(f"H must be (m, {F.shape[0]}), got shape {H.shape}")
-    if not (np.all(np.isfinite(F)) and np.all(np.isfinite(H))):
-        raise ValueError("F and H must be finite")
-    return F, H
-
-
-def _check_segments(segments):
-    if len(segments) == 0:
-        raise ValueError("at least one segment is needed")
-    out = []
-    for seg in segments:
-        F, H = _check_system(seg.F, seg.H)
-        if not np.isfinite(seg.duration_s) or seg.duration_s < 0:
-            raise ValueError(f"segment duration must be finite and >= 0, got {seg.duration_s}")
-        out.append(Segment(F, H, float(seg.duration_s)))
-    if len({seg.F.shape for seg in out}) != 1:
-        raise ValueError("all segments must have the same number of states")
-    return out
-
-
-def observability_matrix(F, H):
-    """Observability matrix of one constant segment.
-
-    Parameters
-    ----------
-    F : ndarray, shape (n, n)
-    H : ndarray, shape (m, n)
-
-    Returns
-    -------
-    O : ndarray, shape (m * n, n)
-        ``[H; H F; ...; H F^(n-1)]``.
-    """
-    F, H = _check_system(F, H)
-    blocks = [H]
-    for _ in range(F.shape[0] - 1):
-        blocks.append(blocks[-1] @ F)
-    return np.vstack(blocks)
-
-
-def total_observability_matrix(segments):
-    """TOM ``[O_1; O_2 Phi_1; O_3 Phi_2 Phi_1; ...]`` of a PWCS.
-
-    Parameters
-    ----------
-    segments : sequence of Segment
-
-    Returns
-    -------
-    Q : ndarray, shape (sum_j m_j * n, n)
-    """
-    segments = _check_segments(segments)
-    Phi = np.eye(segments[0].F.shape[0])
-    blocks = []
-    for seg in segments:
-        blocks.append(observability_matrix(seg.F, seg.H) @ Phi)
-        Phi = expm(seg.F * seg.duration_s) @ Phi
-    return np.vstack(blocks)
-
-
-def stripped_observability_matrix(segments):
-    """SOM ``[O_1; O_2; ...]``; same rank as the TOM if :func:`som_condition` holds.
-
-    Returns
-    -------
-    Q : ndarray, shape (sum_j m_j * n, n)
-    """
-    segments = _check_segments(segments)
-    return np.vstack([observability_matrix(seg.F, seg.H) for seg in segments])
-
-
-def _check_scale(scale, n):
-    scale = np.asarray(scale, dtype=float)
-    if scale.shape != (n,):
-        raise ValueError(f"scale must have shape ({n},), got {scale.shape}")
-    if not np.all(np.isfinite(scale) & (scale > 0)):
-        raise ValueError("scale (prior sigmas) must be finite and > 0")
-    return scale
-
-
-def _normalise_rows(A):
-    norms = np.linalg.norm(A, axis=1, keepdims=True)
-    return np.divide(A, norms, out=np.zeros_like(A), where=norms > 0)
-
-
-def _scaled_svd(Q, scale):
-    """SVD of the scaled, row-normalised Q: singular values / largest, and V^T."""
-    Q = np.asarray(Q, dtype=float)
-    if Q.ndim != 2 or not np.all(np.isfinite(Q)):
-        raise ValueError("Q must be a finite 2-D array")
-    scale = _check_scale(scale, Q.shape[1])
-    _, s, Vt = np.linalg.svd(_normalise_rows(Q * scale))
-    s = np.concatenate([s, np.zeros(Q.shape[1] - s.size)])
-    if s[0] == 0:
-        raise ValueError("Q is zero: nothing is observed")
-    return s / s[0], Vt
-
-
-def numerical_rank(Q, scale, rtol=RANK_RTOL):
-    """Rank of Q on the scaled system (see the module docstring).
-
-    Parameters
-    ----------
-    Q : ndarray, shape (p, n)
-    scale : ndarray, shape (n,)
-        Prior 1-sigma of each state, in its unit.
-    rtol : float
-        Singular values above ``rtol`` times the largest count.
-    """
-    s, _ = _scaled_svd(Q, scale)
-    return int(np.sum(s > rtol))
-
-
-def som_condition(segments, scale, rtol=RANK_RTOL, atol=1e-6):
-    """Whether ``null(O_j) ⊂ null(F_j)`` for every segment (then rank SOM = rank TOM).
-
-    Checked on the scaled system: ``|F_z N_j| <= atol |F_z|`` with ``N_j`` an
-    orthonormal null-space basis of the scaled ``O_j`` and ``F_z = S^-1 F_j S``.
-
-    Parameters
-    ----------
-    segments : sequence of Segment
-    scale : ndarray, shape (n,)
-        Prior 1-sigma of each state.
-    rtol : float
-        Rank tolerance for each ``O_j``.
-    atol : float
-        Relative bound on ``|F_z N_j|``.
-
-    Returns
-    -------
-    bool
-    """
-    segments = _check_segments(segments)
-    scale = _check_scale(scale, segments[0].F.shape[0])
-    for seg in segments:
-        s, Vt = _scaled_svd(observability_matrix(seg.F, seg.H), scale)
-        N = Vt[np.sum(s > rtol):].T
-        Fz = seg.F * scale / scale[:, None]
-        if np.linalg.norm(Fz @ N) > atol * np.linalg.norm(Fz):
-            return False
-    return True
-
-
-@dataclass(frozen=True)
-class SvdObservability:
-    """Rank, singular values and unobservable directions of a TOM.
-
-    Attributes
-    ----------
-    rank : int
-    singular_values : ndarray, shape (n,)
-        Descending, divided by the largest (scaled, row-normalised TOM).
-    degree : ndarray, shape (n,)
-        Normalised singular value each state maps to (state order).
-    null_space : ndarray, shape (n, n - rank)
-        Unobservable directions in SI state units; column k has 1 at state
-        ``pivots[k]`` and 0 at the other pivots.
-    pivots : tuple of int
-        The state each null direction is normalised on.
-    """
-
-    rank: int
-    singular_values: np.ndarray
-    degree: np.ndarray
-    null_space: np.ndarray
-    pivots: tuple
-
-    def directions(self, state_names, scale):
-        """The null directions as text, e.g. ``'nabla_y = 1 : phi_E -0.102'``.
-
-        Parameters
-        ----------
-        state_names : sequence of str, length n
-        scale : ndarray, shape (n,)
-            The prior sigmas the analysis used; terms whose scaled size
-            (coefficient / scale) is below 1e-6 of the largest are left out.
-
-        Returns
-        -------
-        list of str
-        """
-        state_names = list(state_names)
-        out = []
-        for k, p in enumerate(self.pivots):
-            col = self.null_space[:, k]
-            z = np.abs(col / scale)
-            terms = [f"{state_names[j]} {col[j]:+.4g}" for j in range(col.size)
-                     if j != p and z[j] > _PRINT_RTOL * z.max()]
-            out.append(f"{state_names[p]} = 1 : " + ", ".join(terms))
-        return out
-
-
-def _canonical_null_space(null_z, scale):
-    """Pivoted basis of the scaled null space, returned in SI units."""
-    _, _, piv = qr(null_z.T, pivoting=True)
-    piv = piv[: null_z.shape[1]]
-    B_z = solve(null_z.T[:, piv], null_z.T)          # (k, n), identity at piv
-    B = B_z * scale / scale[piv][:, None]
-    return B.T, tuple(int(p) for p in piv)
-
-
-def _assign_degrees(s, Vt, rank, pivots):
-    """Greedy map of singular values to states (module docstring)."""
-    n = s.size
-    degree = np.empty(n)
-    free = np.ones(n, dtype=bool)
-    for p, value in zip(pivots, s[rank:][::-1]):
-        degree[p] = value
-        free[p] = False
-    for i in range(rank):
-        j = np.flatnonzero(free)[np.argmax(np.abs(Vt[i, free]))]
-        degree[j] = s[i]
-        free[j] = False
-    return degree
-
-
-def svd_observability(Q, scale, rtol=RANK_RTOL):
-    """Rank, SVD degree of observability per state and unobservable directions.
-
-    Parameters
-    ----------
-    Q : ndarray, shape (p, n)
-        Observability matrix (TOM or SOM).
-    scale : ndarray, shape (n,)
-        Prior 1-sigma of each state [its SI unit].
-    rtol : float
-        Relative rank tolerance.
-
-    Returns
-    -------
-    SvdObservability
-    """
-    s, Vt = _scaled_svd(Q, scale)
-    rank = int(np.sum(s > rtol))
-    scale = np.asarray(scale, dtype=float)
-    if rank == s.size:
-        null_space, pivots = np.zeros((s.size, 0)), ()
-    else:
-        null_space, pivots = _canonical_null_space(Vt[rank:].T, scale)
-    return SvdObservability(rank, s, _assign_degrees(s, Vt, rank, pivots), null_space, pivots)
-
-
-def covariance_run(Phi, Qd, H, R, P0):
-    """Covariance recursion of a Kalman filter that measures at every step.
-
-    ``P- = Phi P Phi^T + Qd``, then the Joseph-form update with ``H``, ``R``
-    (:func:`sinsalign.kalman.predict` / :func:`sinsalign.kalman.update`; the
-    covariance does not depend on the data, so a zero state and measurement
-    are passed).
-
-    Parameters
-    ----------
-    Phi, Qd : ndarray, shape (k, n, n)
-        Transition and process noise of each step.
-    H : ndarray, shape (m, n)
-    R : ndarray, shape (m, m)
-        Measurement noise covariance.
-    P0 : ndarray, shape (n, n)
-        Initial covariance.
-
-    Returns
-    -------
-    sigma : ndarray, shape (k + 1, n)
-        sqrt(diag P) at the start and after each update.
-    P : ndarray, shape (n, n)
-        The final covariance.
-    """
-    Phi, Qd, H, R, P = (np.asarray(a, dtype=float) for a in (Phi, Qd, H, R, P0))
-    n = P.shape[0]
-    if Phi.ndim != 3 or Phi.shape[1:] != (n, n) or Qd.shape != Phi.shape:
-        raise ValueError(f"Phi and Qd must both be (k, {n}, {n}), got {Phi.shape}, {Qd.shape}")
-    if H.ndim != 2 or H.shape[1] != n or R.shape != (H.shape[0],) * 2:
-        raise ValueError(f"H must be (m, {n}) and R (m, m), got {H.shape}, {R.shape}")
-    x, z = np.zeros(n), np.zeros(H.shape[0])
-    sigma = [np.sqrt(np.diag(P))]
-    for Phi_k, Q_k in zip(Phi, Qd):
-        x, P = kalman.predict(x, P, Phi_k, Q_k)
-        x, P, _ = kalman.update(x, P, z, H, R)
-        sigma.append(np.sqrt(np.diag(P)))
-    return np.array(sigma), P
-
-
-@dataclass(frozen=True)
-class StaticAlignmentModel:
-    """Priors and noise of the 12-state static-base filter with velocity measurement.
-
-    Attributes
-    ----------
-    sigma_dv_mps : float
-        Prior sigma of the velocity errors [m/s].
-    sigma_phi_arcmin : tuple of 3 float
-        Prior sigma of phi_E, phi_N, phi_U after coarse alignment [arcmin].
-    gyro_bias_dph : float
-        Prior sigma of each gyro bias (random constant) [deg/h].
-    accel_bias_ug : float
-        Prior sigma of each accelerometer bias (random constant) [micro-g].
-    arw_deg_rth : float
-        Angle random walk [deg/sqrt(h)].
-    vrw_ug_rthz : float
-        Velocity random walk [micro-g/sqrt(Hz)].
-    meas_sigma_mps : float
-        Velocity measurement noise [m/s].
-    filter_period_s : float
-        Measurement / filter period [s].
-    """
-
-    sigma_dv_mps: float = 0.1
-    sigma_phi_arcmin: tuple = (60.0, 60.0, 300.0)
-    gyro_bias_dph: float = 0.01
-    accel_bias_ug: float = 50.0
-    arw_deg_rth: float = 0.001
-    vrw_ug_rthz: float = 10.0
-    meas_sigma_mps: float = 0.01
-    filter_period_s: float = 1.0
-
-    def __post_init__(self):
-        if len(self.sigma_phi_arcmin) != 3:
-            raise ValueError("sigma_phi_arcmin needs 3 values (E, N, U)")
-        positive = (self.sigma_dv_mps, *self.sigma_phi_arcmin, self.gyro_bias_dph,
-                    self.accel_bias_ug, self.meas_sigma_mps, self.filter_period_s)
-        if not all(np.isfinite(v) and v > 0 for v in positive):
-            raise ValueError("prior sigmas, measurement noise and filter period must be > 0")
-        if not all(np.isfinite(v) and v >= 0 for v in (self.arw_deg_rth, self.vrw_ug_rthz)):
-            raise ValueError("random walks must be finite and >= 0")
-
-    def sigma0(self):
-        """Prior 1-sigma of the 12 states in SI units, shape (12,)."""
-        return np.concatenate([
-            np.full(3, self.sigma_dv_mps),
-            np.asarray(self.sigma_phi_arcmin, dtype=float) * ARCMIN,
-            np.full(3, self.gyro_bias_dph * DPH),
-            np.full(3, self.accel_bias_ug * UG),
-        ])
-
-    def Qc(self):
-        """Process noise PSD, shape (12, 12): VRW on dv, ARW on phi, constant biases."""
-        arw = np.radians(self.arw_deg_rth) / 60.0       # rad/sqrt(s)
-        vrw = self.vrw_ug_rthz * UG                      # m/s/sqrt(s)
-        return np.diag(np.concatenate([np.full(3, vrw**2), np.full(3, arw**2), np.zeros(6)]))
-
-    def H(self):
-        """Velocity measurement, shape (3, 12)."""
-        return np.eye(3, 12)
-
-    def R(self):
-        """Measurement noise covariance, shape (3, 3) [m^2/s^2]."""
-        return np.eye(3) * self.meas_sigma_mps**2
+from sinsalign.static.priors import FILTER_PERIOD_S, MEASUREMENT_H, AlignmentPriors
 
 
 @dataclass(frozen=True)
@@ -444,7 +53,7 @@ class AlignmentObservability:
     directions : list of str
         The unobservable directions (:meth:`SvdObservability.directions`).
     sigma : ndarray, shape (k + 1, 12)
-        The covariance run's sigma history (SI).
+        The covariance run's sigma history (SI), one row per filter period.
     """
 
     case: str
@@ -464,14 +73,14 @@ class AlignmentObservability:
         return "\n".join(lines)
 
 
-def _analyse(case, lat, positions, C_bn_steps, model, rtol):
-    """PWCS rank on ``positions`` [(C_bn, duration_s)]; covariance run with the
-    attitude ``C_bn_steps`` (k, 3, 3) at the start of each filter step."""
-    H, scale = model.H(), model.sigma0()
-    segments = [Segment(static_F(lat, C), H, T) for C, T in positions]
+def _analyse(case, lat, positions, C_bn_steps, priors, filter_period_s, rtol):
+    """PWCS rank on ``positions`` [(C_bn, duration_s)]; covariance run of the filter with
+    the attitude ``C_bn_steps`` (k, 3, 3) at the start of each filter step."""
+    scale = priors.sigma0()
+    segments = [Segment(static_F(lat, C), MEASUREMENT_H, T) for C, T in positions]
     svd = svd_observability(total_observability_matrix(segments), scale, rtol)
-    Phi, Qd = kalman.van_loan(static_F(lat, C_bn_steps), model.Qc(), model.filter_period_s)
-    sigma, _ = covariance_run(Phi, Qd, H, model.R(), np.diag(scale**2))
+    Phi, Qd = kalman.discretize(static_F(lat, C_bn_steps), priors.GQG(), filter_period_s)
+    sigma, _ = covariance_run(Phi, Qd, MEASUREMENT_H, priors.R(), priors.P0())
     table = pd.DataFrame({
         "sv_degree": svd.degree,
         "observable": svd.degree > rtol,
@@ -482,15 +91,19 @@ def _analyse(case, lat, positions, C_bn_steps, model, rtol):
     return AlignmentObservability(case, svd, table, svd.directions(STATIC_STATE_NAMES, scale), sigma)
 
 
-def _check_attitude(attitude):
+def _check_inputs(attitude, priors, filter_period_s):
     attitude = np.asarray(attitude, dtype=float)
     if attitude.shape != (3,) or not np.all(np.isfinite(attitude)):
         raise ValueError(f"attitude must be finite (pitch, roll, yaw), got {attitude}")
+    if not isinstance(priors, AlignmentPriors):
+        raise ValueError("priors must be an AlignmentPriors")
+    if not (np.isfinite(filter_period_s) and filter_period_s > 0):
+        raise ValueError(f"filter_period_s must be positive, got {filter_period_s}")
     return attitude
 
 
-def static_base_analysis(lat, attitude, duration_s=600.0, model=StaticAlignmentModel(),
-                         rtol=RANK_RTOL):
+def static_base_analysis(lat, attitude, priors, duration_s=600.0,
+                         filter_period_s=FILTER_PERIOD_S, rtol=RANK_RTOL):
     """Observability of the 12-state static-base alignment with velocity measurement.
 
     Parameters
@@ -499,24 +112,33 @@ def static_base_analysis(lat, attitude, duration_s=600.0, model=StaticAlignmentM
         Latitude [rad], inside (-90, 90) deg.
     attitude : array_like, shape (3,)
         Pitch, roll, yaw [rad].
+    priors : AlignmentPriors
+        The filter's sensor model (e.g. ``AlignmentPriors.from_grade(grade)``).
     duration_s : float
         Length of the covariance run [s].
-    model : StaticAlignmentModel
+    filter_period_s : float
+        The filter's period [s]: one covariance step.
     rtol : float
         Relative rank tolerance.
 
     Returns
     -------
     AlignmentObservability
+
+    Raises
+    ------
+    ValueError
+        A latitude outside (-90, 90) deg, a bad attitude, priors or period.
     """
-    profile = swaying_base(lat, 0.0, 0.0, _check_attitude(attitude), duration_s,
-                           1.0 / model.filter_period_s)
+    attitude = _check_inputs(attitude, priors, filter_period_s)
+    profile = swaying_base(lat, 0.0, 0.0, attitude, duration_s, 1.0 / filter_period_s)
     C = profile.C_bn[0]
-    return _analyse("static base", lat, [(C, duration_s)], profile.C_bn[:-1], model, rtol)
+    return _analyse("static base", lat, [(C, duration_s)], profile.C_bn[:-1], priors,
+                    filter_period_s, rtol)
 
 
-def two_position_analysis(lat, attitude, heading_change=np.pi, position_s=300.0, turn_s=20.0,
-                          model=StaticAlignmentModel(), rtol=RANK_RTOL):
+def two_position_analysis(lat, attitude, priors, heading_change=np.pi, position_s=300.0,
+                          turn_s=20.0, filter_period_s=FILTER_PERIOD_S, rtol=RANK_RTOL):
     """Observability of two-position alignment: a yaw turn between two static positions.
 
     The PWCS has two segments (the turn counted as instantaneous at its
@@ -529,26 +151,36 @@ def two_position_analysis(lat, attitude, heading_change=np.pi, position_s=300.0,
         Latitude [rad].
     attitude : array_like, shape (3,)
         Pitch, roll, yaw [rad] of the first position.
+    priors : AlignmentPriors
+        The filter's sensor model.
     heading_change : float
         Yaw change [rad] (positive counter-clockwise), e.g. pi/2 or pi.
     position_s, turn_s : float
         Time spent in each position and in the turn [s].
-    model : StaticAlignmentModel
+    filter_period_s : float
+        The filter's period [s].
     rtol : float
+        Relative rank tolerance.
 
     Returns
     -------
     AlignmentObservability
+
+    Raises
+    ------
+    ValueError
+        As :func:`static_base_analysis`, or a non-finite heading change or
+        non-positive times.
     """
+    pitch, roll, yaw = _check_inputs(attitude, priors, filter_period_s)
     if not np.isfinite(heading_change):
         raise ValueError(f"heading_change must be finite, got {heading_change}")
     if not (np.isfinite(position_s) and position_s > 0 and np.isfinite(turn_s) and turn_s > 0):
         raise ValueError("position_s and turn_s must be positive")
-    pitch, roll, yaw = _check_attitude(attitude)
     profile = swaying_base(lat, 0.0, 0.0, (pitch, roll, yaw), 2 * position_s + turn_s,
-                           1.0 / model.filter_period_s,
+                           1.0 / filter_period_s,
                            heading_change=(position_s, position_s + turn_s, heading_change))
     positions = [(euler_to_dcm(pitch, roll, yaw), position_s + turn_s / 2),
                  (euler_to_dcm(pitch, roll, yaw + heading_change), position_s + turn_s / 2)]
     case = f"two-position ({np.degrees(heading_change):.0f} deg)"
-    return _analyse(case, lat, positions, profile.C_bn[:-1], model, rtol)
+    return _analyse(case, lat, positions, profile.C_bn[:-1], priors, filter_period_s, rtol)

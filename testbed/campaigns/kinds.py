@@ -42,7 +42,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 #: Output schema version of the run kinds' results; part of every run id, so
 #: bumping it after a change of what a kind computes invalidates stored runs.
-KIND_VERSION = {"static": 2, "observability": 1, "probe": 1, "transfer": 2}
+KIND_VERSION = {"static": 2, "observability": 2, "probe": 1, "transfer": 2}
 
 
 @dataclass
@@ -279,7 +279,7 @@ class ObservabilityParams(_Params):
     lat_deg: float = Field(34.0, gt=-89.0, lt=89.0)
     attitude_deg: tuple[float, float, float] = (1.0, -2.0, 30.0)
     duration_s: float = Field(600.0, ge=2.0 * TURN_S + 2.0, le=86400.0)
-    filter_period_s: float = Field(1.0, gt=0.0, le=60.0)
+    filter_period_s: float = Field(0.1, gt=0.0, le=60.0)
     heading_change_deg: float = Field(180.0, gt=0.0, le=360.0)
 
     @field_validator("grade")
@@ -296,22 +296,19 @@ class ObservabilityParams(_Params):
 
 def run_observability(p, rng):
     """Ranks and degrees of observability of the 12-state static model (rng unused)."""
-    from sinsalign.static.observability import (StaticAlignmentModel, static_base_analysis,
-        two_position_analysis)
+    from sinsalign.static.observability import static_base_analysis, two_position_analysis
+    from sinsalign.static.priors import AlignmentPriors
     from sinsalign.units import ARCMIN
     from sinsalign.sensors import GRADES
 
-    g = GRADES[p.grade]
-    model = StaticAlignmentModel(gyro_bias_dph=g.gyro_bias_dph, accel_bias_ug=g.accel_bias_ug,
-                                 arw_deg_rth=g.arw_deg_rth, vrw_ug_rthz=g.vrw_ug_rthz,
-                                 filter_period_s=p.filter_period_s)
+    priors = AlignmentPriors.from_grade(GRADES[p.grade])
     lat, att = np.radians(p.lat_deg), np.radians(p.attitude_deg)
     if p.case == "static":
-        res = static_base_analysis(lat, att, p.duration_s, model)
+        res = static_base_analysis(lat, att, priors, p.duration_s, p.filter_period_s)
     else:
-        res = two_position_analysis(lat, att, np.radians(p.heading_change_deg),
+        res = two_position_analysis(lat, att, priors, np.radians(p.heading_change_deg),
                                     position_s=0.5 * (p.duration_s - TURN_S), turn_s=TURN_S,
-                                    model=model)
+                                    filter_period_s=p.filter_period_s)
     states = res.table.reset_index()
     metrics = {"rank": int(res.svd.rank), "n_states": len(states)}
     for row in states.itertuples():

@@ -1,19 +1,29 @@
-"""Observability of static-base alignment (course notes 7.2 (6)), PWCS after Goshen-Meskin."""
+"""Observability of static-base alignment (course notes 7.2 (6)), PWCS after Goshen-Meskin,
+with the real static filter's sensor model (AlignmentPriors.from_grade)."""
 
 import numpy as np
 import pytest
 from scipy.linalg import subspace_angles
 
+from dataclasses import replace
+
 from sinsalign import earth
-from sinsalign.static import observability as ob
+from sinsalign import observability as ob
 from sinsalign.errormodel import STATIC_STATE_NAMES, static_F
-from sinsalign.units import DPH
+from sinsalign.profiles import static_base
 from sinsalign.rotations import euler_to_dcm
-from sinsalign.units import UG
+from sinsalign.sensors import GRADES
+from sinsalign.static import observability as sob
+from sinsalign.static.kf import fine_align
+from sinsalign.static.priors import MEASUREMENT_H, AlignmentPriors
+from sinsalign.strapdown import increments_from_trajectory
 
 LAT = np.radians(45.0)
 IDX = {name: i for i, name in enumerate(STATIC_STATE_NAMES)}
-MODEL = ob.StaticAlignmentModel()
+PRIORS = AlignmentPriors.from_grade(GRADES["navigation"])
+#: The same sensor model without process noise: the covariance run then tends to a closed form.
+NOISE_FREE = replace(PRIORS, arw=0.0, vrw=0.0, eps_rw=0.0, nabla_rw=0.0)
+SCALE = PRIORS.sigma0()
 ATTITUDES = [(0.0, 0.0, 0.0), (0.02, -0.01, 0.7), (-0.05, 0.03, -2.5)]
 
 
@@ -40,29 +50,18 @@ def expected_null_space(lat, C_bn):
 def static_segments(lat, attitude, yaw_changes=(), duration_s=300.0):
     pitch, roll, yaw = attitude
     yaws = [yaw] + [yaw + d for d in yaw_changes]
-    return [ob.Segment(static_F(lat, euler_to_dcm(pitch, roll, y)), MODEL.H(), duration_s)
+    return [ob.Segment(static_F(lat, euler_to_dcm(pitch, roll, y)), MEASUREMENT_H, duration_s)
             for y in yaws]
 
 
 @pytest.fixture(scope="module")
 def static_result():
-    return ob.static_base_analysis(LAT, (0.0, 0.0, 0.0))
+    return sob.static_base_analysis(LAT, (0.0, 0.0, 0.0), PRIORS)
 
 
 @pytest.fixture(scope="module")
 def two_position_result():
-    return ob.two_position_analysis(LAT, (0.0, 0.0, 0.0), np.pi)
-
-
-def test_observability_matrix_double_integrator():
-    F = np.array([[0.0, 1.0], [0.0, 0.0]])
-    O_pos = ob.observability_matrix(F, [[1.0, 0.0]])
-    np.testing.assert_array_equal(O_pos, np.eye(2))
-    res = ob.svd_observability(ob.observability_matrix(F, [[0.0, 1.0]]), np.ones(2))
-    assert res.rank == 1
-    # Velocity measurement: position is the unobservable direction.
-    np.testing.assert_allclose(res.null_space[:, 0], [1.0, 0.0], atol=1e-15)
-    assert res.pivots == (0,)
+    return sob.two_position_analysis(LAT, (0.0, 0.0, 0.0), PRIORS, np.pi)
 
 
 @pytest.mark.parametrize("lat_deg", [-60.0, 0.0, 30.0, 45.0, 80.0])
@@ -70,13 +69,13 @@ def test_observability_matrix_double_integrator():
 def test_static_base_12_state_velocity_measurement_rank_9(lat_deg, attitude):
     """Course notes 7.2 (6): 3 of the 12 states cannot be separated on a static base."""
     Q = ob.total_observability_matrix(static_segments(np.radians(lat_deg), attitude))
-    assert ob.numerical_rank(Q, MODEL.sigma0()) == 9
+    assert ob.numerical_rank(Q, SCALE) == 9
 
 
 @pytest.mark.parametrize("rtol", [1e-14, 1e-12, 1e-10, 1e-8, 1e-6])
 def test_static_base_rank_gap_is_independent_of_tolerance(rtol):
     Q = ob.total_observability_matrix(static_segments(LAT, ATTITUDES[1]))
-    assert ob.numerical_rank(Q, MODEL.sigma0(), rtol) == 9
+    assert ob.numerical_rank(Q, SCALE, rtol) == 9
 
 
 @pytest.mark.parametrize("attitude", ATTITUDES)
@@ -87,11 +86,10 @@ def test_static_base_null_space_is_phi_balanced_by_n_frame_biases(attitude):
     F = static_F(LAT, C_bn)
     # Constant along the null space, to the rounding of g * C_bn C_bn^T (terms of size g).
     np.testing.assert_allclose(F @ expected, 0.0, atol=4 * np.finfo(float).eps * 9.81)
-    np.testing.assert_allclose(MODEL.H() @ expected, 0.0, atol=0.0)
-    scale = MODEL.sigma0()
-    res = ob.svd_observability(ob.total_observability_matrix(static_segments(LAT, attitude)), scale)
+    np.testing.assert_allclose(MEASUREMENT_H @ expected, 0.0, atol=0.0)
+    res = ob.svd_observability(ob.total_observability_matrix(static_segments(LAT, attitude)), SCALE)
     assert res.null_space.shape == (12, 3)
-    angles = subspace_angles(res.null_space / scale[:, None], expected / scale[:, None])
+    angles = subspace_angles(res.null_space / SCALE[:, None], expected / SCALE[:, None])
     assert np.max(angles) < 1e-9
 
 
@@ -120,40 +118,79 @@ def test_static_base_level_north_unobservable_eps_E_nabla_E_nabla_N(static_resul
 
 
 def test_static_base_som_condition_holds_and_som_rank_equals_tom():
-    scale = MODEL.sigma0()
     for yaw_changes in [(), (np.pi / 2,), (np.pi,)]:
         segments = static_segments(LAT, ATTITUDES[1], yaw_changes)
-        assert ob.som_condition(segments, scale)
-        assert (ob.numerical_rank(ob.stripped_observability_matrix(segments), scale)
-                == ob.numerical_rank(ob.total_observability_matrix(segments), scale))
+        assert ob.som_condition(segments, SCALE)
+        assert (ob.numerical_rank(ob.stripped_observability_matrix(segments), SCALE)
+                == ob.numerical_rank(ob.total_observability_matrix(segments), SCALE))
 
 
 @pytest.mark.parametrize("heading_change_deg", [90.0, 180.0, -90.0, 45.0])
 @pytest.mark.parametrize("attitude", ATTITUDES)
 def test_two_position_restores_full_rank_12(heading_change_deg, attitude):
     segments = static_segments(LAT, attitude, (np.radians(heading_change_deg),))
-    assert ob.numerical_rank(ob.total_observability_matrix(segments), MODEL.sigma0()) == 12
+    assert ob.numerical_rank(ob.total_observability_matrix(segments), SCALE) == 12
 
 
 def test_two_position_with_full_turn_is_still_static_rank_9():
     segments = static_segments(LAT, ATTITUDES[1], (2.0 * np.pi,))
-    assert ob.numerical_rank(ob.total_observability_matrix(segments), MODEL.sigma0()) == 9
+    assert ob.numerical_rank(ob.total_observability_matrix(segments), SCALE) == 9
 
 
-def test_static_base_covariance_degree_biases_stay_at_prior(static_result):
-    """600 s static KF: eps_E, nabla_E, nabla_N learn nothing; phi_E, phi_N settle at nabla/g."""
+def _conditioned_on_observable_subspace(P0, null_space):
+    """The prior conditioned on exact knowledge of every observable combination:
+    ``N (N^T P0^-1 N)^-1 N^T`` with N a basis of the unobservable directions."""
+    N = null_space
+    return N @ np.linalg.solve(N.T @ np.linalg.solve(P0, N), N.T)
+
+
+def test_static_base_unobservable_biases_learn_only_what_the_priors_give_away(static_result):
+    """eps_E, nabla_E, nabla_N: a bias row of F is zero, so the prediction adds exactly the
+    random walk q T that stands for the instability and an update can only lower it: the
+    variance ends at most at sigma0^2 + q T. The tilt prior (3') is 16 times the level limit
+    sigma_nabla / g, so balancing phi against nabla_E, nabla_N teaches them < 1 %."""
     t = static_result.table
-    for name in ("eps_x", "nabla_x", "nabla_y"):
-        assert 1.0 - 1e-12 <= t.eta_cov[name] < 1.01
+    T = (len(static_result.sigma) - 1) * 0.1
+    for name, rw in (("eps_x", PRIORS.eps_rw), ("nabla_x", PRIORS.nabla_rw),
+                     ("nabla_y", PRIORS.nabla_rw)):
+        drifted = np.hypot(t.sigma0[name], rw * np.sqrt(T))
+        assert t.sigma_end[name] <= drifted * (1.0 + 1e-12)
+        if name != "eps_x":
+            assert t.sigma_end[name] > 0.99 * drifted
+
+
+def test_static_base_covariance_settles_at_the_prior_conditioned_on_the_observable_subspace():
+    """Without process noise, the filter learns every observable combination
+    (-g phi_N + nabla_E, g phi_E + nabla_N, Omega cos L phi_U + eps_E, ...) and nothing
+    else: phi_E -> -nabla_N / g and phi_U -> phi_N tan L - eps_E / (Omega cos L),
+    weighted with the priors. 600 s reach the limit to within 0.1 %."""
+    res = sob.static_base_analysis(LAT, (0.0, 0.0, 0.0), NOISE_FREE)
+    limit = np.sqrt(np.diag(_conditioned_on_observable_subspace(NOISE_FREE.P0(),
+                                                                res.svd.null_space)))
+    t = res.table
+    for name in ("phi_E", "phi_N", "phi_U", "eps_x", "nabla_x", "nabla_y"):
+        ratio = t.sigma_end[name] / limit[IDX[name]]
+        assert 1.0 - 1e-9 <= ratio < 1.001, name
+    # The level limit is about the textbook sigma_nabla / g, shrunk by the tilt prior,
+    # 1 / sigma^2 = 1 / sigma_phi0^2 + g^2 / sigma_nabla^2; the balancing eps_N, eps_U
+    # (omega_ie x phi, comparable with their prior) take off < 1 % more.
     g = earth.gravity_somigliana(LAT, 0.0)
-    limit_h = MODEL.accel_bias_ug * UG / g
-    for name in ("phi_E", "phi_N"):
-        assert t.eta_cov[name] > 300.0
-        assert t.sigma_end[name] == pytest.approx(limit_h, rel=0.01)
-    # phi_U -> phi_N tan L - eps_E / (omega_ie cos L); 600 s reach it to within 5 %.
-    limit_u = np.hypot(limit_h * np.tan(LAT),
-                       MODEL.gyro_bias_dph * DPH / (earth.OMEGA_IE * np.cos(LAT)))
-    assert 1.0 <= t.sigma_end["phi_U"] / limit_u < 1.05
+    level = 1.0 / np.hypot(1.0 / NOISE_FREE.sigma_phi0[0], g / NOISE_FREE.sigma_nabla0)
+    np.testing.assert_allclose(limit[IDX["phi_E"]], level, rtol=0.01)
+    np.testing.assert_allclose(limit[IDX["phi_N"]], level, rtol=0.01)
+
+
+def test_covariance_degree_is_that_of_the_kalman_filter():
+    """The analysis runs the filter's own F, Q, H, R, P0 and period: fine_align's final
+    covariance on a static record agrees with the analysis' (the filter linearises about
+    its mechanised attitude, within arcminutes of the truth: 1e-3 relative)."""
+    duration_s = 120.0
+    truth = static_base(LAT, 0.0, 0.0, (0.0, 0.0, 0.0), duration_s, rate_hz=10.0)
+    t, dtheta, dv = increments_from_trajectory(truth)
+    res = fine_align(t, dtheta, dv, LAT, 0.0, 0.0, truth.C_bn[0], PRIORS, t0=truth.t[0],
+                     filter_period_s=0.1)
+    ana = sob.static_base_analysis(LAT, (0.0, 0.0, 0.0), PRIORS, duration_s, 0.1)
+    np.testing.assert_allclose(np.sqrt(np.diag(res.P)), ana.table.sigma_end, rtol=1e-3)
 
 
 def test_two_position_covariance_degree_biases_shrink(static_result, two_position_result):
@@ -166,16 +203,6 @@ def test_two_position_covariance_degree_biases_shrink(static_result, two_positio
         assert t2.sigma_end[name] < 0.2 * t1.sigma_end[name]
 
 
-def test_covariance_run_random_constant_closed_form():
-    """Scalar random constant measured k times: 1/P_k = 1/P_0 + k/R."""
-    k, P0, R = 50, 4.0, 0.25
-    sigma, P = ob.covariance_run(np.ones((k, 1, 1)), np.zeros((k, 1, 1)), [[1.0]], [[R]],
-                                 [[P0]])
-    expected = 1.0 / np.sqrt(1.0 / P0 + np.arange(k + 1) / R)
-    np.testing.assert_allclose(sigma[:, 0], expected, rtol=1e-12)
-    assert P[0, 0] == pytest.approx(expected[-1] ** 2, rel=1e-12)
-
-
 def test_svd_degree_maps_each_singular_value_to_one_state(two_position_result):
     svd = two_position_result.svd
     np.testing.assert_allclose(np.sort(svd.degree)[::-1], svd.singular_values, rtol=0.0)
@@ -183,7 +210,7 @@ def test_svd_degree_maps_each_singular_value_to_one_state(two_position_result):
 
 
 def test_print_static_and_two_position_tables(static_result, two_position_result):
-    text_90 = ob.two_position_analysis(LAT, (0.0, 0.0, 0.0), np.pi / 2).to_text()
+    text_90 = sob.two_position_analysis(LAT, (0.0, 0.0, 0.0), PRIORS, np.pi / 2).to_text()
     for text in (static_result.to_text(), two_position_result.to_text(), text_90):
         print("\n" + text)
     assert "rank 9/12" in static_result.to_text()
@@ -191,21 +218,12 @@ def test_print_static_and_two_position_tables(static_result, two_position_result
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: ob.observability_matrix(np.zeros((2, 3)), np.zeros((1, 3))), "square"),
-    (lambda: ob.observability_matrix(np.zeros((2, 2)), np.zeros((1, 3))), "H must be"),
-    (lambda: ob.total_observability_matrix([]), "at least one"),
-    (lambda: ob.total_observability_matrix([ob.Segment(np.zeros((2, 2)), np.eye(2), -1.0)]),
-     "duration"),
-    (lambda: ob.numerical_rank(np.eye(2), [1.0, 0.0]), "scale"),
-    (lambda: ob.numerical_rank(np.eye(2), [1.0]), "shape"),
-    (lambda: ob.numerical_rank(np.zeros((2, 2)), [1.0, 1.0]), "zero"),
-    (lambda: ob.StaticAlignmentModel(accel_bias_ug=0.0), "> 0"),
-    (lambda: ob.StaticAlignmentModel(sigma_phi_arcmin=(1.0, 1.0)), "3 values"),
-    (lambda: ob.static_base_analysis(np.radians(90.0), (0.0, 0.0, 0.0)), "latitude"),
-    (lambda: ob.static_base_analysis(LAT, (0.0, 0.0)), "attitude"),
-    (lambda: ob.two_position_analysis(LAT, (0.0, 0.0, 0.0), turn_s=0.0), "positive"),
-    (lambda: ob.covariance_run(np.ones((2, 1, 1)), np.zeros((3, 1, 1)), [[1.0]], [[1.0]],
-                               [[1.0]]), "Phi and Qd"),
+    (lambda: sob.static_base_analysis(np.radians(90.0), (0.0, 0.0, 0.0), PRIORS), "latitude"),
+    (lambda: sob.static_base_analysis(LAT, (0.0, 0.0), PRIORS), "attitude"),
+    (lambda: sob.static_base_analysis(LAT, (0.0, 0.0, 0.0), "navigation"), "AlignmentPriors"),
+    (lambda: sob.static_base_analysis(LAT, (0.0, 0.0, 0.0), PRIORS, filter_period_s=0.0),
+     "filter_period_s"),
+    (lambda: sob.two_position_analysis(LAT, (0.0, 0.0, 0.0), PRIORS, turn_s=0.0), "positive"),
 ])
 def test_bad_input_raises_value_error(call, match):
     with pytest.raises(ValueError, match=match):
