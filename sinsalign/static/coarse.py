@@ -1,13 +1,29 @@
 """Coarse (self-)alignment from static-base IMU increments.
 
-Three methods, all using gravity and the Earth rate as the two reference vectors
-(DESIGN.md conventions: ENU n-frame, RFU b-frame, ``C_bn`` maps b to n):
+Public names
+------------
+analytic
+    The course notes' analytic method (7.2).
+double_vector
+    Double-vector (TRIAD) alignment: gravity exact, the Earth rate for heading.
+inertial_frame
+    The inertial-frame (i0) method, which tolerates angular sway.
+CoarseResult
+    Their result.
+check_latitude
+    The one latitude check of the self-aligners.
+MAX_LAT_DEG, SPECIFIC_FORCE_TOL, MAX_MEAN_RATE
+    The limits a static record and its site must meet.
 
-* :func:`analytic` -- the course notes' analytic method (7.2): at rest the IMU
-  reads ``f_b = C_nb f_n`` and ``omega_ib_b = C_nb omega_ie_n`` with
-  ``f_n = -g_n = [0, 0, g]`` (specific force points up). Writing ``T = C_bn``
-  and solving row by row (errata fixed: ``T33 = f_z / g``, and the third
-  product line is ``T13``)::
+Notes
+-----
+All three use gravity and the Earth rate as the two reference vectors (ENU
+n-frame, RFU b-frame, ``C_bn`` maps b to n; conventions: docs/conventions.md).
+
+* :func:`analytic`: at rest the IMU reads ``f_b = C_nb f_n`` and
+  ``omega_ib_b = C_nb omega_ie_n`` with ``f_n = -g_n = [0, 0, g]`` (specific
+  force points up). Writing ``T = C_bn`` and solving row by row (errata fixed:
+  ``T33 = f_z / g``, and the third product line is ``T13``)::
 
       T3j = f_j / g
       T2j = (omega_j - T3j Omega sin L) / (Omega cos L)
@@ -18,16 +34,14 @@ Three methods, all using gravity and the Earth rate as the two reference vectors
   ``C_bn = [f_n, w_n, f_n x w_n] [f_b, w_b, f_b x w_b]^-1``, is what is computed:
   it reduces to the rows above for a vertical ``g_n`` and stays exact for the
   J2 model's sub-arcsecond deflection of gravity from the ellipsoid normal.
-* :func:`double_vector` -- TRIAD: gravity aligned exactly (primary vector),
-  the Earth rate fixing heading (scipy ``Rotation.align_vectors`` with an
-  infinite weight).
-* :func:`inertial_frame` -- the inertial-frame (i0) method, which tolerates
-  angular sway: gyros carry the body attitude from t0, and the specific force
-  integrated in the body-at-t0 frame is matched by least squares (Wahba) to
-  the known rotation of gravity in the Earth-fixed-at-t0 frame.
+* :func:`double_vector`: gravity aligned exactly (primary vector), the Earth
+  rate fixing heading (scipy ``Rotation.align_vectors`` with an infinite weight).
+* :func:`inertial_frame`: gyros carry the body attitude from t0, and the
+  specific force integrated in the body-at-t0 frame is matched by least
+  squares (Wahba) to the known rotation of gravity in the Earth-fixed-at-t0 frame.
 
 Error budget (first order, biases resolved in n: ``nabla_n = C_bn nabla_b``,
-``eps_n = C_bn eps_b``, ``phi`` as in DESIGN.md). TRIAD and i0::
+``eps_n = C_bn eps_b``). TRIAD and i0::
 
     phi_E = -nabla_N / g,  phi_N = nabla_E / g,
     phi_U = tan L nabla_E / g - eps_E / (Omega cos L)
@@ -49,6 +63,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from sinsalign import earth
+from sinsalign.errors import InputError
+from sinsalign.io import ImuRecord
 from sinsalign.rotations import dcm_to_euler, orthonormalize
 from sinsalign.strapdown import Rz, body_frame_integrals
 
@@ -107,12 +123,9 @@ class CoarseResult:
 
 @dataclass(frozen=True)
 class _Record:
-    """Validated increments with the references of the site."""
+    """An IMU record with its mean rate and specific force and the site's gravity."""
 
-    t: np.ndarray
-    dtheta: np.ndarray
-    dv: np.ndarray
-    t0: float
+    imu: ImuRecord
     f_b: np.ndarray
     omega_ib_b: np.ndarray
     lat: float
@@ -120,86 +133,76 @@ class _Record:
     g_n: np.ndarray
 
 
-def check_increments(t, dtheta, dv):
-    """Validate an IMU record; return float arrays and the start time of the first interval.
+def check_latitude(lat):
+    """Reject latitudes where heading cannot be found from the Earth rate.
 
     Parameters
     ----------
-    t : array_like, shape (n,)
-        End times of the increment intervals [s], strictly increasing, n >= 2.
-    dtheta, dv : array_like, shape (n, 3)
-        Angle [rad] and velocity [m/s] increments.
+    lat : float
+        Geodetic latitude [rad].
 
-    Returns
-    -------
-    t, dtheta, dv : ndarray
-    t0 : float
-        ``t[0] - (t[1] - t[0])``: the record starts one interval before its first stamp.
+    Raises
+    ------
+    InputError
+        Not finite, outside (-90, 90) deg, or beyond ``MAX_LAT_DEG``.
     """
-    t = np.asarray(t, dtype=float)
-    dtheta = np.asarray(dtheta, dtype=float)
-    dv = np.asarray(dv, dtype=float)
-    if t.ndim != 1 or len(t) < 2:
-        raise ValueError(f"t must have shape (n,) with n >= 2, got {t.shape}")
-    for name, x in (("dtheta", dtheta), ("dv", dv)):
-        if x.shape != (len(t), 3):
-            raise ValueError(f"{name} must have shape ({len(t)}, 3), got {x.shape}")
-    for name, x in (("t", t), ("dtheta", dtheta), ("dv", dv)):
-        if not np.all(np.isfinite(x)):
-            raise ValueError(f"{name} contains NaN or infinite values")
-    if np.any(np.diff(t) <= 0):
-        raise ValueError("t must be strictly increasing")
-    return t, dtheta, dv, float(2.0 * t[0] - t[1])
-
-
-def check_latitude(lat):
-    """Reject latitudes where heading cannot be found from the Earth rate."""
     if not np.isfinite(lat) or abs(lat) >= np.pi / 2:
-        raise ValueError(f"latitude must be inside (-90, 90) deg, got {np.degrees(lat)}")
+        raise InputError(f"latitude must be inside (-90, 90) deg, got {np.degrees(lat):g}")
     if abs(lat) > np.radians(MAX_LAT_DEG):
-        raise ValueError(
+        raise InputError(
             f"latitude {np.degrees(lat):.2f} deg is too close to the pole for self-alignment: "
             f"the horizontal Earth rate Omega cos L ({earth.OMEGA_IE * np.cos(lat):.2e} rad/s) "
             f"cannot give heading beyond |L| = {MAX_LAT_DEG} deg")
 
 
-def _record(t, dtheta, dv, lat, lon, h, gravity):
-    t, dtheta, dv, t0 = check_increments(t, dtheta, dv)
+def check_site(lat, lon, h):
+    """:func:`check_latitude`, and a finite longitude [rad] and height [m].
+
+    Raises
+    ------
+    InputError
+        A bad latitude, or a non-finite longitude or height.
+    """
     check_latitude(lat)
     if not (np.isfinite(lon) and np.isfinite(h)):
-        raise ValueError(f"lon and h must be finite, got {lon}, {h}")
-    duration = t[-1] - t0
-    f_b = dv.sum(axis=0) / duration
-    omega_ib_b = dtheta.sum(axis=0) / duration
+        raise InputError(f"lon and h must be finite, got {float(lon):g}, {float(h):g}")
+
+
+def _record(imu, lat, lon, h, gravity):
+    if not isinstance(imu, ImuRecord):
+        raise TypeError(f"imu must be a sinsalign.io.ImuRecord, got {type(imu).__name__}")
+    check_site(lat, lon, h)
+    duration = imu.t[-1] - imu.t0
+    f_b = imu.dv.sum(axis=0) / duration
+    omega_ib_b = imu.dtheta.sum(axis=0) / duration
     g_n = earth.gravity_n(lat, lon, h, gravity)
-    return _Record(t, dtheta, dv, t0, f_b, omega_ib_b, float(lat), float(lon), g_n)
+    return _Record(imu, f_b, omega_ib_b, float(lat), float(lon), g_n)
 
 
 def _check_static(rec):
     g = np.linalg.norm(rec.g_n)
     f = np.linalg.norm(rec.f_b)
     if abs(f - g) > SPECIFIC_FORCE_TOL * g:
-        raise ValueError(f"record is not static: mean specific force {f:.4g} m/s^2, "
+        raise InputError(f"record is not static: mean specific force {f:.4g} m/s^2, "
                          f"expected g = {g:.4g} m/s^2")
     w = np.linalg.norm(rec.omega_ib_b)
     if w > MAX_MEAN_RATE:
-        raise ValueError(f"record is not static: mean angular rate {np.degrees(w) * 3600:.4g} deg/h, "
+        raise InputError(f"record is not static: mean angular rate {np.degrees(w) * 3600:.4g} deg/h, "
                          f"expected about the Earth rate {np.degrees(earth.OMEGA_IE) * 3600:.4g} deg/h")
 
 
 def _result(rec, C_bn):
-    return CoarseResult(C_bn, C_bn, rec.t0, float(rec.t[-1]), rec.f_b, rec.omega_ib_b)
+    return CoarseResult(C_bn, C_bn, float(rec.imu.t0), float(rec.imu.t[-1]), rec.f_b,
+                        rec.omega_ib_b)
 
 
-def analytic(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
-    """The course notes' analytic coarse alignment (see the module docstring).
+def analytic(imu, lat, lon=0.0, h=0.0, gravity="j2"):
+    """The course notes' analytic coarse alignment (see the module's Notes).
 
     Parameters
     ----------
-    t : array_like, shape (n,)
-        End times of the increment intervals [s].
-    dtheta, dv : array_like, shape (n, 3)
-        Angle [rad] and velocity [m/s] increments, b-frame (RFU).
+    imu : ImuRecord
+        The static record: angle [rad] and velocity [m/s] increments, b-frame (RFU).
     lat, lon : float
         Geodetic latitude and longitude of the site [rad].
     h : float
@@ -213,11 +216,11 @@ def analytic(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
 
     Raises
     ------
-    ValueError
-        Bad shapes or values, a latitude beyond ``MAX_LAT_DEG``, or a record
-        whose mean specific force or rate is not that of a body at rest.
+    InputError
+        A latitude beyond ``MAX_LAT_DEG``, a non-finite longitude or height, or a
+        record whose mean specific force or rate is not that of a body at rest.
     """
-    rec = _record(t, dtheta, dv, lat, lon, h, gravity)
+    rec = _record(imu, lat, lon, h, gravity)
     _check_static(rec)
     f_n, w_n = -rec.g_n, earth.omega_ie_n(lat)
     N = np.column_stack([f_n, w_n, np.cross(f_n, w_n)])
@@ -225,12 +228,12 @@ def analytic(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
     return _result(rec, orthonormalize(N @ np.linalg.inv(B)))
 
 
-def double_vector(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
+def double_vector(imu, lat, lon=0.0, h=0.0, gravity="j2"):
     """Double-vector (TRIAD) coarse alignment: gravity exact, Earth rate for heading.
 
     Parameters and returns as :func:`analytic`.
     """
-    rec = _record(t, dtheta, dv, lat, lon, h, gravity)
+    rec = _record(imu, lat, lon, h, gravity)
     _check_static(rec)
     rot, _ = Rotation.align_vectors(np.stack([-rec.g_n, earth.omega_ie_n(lat)]),
                                     np.stack([rec.f_b, rec.omega_ib_b]),
@@ -247,7 +250,7 @@ def _earth_rotation_integral(tau):
                      np.stack([z, z, tau], -1)], axis=-2)
 
 
-def inertial_frame(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
+def inertial_frame(imu, lat, lon=0.0, h=0.0, gravity="j2"):
     """Inertial-frame (i0) coarse alignment, for a base that sways but does not travel.
 
     With e0 the ECEF frame frozen at t0 and b0 the body frame at t0,
@@ -264,14 +267,14 @@ def inertial_frame(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
     any size is allowed; the check is that the mean specific force in the
     inertial frame, ``|V_b0(t)| / (t - t0)``, is g.
     """
-    rec = _record(t, dtheta, dv, lat, lon, h, gravity)
-    C_b0b, dV_b0 = body_frame_integrals(rec.dtheta, rec.dv)
+    rec = _record(imu, lat, lon, h, gravity)
+    C_b0b, dV_b0 = body_frame_integrals(imu.dtheta, imu.dv)
     V_b0 = np.cumsum(dV_b0, axis=0)
-    tau = rec.t - rec.t0
+    tau = imu.t - imu.t0
     g = np.linalg.norm(rec.g_n)
     f_i = np.linalg.norm(V_b0[-1]) / tau[-1]
     if abs(f_i - g) > SPECIFIC_FORCE_TOL * g:
-        raise ValueError(f"record is not static: mean specific force {f_i:.4g} m/s^2 in the "
+        raise InputError(f"record is not static: mean specific force {f_i:.4g} m/s^2 in the "
                          f"inertial frame, expected g = {g:.4g} m/s^2")
     C_ne = earth.C_ne(lat, lon)
     V_e0 = -_earth_rotation_integral(tau) @ (C_ne @ rec.g_n)
@@ -279,4 +282,4 @@ def inertial_frame(t, dtheta, dv, lat, lon=0.0, h=0.0, gravity="j2"):
     C_b0e0 = rot.as_matrix()
     C_bn0 = C_ne.T @ C_b0e0
     C_bn = C_ne.T @ Rz(-earth.OMEGA_IE * tau[-1]) @ C_b0e0 @ C_b0b[-1]
-    return CoarseResult(C_bn, C_bn0, rec.t0, float(rec.t[-1]), rec.f_b, rec.omega_ib_b)
+    return CoarseResult(C_bn, C_bn0, float(imu.t0), float(imu.t[-1]), rec.f_b, rec.omega_ib_b)

@@ -1,8 +1,21 @@
 """Static-base fine alignment by parameter identification (course notes 7.2 (1)-(2)).
 
+Public names
+------------
+align
+    Identify the misalignment of a coarse attitude from a static record.
+PiResult
+    Its result.
+static_velocity
+    Mechanise a static record at a fixed, known site.
+recursive_least_squares
+    The notes' RLS with the adaptive noise variance.
+
+Notes
+-----
 The IMU is mechanised from a coarse attitude ``C_bn0`` at the known, fixed
-site (the notes' ``omega_in = omega_ie``, ``d(omega_in) = 0``). With DESIGN.md's
-misalignment convention the attitude error obeys ``phi' = -omega_ie^n x phi - eps_n``,
+site (the notes' ``omega_in = omega_ie``, ``d(omega_in) = 0``). With the misalignment
+convention of docs/conventions.md the attitude error obeys ``phi' = -omega_ie^n x phi - eps_n``,
 i.e. ``phi = phi0 + x``, ``x' = A x + u``, ``u = A phi0 - eps_n``, and to second order
 in t::
 
@@ -53,7 +66,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from sinsalign import earth
-from sinsalign.static.coarse import check_increments, check_latitude
+from sinsalign.errors import InputError
+from sinsalign.io import ImuRecord
+from sinsalign.static.coarse import check_site
 from sinsalign.rotations import dcm_to_euler, orthonormalize, rotvec_to_dcm
 from sinsalign.strapdown import Rz, body_frame_integrals
 
@@ -102,7 +117,7 @@ class PiResult:
         return tuple(float(a) for a in dcm_to_euler(self.C_bn))
 
 
-def static_velocity(t, dtheta, dv, C_bn0, lat, lon=0.0, h=0.0, gravity="j2"):
+def static_velocity(imu, lat, lon, h, C_bn0, gravity="j2"):
     """Mechanise increments at a fixed, known site from an initial attitude.
 
     The attitude is integrated exactly as in :func:`~sinsalign.strapdown.strapdown`
@@ -113,12 +128,12 @@ def static_velocity(t, dtheta, dv, C_bn0, lat, lon=0.0, h=0.0, gravity="j2"):
 
     Parameters
     ----------
-    t, dtheta, dv : ndarray, shapes (n,), (n, 3), (n, 3)
-        IMU record (see :func:`sinsalign.coarse.check_increments`).
-    C_bn0 : ndarray, shape (3, 3)
-        Attitude at the record start t0.
+    imu : ImuRecord
+        The static record.
     lat, lon, h : float
         Site [rad, rad, m].
+    C_bn0 : ndarray, shape (3, 3)
+        Attitude at the record start t0.
     gravity : {"j2", "somigliana"}
         Gravity model.
 
@@ -131,9 +146,8 @@ def static_velocity(t, dtheta, dv, C_bn0, lat, lon=0.0, h=0.0, gravity="j2"):
     C_bn : ndarray, shape (3, 3)
         Mechanised attitude at the last sample.
     """
-    t, dtheta, dv, t0 = check_increments(t, dtheta, dv)
-    tau = np.concatenate([[0.0], t - t0])
-    C_b0b, dV_b0 = body_frame_integrals(dtheta, dv)
+    tau = np.concatenate([[0.0], imu.t - imu.t0])
+    C_b0b, dV_b0 = body_frame_integrals(imu.dtheta, imu.dv)
     C_ne = earth.C_ne(lat, lon)
     C_bi0 = C_ne @ C_bn0
     # The n-frame turns against e0 at the Earth rate; rotating each interval's
@@ -229,19 +243,17 @@ def _identification_maps(lat, g, t_mid, t_end):
     return J0, JT
 
 
-def align(t, dtheta, dv, C_bn0, lat, lon=0.0, h=0.0, gravity="j2", fit_rate_hz=10.0):
+def align(imu, lat, lon, h, C_bn0, gravity="j2", fit_rate_hz=10.0):
     """Fine alignment of a static record by parameter identification.
 
     Parameters
     ----------
-    t : array_like, shape (n,)
-        End times of the increment intervals [s].
-    dtheta, dv : array_like, shape (n, 3)
-        Angle [rad] and velocity [m/s] increments, b-frame (RFU).
-    C_bn0 : array_like, shape (3, 3)
-        Coarse attitude at the record start t0 (e.g. ``coarse.double_vector(...).C_bn0``).
+    imu : ImuRecord
+        The static record: angle [rad] and velocity [m/s] increments, b-frame (RFU).
     lat, lon, h : float
         Site [rad, rad, m].
+    C_bn0 : array_like, shape (3, 3)
+        Coarse attitude at the record start t0 (e.g. ``coarse.double_vector(...).C_bn0``).
     gravity : {"j2", "somigliana"}
         Gravity model.
     fit_rate_hz : float
@@ -252,20 +264,31 @@ def align(t, dtheta, dv, C_bn0, lat, lon=0.0, h=0.0, gravity="j2", fit_rate_hz=1
     Returns
     -------
     PiResult
+
+    Raises
+    ------
+    InputError
+        A bad site (:func:`~sinsalign.static.coarse.check_site`) or a record too
+        short for the fit.
+    ValueError
+        ``C_bn0`` not a rotation matrix, or a non-positive ``fit_rate_hz``.
     """
+    if not isinstance(imu, ImuRecord):
+        raise TypeError(f"imu must be a sinsalign.io.ImuRecord, got {type(imu).__name__}")
     C_bn0 = np.asarray(C_bn0, dtype=float)
     if C_bn0.shape != (3, 3) or not np.all(np.isfinite(C_bn0)):
         raise ValueError(f"C_bn0 must be a finite (3, 3) matrix, got shape {C_bn0.shape}")
     if not (np.allclose(C_bn0 @ C_bn0.T, np.eye(3), atol=1e-6) and np.linalg.det(C_bn0) > 0):
         raise ValueError("C_bn0 is not a rotation matrix")
-    check_latitude(lat)
+    check_site(lat, lon, h)
     if not (np.isfinite(fit_rate_hz) and fit_rate_hz > 0):
         raise ValueError(f"fit_rate_hz must be positive, got {fit_rate_hz}")
-    tau, V_n, C_bn_mech = static_velocity(t, dtheta, dv, C_bn0, lat, lon, h, gravity)
+    tau, V_n, C_bn_mech = static_velocity(imu, lat, lon, h, C_bn0, gravity)
     step = max(1, int(round(1.0 / (fit_rate_hz * np.median(np.diff(tau))))))
     idx = np.arange(step, len(tau), step)
     if len(idx) < 10:
-        raise ValueError(f"record too short for identification: {len(idx)} fit samples")
+        raise InputError(f"record too short for identification: {len(idx)} fit samples "
+                         f"at {fit_rate_hz:g} Hz, at least 10 needed")
     T = tau[idx[-1]]
     s = tau[idx] / T
     # Regress on normalised time: the columns t, t^2, t^3 differ by 1e5 over minutes.
@@ -284,7 +307,7 @@ def align(t, dtheta, dv, C_bn0, lat, lon=0.0, h=0.0, gravity="j2", fit_rate_hz=1
 
     C0 = orthonormalize(rotvec_to_dcm(x0[:3]) @ C_bn0)
     C_T = orthonormalize(rotvec_to_dcm(phi_T) @ C_bn_mech)
-    t_end = float(np.asarray(t, dtype=float)[-1])
+    t_end = float(imu.t[-1])
     return PiResult(C0, C_T, t_end - float(tau[-1]), t_end,
                     x0[:3], phi_T, x0[3:], J0 @ P_coef @ J0.T, JT @ P_coef @ JT.T,
                     coef.reshape(2, 3), lam)

@@ -201,8 +201,10 @@ def _kf_history(p, truth, res):
 
 def run_static(p, rng):
     """One static-base alignment: simulate, align with ``p.method``, compare with truth."""
+    from sinsalign.io import ImuRecord
     from sinsalign.static import coarse, pi as pi_align
-    from sinsalign.static.kf import AlignmentPriors, fine_align, limit_deviation_sigma
+    from sinsalign.static.kf import fine_align, limit_deviation_sigma
+    from sinsalign.static.priors import AlignmentPriors
     from sinsalign.units import ARCMIN, DPH
     from sinsalign.rotations import euler_to_dcm, misalignment
     from sinsalign.sensors import GRADES, corrupt
@@ -216,12 +218,13 @@ def run_static(p, rng):
     dtheta, dv = corrupt(t, dtheta, dv, errors, grade, rng)
     site = (np.radians(p.lat_deg), np.radians(p.lon_deg), p.h_m)
     # i0 tolerates sway and the turn; every method starts from it.
-    start = coarse.inertial_frame(t, dtheta, dv, *site)
+    imu = ImuRecord(t, dtheta, dv)
+    start = coarse.inertial_frame(imu, *site)
     tables, sigma, dev_sigma = {}, np.full(3, np.nan), np.full(3, np.nan)
     if p.method == "coarse":
         C_end = start.C_bn
     elif p.method == "pi":
-        res = pi_align.align(t, dtheta, dv, start.C_bn0, *site)
+        res = pi_align.align(imu, *site, start.C_bn0)
         C_end, sigma = res.C_bn, np.sqrt(np.diag(res.cov_phi)) / ARCMIN
     else:
         res = fine_align(t, dtheta, dv, *site, start.C_bn0, AlignmentPriors.from_grade(grade),

@@ -16,7 +16,8 @@ from scipy.ndimage import uniform_filter1d
 
 from sinsalign.static import coarse, pi as pi_align
 from sinsalign.errormodel import STATIC_STATE_NAMES
-from sinsalign.static.kf import AlignmentPriors, fine_align
+from sinsalign.static.kf import fine_align
+from sinsalign.static.priors import AlignmentPriors
 from sinsalign.errors import InputError
 from sinsalign.io import read_imu, write_table
 from sinsalign.units import ARCMIN
@@ -116,7 +117,7 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
         raise InputError(f"--filter-period-s {filter_period_s} is shorter than the IMU "
                          f"interval {dt:.6g} s")
     site = (np.radians(lat_deg), np.radians(lon_deg), float(h_m))
-    args = (imu.t, imu.dtheta, imu.dv, *site)
+    args = (imu, *site)
 
     # The analytic method checks that the record is static (mean rate and specific force
     # near the Earth rate and g); i0 alone would accept a rotating record.
@@ -134,7 +135,7 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
         }
         history = _mechanised_history(imu, start.C_bn0, site)
     elif method == "pi":
-        res = pi_align.align(imu.t, imu.dtheta, imu.dv, start.C_bn0, *site)
+        res = pi_align.align(imu, *site, start.C_bn0)
         summary.update(_attitude_dict(res.C_bn))
         summary["sigma_phi_arcmin"] = (np.sqrt(np.diag(res.cov_phi)) / ARCMIN).tolist()
         history = _mechanised_history(imu, res.C_bn0, site)

@@ -5,8 +5,10 @@ import pytest
 
 from sinsalign.static import coarse
 from sinsalign import earth, sensors
+from sinsalign.errors import InputError
+from sinsalign.io import ImuRecord
 from sinsalign.profiles import static_base, swaying_base
-from sinsalign.units import ARCMIN, ARCSEC, DPH
+from sinsalign.units import ARCMIN, ARCSEC, DPH, UG
 from sinsalign.rotations import misalignment, orthonormalize
 from sinsalign.strapdown import increments_from_trajectory
 
@@ -39,7 +41,7 @@ def _predicted_floor(C_bn, eps_b, nabla_b, lat, g):
 def test_coarse_alignment_is_exact_on_error_free_static_data(method, lat_deg, attitude_deg):
     lat = np.radians(lat_deg)
     nav, (t, dtheta, dv) = _static(lat, attitude_deg)
-    res = method(t, dtheta, dv, lat, LON, H)
+    res = method(ImuRecord(t, dtheta, dv), lat, LON, H)
     assert np.max(np.abs(misalignment(nav.C_bn[-1], res.C_bn))) < 0.01 * ARCSEC
     assert np.max(np.abs(misalignment(nav.C_bn[0], res.C_bn0))) < 0.01 * ARCSEC
     assert res.t == t[-1] and res.t0 == pytest.approx(0.0, abs=1e-12)
@@ -52,7 +54,7 @@ def test_analytic_is_the_notes_row_by_row_solution_with_errata_fixed():
     nav, (t, dtheta, dv) = _static(LAT, (8.0, -14.0, 123.0), gravity="somigliana")
     dtheta = dtheta + np.array([0.3, -0.2, 0.5]) * DPH * 0.01
     dv = dv + np.array([2e-4, -3e-4, 1e-4]) * 0.01
-    res = coarse.analytic(t, dtheta, dv, LAT, LON, H, gravity="somigliana")
+    res = coarse.analytic(ImuRecord(t, dtheta, dv), LAT, LON, H, gravity="somigliana")
     f, w = res.f_b, res.omega_ib_b
     g = earth.gravity_somigliana(LAT, H)
     W, sL, cL = earth.OMEGA_IE, np.sin(LAT), np.cos(LAT)
@@ -73,7 +75,7 @@ def _biased_static(eps_b, nabla_b, attitude_deg=(10.0, -20.0, 135.0), duration_s
 
 
 EPS_B = np.array([0.01, -0.008, 0.012]) * DPH        # navigation-grade gyro biases
-NABLA_B = np.array([50.0, -40.0, 30.0]) * sensors.UG  # navigation-grade accelerometer biases
+NABLA_B = np.array([50.0, -40.0, 30.0]) * UG  # navigation-grade accelerometer biases
 # Second-order terms: |phi|^2 / 2 and |phi_U| |eps| / (W cos L), about 0.06 arcsec here.
 SECOND_ORDER_TOL = 0.1 * ARCSEC
 
@@ -82,7 +84,7 @@ def test_double_vector_bias_error_is_the_textbook_static_limit():
     nav, t, dtheta, dv = _biased_static(EPS_B, NABLA_B)
     g = np.linalg.norm(earth.gravity_n(LAT, LON, H))
     expected, _, _ = _predicted_floor(nav.C_bn[0], EPS_B, NABLA_B, LAT, g)
-    phi = misalignment(nav.C_bn[-1], coarse.double_vector(t, dtheta, dv, LAT, LON, H).C_bn)
+    phi = misalignment(nav.C_bn[-1], coarse.double_vector(ImuRecord(t, dtheta, dv), LAT, LON, H).C_bn)
     assert np.abs(expected[2]) > 50 * ARCSEC  # the heading term is the large one
     np.testing.assert_allclose(phi, expected, atol=SECOND_ORDER_TOL)
 
@@ -94,7 +96,7 @@ def test_analytic_bias_error_has_the_svd_orthonormalisation_leak_into_phi_E():
     expected, e, n = _predicted_floor(nav.C_bn[0], EPS_B, NABLA_B, LAT, g)
     W = earth.OMEGA_IE
     expected[0] = 0.5 * (-n[1] / g + (e[2] - W * np.sin(LAT) * n[2] / g) / (W * np.cos(LAT)))
-    phi = misalignment(nav.C_bn[-1], coarse.analytic(t, dtheta, dv, LAT, LON, H).C_bn)
+    phi = misalignment(nav.C_bn[-1], coarse.analytic(ImuRecord(t, dtheta, dv), LAT, LON, H).C_bn)
     assert expected[0] > 90 * ARCSEC
     np.testing.assert_allclose(phi, expected, atol=SECOND_ORDER_TOL)
 
@@ -104,7 +106,7 @@ def test_inertial_frame_bias_error_is_the_static_limit_within_the_gyro_drift():
     nav, t, dtheta, dv = _biased_static(EPS_B, NABLA_B)
     g = np.linalg.norm(earth.gravity_n(LAT, LON, H))
     expected, _, _ = _predicted_floor(nav.C_bn[0], EPS_B, NABLA_B, LAT, g)
-    res = coarse.inertial_frame(t, dtheta, dv, LAT, LON, H)
+    res = coarse.inertial_frame(ImuRecord(t, dtheta, dv), LAT, LON, H)
     drift = np.linalg.norm(EPS_B) * (t[-1] - res.t0)  # 5.3 arcsec
     for C_true, C_est in ((nav.C_bn[0], res.C_bn0), (nav.C_bn[-1], res.C_bn)):
         np.testing.assert_allclose(misalignment(C_true, C_est), expected, atol=drift)
@@ -125,7 +127,7 @@ def test_swaying_base_inertial_frame_keeps_its_static_accuracy_analytic_does_not
         t, dtheta, dv = increments_from_trajectory(nav)
         dtheta, dv = sensors.corrupt(t, dtheta, dv, errors, grade, np.random.default_rng(8))
         for method in (coarse.analytic, coarse.inertial_frame):
-            res = method(t, dtheta, dv, LAT, LON, H)
+            res = method(ImuRecord(t, dtheta, dv), LAT, LON, H)
             errs[name, method.__name__] = np.linalg.norm(misalignment(nav.C_bn[-1], res.C_bn))
     # Measured (norm of phi): i0 static 2.57', sway 2.55'; analytic static 1.71', sway 4181'
     # (the record's mean rate then holds the sway's unfinished cycles, ~Omega_ie in size).
@@ -136,19 +138,20 @@ def test_swaying_base_inertial_frame_keeps_its_static_accuracy_analytic_does_not
 
 def test_bad_input_is_rejected_with_a_named_problem():
     nav, (t, dtheta, dv) = _static(LAT, (0.0, 0.0, 30.0), duration_s=10.0)
-    with pytest.raises(ValueError, match="dtheta must have shape"):
-        coarse.analytic(t, dtheta[:, :2], dv, LAT)
-    with pytest.raises(ValueError, match="dv contains NaN"):
-        coarse.double_vector(t, dtheta, np.where(np.arange(len(t))[:, None] == 5, np.nan, dv), LAT)
-    with pytest.raises(ValueError, match="strictly increasing"):
-        coarse.inertial_frame(t[::-1], dtheta, dv, LAT)
-    with pytest.raises(ValueError, match="too close to the pole"):
-        coarse.double_vector(t, dtheta, dv, np.radians(89.5))
-    with pytest.raises(ValueError, match=r"inside \(-90, 90\)"):
-        coarse.analytic(t, dtheta, dv, np.radians(90.0))
+    imu = ImuRecord(t, dtheta, dv)
+    # The record validates itself; the aligners take nothing else.
     for method in METHODS:
-        with pytest.raises(ValueError, match="record is not static: mean specific force"):
-            method(t, dtheta, 1.2 * dv, LAT)
+        with pytest.raises(TypeError, match="ImuRecord"):
+            method((t, dtheta, dv), LAT)
+    with pytest.raises(InputError, match="too close to the pole"):
+        coarse.double_vector(imu, np.radians(89.5))
+    with pytest.raises(InputError, match=r"inside \(-90, 90\)"):
+        coarse.analytic(imu, np.radians(90.0))
+    with pytest.raises(InputError, match="lon and h must be finite"):
+        coarse.inertial_frame(imu, LAT, np.nan)
+    for method in METHODS:
+        with pytest.raises(InputError, match="record is not static: mean specific force"):
+            method(ImuRecord(t, dtheta, 1.2 * dv), LAT)
     spin = dtheta + np.array([0.0, 0.0, np.radians(1.0)]) * 0.01  # 1 deg/s about z
-    with pytest.raises(ValueError, match="record is not static: mean angular rate"):
-        coarse.analytic(t, spin, dv, LAT)
+    with pytest.raises(InputError, match="record is not static: mean angular rate"):
+        coarse.analytic(ImuRecord(t, spin, dv), LAT)

@@ -5,8 +5,10 @@ import pytest
 
 from sinsalign.static import coarse, pi as pi_align
 from sinsalign import earth, sensors
+from sinsalign.errors import InputError
+from sinsalign.io import ImuRecord
 from sinsalign.profiles import static_base
-from sinsalign.units import ARCMIN, ARCSEC, DPH
+from sinsalign.units import ARCMIN, ARCSEC, DPH, UG
 from sinsalign.rotations import apply_misalignment, misalignment
 from sinsalign.strapdown import increments_from_trajectory
 
@@ -15,7 +17,7 @@ ATTITUDE = np.radians([2.0, -3.0, 60.0])
 G = float(np.linalg.norm(earth.gravity_n(LAT, LON, H)))
 W = earth.OMEGA_IE
 EPS_B = np.array([0.01, -0.008, 0.012]) * DPH
-NABLA_B = np.array([50.0, -40.0, 30.0]) * sensors.UG
+NABLA_B = np.array([50.0, -40.0, 30.0]) * UG
 NAV_GRADE = sensors.GRADES["navigation"]
 
 
@@ -34,7 +36,7 @@ def _floor(C_bn, eps_n_or_b, nabla, in_b=True):
 
 def test_fixed_site_mechanisation_holds_still_on_error_free_data(static_300s):
     nav, (t, dtheta, dv) = static_300s
-    tau, V_n, C_bn = pi_align.static_velocity(t, dtheta, dv, nav.C_bn[0], LAT, LON, H)
+    tau, V_n, C_bn = pi_align.static_velocity(ImuRecord(t, dtheta, dv), LAT, LON, H, nav.C_bn[0])
     assert tau[-1] == pytest.approx(300.0)
     assert np.max(np.abs(V_n)) < 1e-8                                   # m/s after 300 s
     assert np.max(np.abs(misalignment(nav.C_bn[-1], C_bn))) < 1e-3 * ARCSEC
@@ -50,7 +52,7 @@ def test_velocity_polynomial_has_the_derived_coefficients_and_signs(static_300s)
     dtheta, dv = sensors.corrupt(t, dtheta, dv, sensors.ImuErrors.biases_only(EPS_B, NABLA_B),
                                  NAV_GRADE, None, noise=False)
     phi0 = np.array([0.5, -0.5, 5.0]) * ARCMIN
-    res = pi_align.align(t, dtheta, dv, apply_misalignment(C, phi0), LAT, LON, H)
+    res = pi_align.align(ImuRecord(t, dtheta, dv), LAT, LON, H, apply_misalignment(C, phi0))
     e, n = C @ EPS_B, C @ NABLA_B
     s, c = np.sin(LAT), np.cos(LAT)
     A = np.array([[0.0, W * s, -W * c], [-W * s, 0.0, 0.0], [W * c, 0.0, 0.0]])
@@ -67,7 +69,8 @@ def test_velocity_polynomial_has_the_derived_coefficients_and_signs(static_300s)
 def test_pi_recovers_an_injected_misalignment_on_error_free_data(static_300s):
     nav, (t, dtheta, dv) = static_300s
     phi0 = np.array([0.5, -0.5, 5.0]) * ARCMIN
-    res = pi_align.align(t, dtheta, dv, apply_misalignment(nav.C_bn[0], phi0), LAT, LON, H)
+    res = pi_align.align(ImuRecord(t, dtheta, dv), LAT, LON, H,
+                         apply_misalignment(nav.C_bn[0], phi0))
     # Second order in the small-angle model: |phi_h| |phi_U| / 2 = 0.02 arcsec.
     tol = 0.05 * ARCSEC
     np.testing.assert_allclose(res.phi0, phi0, atol=tol)
@@ -85,10 +88,11 @@ def test_pi_settles_at_the_static_physical_limit_with_navigation_grade_errors(st
         d, v = sensors.corrupt(t, dtheta, dv, errors, NAV_GRADE, None, noise=False)
         eps_b, nabla_b = errors.effective_bias(C.T @ earth.omega_ie_n(LAT),
                                                -C.T @ earth.gravity_n(LAT, LON, H))
-        start = coarse.double_vector(t, d, v, LAT, LON, H).C_bn0
+        imu = ImuRecord(t, d, v)
+        start = coarse.double_vector(imu, LAT, LON, H).C_bn0
         # Deliberately spoil the start so PI has something to do.
         start = apply_misalignment(start, np.array([1.0, -1.0, 10.0]) * ARCMIN)
-        res = pi_align.align(t, d, v, start, LAT, LON, H)
+        res = pi_align.align(imu, LAT, LON, H, start)
         expected = _floor(C, eps_b, nabla_b)
         # Heading is identified mid-record and carried to the ends with eps_U taken as 0:
         # that leaves |eps_U| T/2 (<= 1.5 arcsec here); level to second order.
@@ -115,8 +119,9 @@ def test_pi_heading_noise_stays_near_the_angle_random_walk_limit(static_300s):
         d, v = sensors.corrupt(t, dtheta, dv, errors, NAV_GRADE, np.random.default_rng(seed))
         eps_b, nabla_b = errors.effective_bias(C.T @ earth.omega_ie_n(LAT),
                                                -C.T @ earth.gravity_n(LAT, LON, H))
-        start = coarse.double_vector(t, d, v, LAT, LON, H).C_bn0
-        res = pi_align.align(t, d, v, start, LAT, LON, H)
+        imu = ImuRecord(t, d, v)
+        start = coarse.double_vector(imu, LAT, LON, H).C_bn0
+        res = pi_align.align(imu, LAT, LON, H, start)
         errs.append(misalignment(C, res.C_bn0) - _floor(C, eps_b, nabla_b))
     rms = np.sqrt(np.mean(np.square(errs), axis=0))
     arw_limit = NAV_GRADE.arw_rad_rts / (W * np.cos(LAT) * np.sqrt(300.0))
@@ -142,11 +147,14 @@ def test_recursive_least_squares_equals_batch_least_squares():
 
 def test_pi_bad_input_is_rejected(static_300s):
     nav, (t, dtheta, dv) = static_300s
+    imu = ImuRecord(t, dtheta, dv)
+    with pytest.raises(TypeError, match="ImuRecord"):
+        pi_align.align((t, dtheta, dv), LAT, LON, H, nav.C_bn[0])
     with pytest.raises(ValueError, match="not a rotation"):
-        pi_align.align(t, dtheta, dv, 1.1 * nav.C_bn[0], LAT)
+        pi_align.align(imu, LAT, LON, H, 1.1 * nav.C_bn[0])
     with pytest.raises(ValueError, match=r"C_bn0 must be a finite \(3, 3\)"):
-        pi_align.align(t, dtheta, dv, np.eye(2), LAT)
-    with pytest.raises(ValueError, match="too short"):
-        pi_align.align(t[:50], dtheta[:50], dv[:50], nav.C_bn[0], LAT)
-    with pytest.raises(ValueError, match="too close to the pole"):
-        pi_align.align(t, dtheta, dv, nav.C_bn[0], np.radians(-89.9))
+        pi_align.align(imu, LAT, LON, H, np.eye(2))
+    with pytest.raises(InputError, match="too short"):
+        pi_align.align(ImuRecord(t[:50], dtheta[:50], dv[:50]), LAT, LON, H, nav.C_bn[0])
+    with pytest.raises(InputError, match="too close to the pole"):
+        pi_align.align(imu, np.radians(-89.9), LON, H, nav.C_bn[0])

@@ -13,9 +13,11 @@ import pytest
 
 from sinsalign.static import coarse, pi as pi_align
 from sinsalign import sensors
-from sinsalign.static.kf import AlignmentPriors, fine_align, physical_limit
+from sinsalign.io import ImuRecord
+from sinsalign.static.kf import fine_align, physical_limit
+from sinsalign.static.priors import AlignmentPriors
 from sinsalign.profiles import static_base
-from sinsalign.units import ARCMIN, ARCSEC, DPH
+from sinsalign.units import ARCMIN, ARCSEC, DPH, UG
 from sinsalign.rotations import misalignment
 from sinsalign.strapdown import increments_from_trajectory
 
@@ -35,17 +37,18 @@ def record():
 def _monte_carlo(record, sign):
     C, (t, dth, dv) = record
     eps = sign * np.array([0.01, -0.01, 0.01]) * DPH
-    nabla = sign * np.array([50.0, -50.0, 30.0]) * sensors.UG
+    nabla = sign * np.array([50.0, -50.0, 30.0]) * UG
     priors = AlignmentPriors.from_grade(GRADE)
     kf, pi, sigma = [], [], []
     for seed in range(SEEDS):
         d, v = sensors.corrupt(t, dth, dv, sensors.ImuErrors.biases_only(eps, nabla), GRADE,
                                np.random.default_rng(seed))
-        start = coarse.inertial_frame(t, d, v, LAT, LON, H)
+        imu = ImuRecord(t, d, v)
+        start = coarse.inertial_frame(imu, LAT, LON, H)
         res = fine_align(t, d, v, LAT, LON, H, start.C_bn0, priors)
         kf.append(misalignment(C, res.C_bn))
         sigma.append(res.sigma_phi_arcmin * ARCMIN)
-        pi.append(misalignment(C, pi_align.align(t, d, v, start.C_bn0, LAT, LON, H).C_bn))
+        pi.append(misalignment(C, pi_align.align(imu, LAT, LON, H, start.C_bn0).C_bn))
     return physical_limit(LAT, C, eps, nabla), np.array(kf), np.array(pi), np.array(sigma)
 
 
