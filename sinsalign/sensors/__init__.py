@@ -1,6 +1,14 @@
-"""IMU sensor error models and grade presets."""
+"""IMU sensor models: grades (the one table of sensor classes) and instrument errors.
 
-from sinsalign.sensors.imu_model import GRADES, ImuErrors, ImuGrade, corrupt, get_grade
-from sinsalign.units import UG
+Public names
+------------
+ImuGrade, GRADES, get_grade
+    Sensor classes (:mod:`sinsalign.sensors.grades`).
+ImuErrors, corrupt
+    One instrument's errors and their application (:mod:`sinsalign.sensors.instrument`).
+"""
 
-__all__ = ["GRADES", "ImuErrors", "ImuGrade", "UG", "corrupt", "get_grade"]
+from sinsalign.sensors.grades import GRADES, ImuGrade, get_grade
+from sinsalign.sensors.instrument import ImuErrors, corrupt
+
+__all__ = ["GRADES", "ImuErrors", "ImuGrade", "corrupt", "get_grade"]

@@ -2,12 +2,19 @@
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from sinsalign import sensors
+from sinsalign.errors import InputError
 from sinsalign.units import DPH
 
 DT = 0.01
 N = 200_000
+
+
+def _variance_band(dof):
+    """95 % band of a sample variance / true variance with ``dof`` degrees of freedom."""
+    return chi2.ppf(0.025, dof) / dof, chi2.ppf(0.975, dof) / dof
 
 
 def _zero_input(n=N, dt=DT):
@@ -28,9 +35,11 @@ def test_angle_and_velocity_random_walk_have_stated_density():
     g = _only(sensors.GRADES["tactical"], arw_deg_rth=0.1, vrw_ug_rthz=100.0)
     t, dth, dv = _zero_input()
     dth, dv = sensors.corrupt(t, dth, dv, sensors.ImuErrors(), g, np.random.default_rng(1))
-    # Per-increment std = density * sqrt(dt); 200k samples -> 0.2 % sampling error.
-    assert np.std(dth, axis=0) == pytest.approx(np.full(3, g.arw_rad_rts * np.sqrt(DT)), rel=0.01)
-    assert np.std(dv, axis=0) == pytest.approx(np.full(3, g.vrw_mps_rts * np.sqrt(DT)), rel=0.01)
+    # Per-increment variance = density^2 dt, inside the chi-square band of 3 axes x 200k samples.
+    lo, hi = _variance_band(3 * N)
+    for x, density in ((dth, g.arw_rad_rts), (dv, g.vrw_mps_rts)):
+        ratio = np.mean(x**2) / (density**2 * DT)
+        assert lo < ratio < hi
     # 0.1 deg/sqrt(h) is 0.1/60 deg/sqrt(s).
     assert g.arw_rad_rts == pytest.approx(np.radians(0.1 / 60.0))
 
@@ -53,8 +62,13 @@ def test_gauss_markov_bias_instability_sigma_and_correlation_time():
     t, dth, dv = _zero_input(400_000, 0.01)  # 4000 s = 800 correlation times
     dth, _ = sensors.corrupt(t, dth, dv, sensors.ImuErrors(), g, np.random.default_rng(2))
     b = dth / 0.01
-    # 800 independent stretches -> sigma to ~3.5 %, correlation to ~5 %.
-    assert np.std(b, axis=0) == pytest.approx(np.full(3, 10.0 * DPH), rel=0.08)
+    # A first-order Markov sequence of n samples, coefficient a, has the sample variance of
+    # n (1 - a^2) / (1 + a^2) independent ones (800 per axis here): the chi-square band of
+    # the three axes' 2400.
+    a = np.exp(-0.01 / 5.0)
+    lo, hi = _variance_band(3 * len(b) * (1 - a**2) / (1 + a**2))
+    ratio = np.mean(b**2) / (10.0 * DPH) ** 2
+    assert lo < ratio < hi
     lag = int(5.0 / 0.01)
     rho = np.mean([np.corrcoef(b[:-lag, i], b[lag:, i])[0, 1] for i in range(3)])
     assert rho == pytest.approx(np.exp(-1.0), abs=0.07)
@@ -90,5 +104,6 @@ def test_grade_presets_match_the_issue():
 def test_bad_grade_values_are_rejected_by_name():
     with pytest.raises(ValueError, match="arw_deg_rth"):
         sensors.GRADES["navigation"].scaled(arw_deg_rth=-1.0)
-    with pytest.raises(ValueError, match="unknown IMU grade 'consumer'"):
+    with pytest.raises(InputError, match="unknown IMU grade 'consumer'; use one of "
+                                         "navigation, tactical, mems"):
         sensors.get_grade("consumer")

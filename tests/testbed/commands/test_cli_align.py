@@ -9,7 +9,7 @@ import pytest
 from sinsalign import sensors
 from sinsalign.io import ImuRecord, write_table
 from sinsalign.profiles import static_base
-from sinsalign.units import DPH
+from sinsalign.units import DPH, UG
 from sinsalign.strapdown import increments_from_trajectory
 from testbed.cli import main
 
@@ -23,7 +23,7 @@ def imu_frame():
                         120.0, 100.0)
     t, dth, dv = increments_from_trajectory(truth)
     errors = sensors.ImuErrors.biases_only(np.array([0.01, -0.01, 0.01]) * DPH,
-                                           np.array([50.0, -50.0, 30.0]) * sensors.UG)
+                                           np.array([50.0, -50.0, 30.0]) * UG)
     dth, dv = sensors.corrupt(t, dth, dv, errors, sensors.GRADES["navigation"],
                               np.random.default_rng(5))
     return ImuRecord(t, dth, dv).to_frame()
