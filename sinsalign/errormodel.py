@@ -1,4 +1,4 @@
-"""The SINS error model (ENU, DESIGN.md's phi convention), shared by every filter.
+"""The SINS error model (ENU; phi as in docs/conventions.md), shared by every filter.
 
 Navigation error state ``x_nav = [phi_E, phi_N, phi_U, dv_E, dv_N, dv_U, dL, dlambda, dh]``
 (rad, m/s, rad, rad, m), with the computed attitude ``(I - [phi x]) C_bn``.

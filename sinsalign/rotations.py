@@ -1,9 +1,28 @@
-"""Attitude conventions of ../shared/DESIGN.md, built on scipy's Rotation.
+"""Attitude conventions (conventions: docs/conventions.md), built on scipy's Rotation.
 
-b-frame: Right-Forward-Up; n-frame: East-North-Up.
-``C_bn = Rz(yaw) @ Rx(pitch) @ Ry(roll)`` (intrinsic z-x-y); yaw positive
-counter-clockwise from North. Misalignment ``phi`` is the rotation vector of
-``C_bn @ C_bn_est.T``, i.e. ``C_bn_est = exp(-[phi x]) @ C_bn``.
+The one home of the Euler convention and of the misalignment ``phi``.
+
+Public names
+------------
+euler_to_dcm, dcm_to_euler
+    ``C_bn`` from pitch, roll, yaw and back.
+misalignment, apply_misalignment
+    ``phi`` of an estimated attitude, and the attitude a given ``phi`` makes.
+rotvec_to_dcm, dcm_to_rotvec, skew, orthonormalize
+    Rotation-vector exponential and logarithm, ``[v x]``, the nearest rotation.
+
+Notes
+-----
+b-frame: Right-Forward-Up; n-frame: East-North-Up; ``C_bn`` maps b to n.
+``C_bn = Rz(yaw) @ Rx(pitch) @ Ry(roll)`` (intrinsic z-x-y), so with ``T = C_bn``::
+
+    pitch = asin(T32),   roll = atan2(-T31, T33),   yaw = atan2(-T12, T22)
+
+Pitch is positive nose up, roll positive right wing down, yaw positive
+counter-clockwise from North (towards West). The misalignment ``phi`` [E, N, U]
+is the rotation vector of ``C_bn @ C_bn_est.T``, i.e.
+``C_bn_est = exp(-[phi x]) @ C_bn`` (to first order ``(I - [phi x]) C_bn``): an
+estimated yaw larger than the truth by ``d`` gives ``phi_U = -d``.
 All angles in radians; functions broadcast over leading axes.
 """
 
@@ -11,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+
 
 def skew(v):
     """Cross-product matrix [v x], shape (..., 3, 3)."""
@@ -35,9 +55,10 @@ def euler_to_dcm(pitch, roll, yaw):
 
 
 def dcm_to_euler(C_bn):
-    """Pitch, roll, yaw [rad] of C_bn with DESIGN.md's formulas.
+    """Pitch, roll, yaw [rad] of C_bn.
 
-    pitch = asin(T32), roll = atan2(-T31, T33), yaw = atan2(-T12, T22).
+    pitch = asin(T32) in [-pi/2, pi/2], roll = atan2(-T31, T33) and
+    yaw = atan2(-T12, T22) in (-pi, pi].
     """
     C = np.asarray(C_bn, dtype=float)
     pitch = np.arcsin(np.clip(C[..., 2, 1], -1.0, 1.0))

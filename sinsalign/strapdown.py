@@ -71,7 +71,7 @@ class NavSolution:
                            self.v_n[k], self.C_bn[k])
 
     def to_frame(self):
-        """The DESIGN.md trajectory table."""
+        """The trajectory table (conventions: docs/conventions.md)."""
         pitch, roll, yaw = dcm_to_euler(self.C_bn)
         data = dict(zip(NAV_COLUMNS, (
             self.t, np.degrees(self.lat), np.degrees(self.lon), self.h,
