@@ -1,5 +1,18 @@
 """WGS-84 Earth model: radii, Earth rate, ECEF <-> geodetic, gravity.
 
+Public names
+------------
+A, F, B, E2, OMEGA_IE, GM, J2, GAMMA_E, SOMIGLIANA_K, GRAVITY_MODELS
+    WGS-84 and gravity constants.
+radii, omega_ie_n, omega_en_n
+    Radii of curvature, Earth and transport rates in the n-frame.
+geodetic_to_ecef, ecef_to_geodetic, C_ne
+    Position conversions and the n-to-ECEF rotation.
+gravity_n, gravity_somigliana, gravitation_ecef, gravitation_j2_ecef, centrifugal_ecef
+    Gravity and its parts.
+
+Notes
+-----
 Two gravity models are offered:
 
 * ``"j2"`` -- point mass plus J2 gravitation (the model JSBSim's truth uses,

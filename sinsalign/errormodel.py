@@ -1,5 +1,16 @@
 """The SINS error model (ENU; phi as in docs/conventions.md), shared by every filter.
 
+Public names
+------------
+nav_error_F, NAV_STATE_NAMES, PHI, DV, DPOS
+    Dynamics of the 9 navigation error states, their names and index slices.
+sensor_coupling
+    How b-frame sensor errors drive [phi, dv].
+static_F, STATIC_STATE_NAMES
+    The 12-state static-base model [dv, phi, eps_b, nabla_b] and its state names.
+
+Notes
+-----
 Navigation error state ``x_nav = [phi_E, phi_N, phi_U, dv_E, dv_N, dv_U, dL, dlambda, dh]``
 (rad, m/s, rad, rad, m), with the computed attitude ``(I - [phi x]) C_bn``.
 With gyro error ``eps_b`` and accelerometer error ``nabla_b`` (b-frame)::

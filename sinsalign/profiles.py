@@ -1,5 +1,12 @@
 """Kinematic truth profiles for static-base studies: fixed or swaying attitude.
 
+Public names
+------------
+static_base, swaying_base
+    A base fixed to the Earth, still or swaying (optionally with a heading change).
+
+Notes
+-----
 A profile is a :class:`~sinsalign.strapdown.NavSolution` sampled at the IMU
 rate; :func:`~sinsalign.strapdown.increments_from_trajectory` turns it into
 error-free increments.

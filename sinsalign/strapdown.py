@@ -1,5 +1,18 @@
 """Strapdown mechanisation from increments, and its exact inverse.
 
+Public names
+------------
+strapdown
+    Mechanise increments from an initial state.
+increments_from_trajectory
+    Error-free increments that mechanise back into a trajectory.
+NavSolution, NAV_COLUMNS
+    A navigation solution and its table's columns.
+body_frame_integrals, coning_rotvec, sculling_dv, Rz, inertial_to_nav, nav_to_inertial
+    The building blocks, shared with the coarse and PI aligners.
+
+Notes
+-----
 The mechanisation is carried out in an inertial frame (the ECEF frame frozen
 at the start time ``t0``), where the equations have no Coriolis or transport
 terms and every step can be vectorised:

@@ -18,7 +18,10 @@ import numpy as np
 
 from sinsalign.errors import InputError
 from sinsalign.sensors.instrument import ImuErrors
-from sinsalign.units import ARCSEC, DPH, UG
+from sinsalign.units import ARCSEC, DEG, DPH, UG
+
+#: sqrt(1 h / 1 s): a density per sqrt(h) is this many times the same density per sqrt(s).
+_SQRT_H_IN_SQRT_S = 60.0
 
 
 @dataclass(frozen=True)
@@ -73,12 +76,22 @@ class ImuGrade:
     @property
     def arw_rad_rts(self):
         """Angle random walk [rad/sqrt(s)] (white rate noise PSD sqrt)."""
-        return np.radians(self.arw_deg_rth) / 60.0
+        return self.arw_deg_rth * DEG / _SQRT_H_IN_SQRT_S
 
     @property
     def vrw_mps_rts(self):
         """Velocity random walk [(m/s)/sqrt(s)] (white specific-force noise PSD sqrt)."""
         return self.vrw_ug_rthz * UG
+
+    @property
+    def rrw_rad_s_rts(self):
+        """Rate random walk [rad/s/sqrt(s)]."""
+        return self.rrw_dph_rth * DPH / _SQRT_H_IN_SQRT_S
+
+    @property
+    def accel_rw_mps2_rts(self):
+        """Acceleration random walk [m/s^2/sqrt(s)]."""
+        return self.accel_rw_ug_rts * UG
 
     @property
     def gyro_instability_rad_s(self):

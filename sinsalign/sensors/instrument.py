@@ -29,8 +29,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.signal import lfilter
 
-from sinsalign.units import DPH, UG
-
 
 def _zero3():
     return np.zeros(3)
@@ -154,8 +152,8 @@ def corrupt(t, dtheta, dv, errors, grade, rng, noise=True, t0=None):
         gm = _gauss_markov(rng, n, dt, grade.gyro_instability_rad_s, grade.gyro_bias_corr_s)
         am = _gauss_markov(rng, n, dt, grade.accel_instability_mps2, grade.accel_bias_corr_s)
         # Random walks of the bias: cumulative white noise of PSD K^2.
-        grw = np.cumsum(rng.normal(0.0, 1.0, (n, 3)) * sqdt, axis=0) * (grade.rrw_dph_rth * DPH / 60.0)
-        arw_a = np.cumsum(rng.normal(0.0, 1.0, (n, 3)) * sqdt, axis=0) * (grade.accel_rw_ug_rts * UG)
+        grw = np.cumsum(rng.normal(0.0, 1.0, (n, 3)) * sqdt, axis=0) * grade.rrw_rad_s_rts
+        arw_a = np.cumsum(rng.normal(0.0, 1.0, (n, 3)) * sqdt, axis=0) * grade.accel_rw_mps2_rts
         g_out += (gm + grw) * dt[:, None] + rng.normal(0.0, 1.0, (n, 3)) * sqdt * grade.arw_rad_rts
         a_out += (am + arw_a) * dt[:, None] + rng.normal(0.0, 1.0, (n, 3)) * sqdt * grade.vrw_mps_rts
     if not noise:

@@ -67,6 +67,7 @@ from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
 from sinsalign.rotations import dcm_to_euler, orthonormalize
 from sinsalign.strapdown import Rz, body_frame_integrals
+from sinsalign.units import DPH
 
 #: Above this latitude [deg] the horizontal Earth rate Omega cos L is too small to find north.
 MAX_LAT_DEG = 89.0
@@ -187,8 +188,8 @@ def _check_static(rec):
                          f"expected g = {g:.4g} m/s^2")
     w = np.linalg.norm(rec.omega_ib_b)
     if w > MAX_MEAN_RATE:
-        raise InputError(f"record is not static: mean angular rate {np.degrees(w) * 3600:.4g} deg/h, "
-                         f"expected about the Earth rate {np.degrees(earth.OMEGA_IE) * 3600:.4g} deg/h")
+        raise InputError(f"record is not static: mean angular rate {w / DPH:.4g} deg/h, "
+                         f"expected about the Earth rate {earth.OMEGA_IE / DPH:.4g} deg/h")
 
 
 def _result(rec, C_bn):
