@@ -9,7 +9,7 @@ from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
 from sinsalign.profiles import static_base, swaying_base
 from sinsalign.units import ARCMIN, ARCSEC, DPH, UG
-from sinsalign.rotations import misalignment, orthonormalize
+from sinsalign.rotations import euler_to_dcm, misalignment, orthonormalize
 from sinsalign.strapdown import increments_from_trajectory
 
 LAT, LON, H = np.radians(34.0), np.radians(108.0), 400.0
@@ -112,12 +112,22 @@ def test_inertial_frame_bias_error_is_the_static_limit_within_the_gyro_drift():
         np.testing.assert_allclose(misalignment(C_true, C_est), expected, atol=drift)
 
 
-def test_swaying_base_inertial_frame_keeps_its_static_accuracy_analytic_does_not():
-    # 1 deg sway per axis, periods 7/5/11 s, 300 s, navigation-grade errors and noise.
+def test_swaying_base_inertial_frame_keeps_the_static_limit_analytic_does_not():
+    """1 deg sway per axis (periods 7/5/11 s), 300 s, every constant error of a navigation-
+    grade draw: i0 sits on the static limit of the effective biases (scale factor and
+    non-orthogonality acting on the Earth rate and gravity) on the swaying base as on the
+    still one, to within the gyro drift |eps| T; the analytic method's mean rate holds the
+    sway's unfinished cycles (~A / T = 6e-5 rad/s, the size of Omega_ie), so its heading is
+    lost."""
     grade = sensors.GRADES["navigation"]
     errors = grade.draw(np.random.default_rng(7))
     attitude = np.radians([2.0, -3.0, 60.0])
-    errs = {}
+    C = euler_to_dcm(*attitude)
+    g = np.linalg.norm(earth.gravity_n(LAT, LON, H))
+    eps_b, nabla_b = errors.effective_bias(C.T @ earth.omega_ie_n(LAT),
+                                           -C.T @ earth.gravity_n(LAT, LON, H))
+    floor, _, _ = _predicted_floor(C, eps_b, nabla_b, LAT, g)
+    drift = np.linalg.norm(eps_b) * 300.0
     for name, nav in (
         ("static", static_base(LAT, LON, H, attitude, 300.0)),
         ("sway", swaying_base(LAT, LON, H, attitude, 300.0,
@@ -125,15 +135,17 @@ def test_swaying_base_inertial_frame_keeps_its_static_accuracy_analytic_does_not
                               sway_period_s=(7.0, 5.0, 11.0), sway_phase=(0.3, 1.0, 2.0))),
     ):
         t, dtheta, dv = increments_from_trajectory(nav)
-        dtheta, dv = sensors.corrupt(t, dtheta, dv, errors, grade, np.random.default_rng(8))
-        for method in (coarse.analytic, coarse.inertial_frame):
-            res = method(ImuRecord(t, dtheta, dv), LAT, LON, H)
-            errs[name, method.__name__] = np.linalg.norm(misalignment(nav.C_bn[-1], res.C_bn))
-    # Measured (norm of phi): i0 static 2.57', sway 2.55'; analytic static 1.71', sway 4181'
-    # (the record's mean rate then holds the sway's unfinished cycles, ~Omega_ie in size).
-    assert errs["static", "inertial_frame"] < 5 * ARCMIN
-    assert errs["sway", "inertial_frame"] < 2 * errs["static", "inertial_frame"]
-    assert errs["sway", "analytic"] > 100 * errs["static", "analytic"]
+        dtheta, dv = sensors.corrupt(t, dtheta, dv, errors, grade, None, noise=False)
+        imu = ImuRecord(t, dtheta, dv)
+        res = coarse.inertial_frame(imu, LAT, LON, H)
+        np.testing.assert_allclose(misalignment(nav.C_bn[0], res.C_bn0), floor, atol=drift,
+                                   err_msg=name)
+        analytic = coarse.analytic(imu, LAT, LON, H)
+        heading_error = abs(misalignment(nav.C_bn[-1], analytic.C_bn)[2] - floor[2])
+        if name == "static":
+            assert heading_error < SECOND_ORDER_TOL + drift
+        else:
+            assert heading_error > 100 * abs(floor[2])
 
 
 def test_bad_input_is_rejected_with_a_named_problem():
