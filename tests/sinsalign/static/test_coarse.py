@@ -8,7 +8,7 @@ from sinsalign import earth, sensors
 from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
 from sinsalign.profiles import static_base, swaying_base
-from sinsalign.units import ARCMIN, ARCSEC, DPH, UG
+from sinsalign.units import ARCSEC, DPH, UG
 from sinsalign.rotations import euler_to_dcm, misalignment, orthonormalize
 from sinsalign.strapdown import increments_from_trajectory
 
