@@ -12,15 +12,14 @@ rudder + -> nose left (positive sideslip); steer + -> turn right.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 from aircraft_scenarios.schedules import BankSchedule, HeadingSchedule, SpeedSchedule, wrap_pi
 from aircraft_scenarios.spec import ScenarioSpec
+from sinsalign.units import G0
 
-__all__ = ["PilotInput", "Controls", "Trim", "PID", "ParkedPilot", "TaxiPilot", "AirPilot",
-           "make_pilot", "G0"]
-
-G0 = 9.80665
+__all__ = ["PilotInput", "Surfaces", "Controls", "Trim", "PID", "ParkedPilot", "TaxiPilot",
+           "AirPilot", "make_pilot"]
 
 
 def _clamp(x: float, lo: float, hi: float) -> float:
@@ -52,13 +51,21 @@ class PilotInput:
 
 
 @dataclass
-class Controls:
-    """Normalised JSBSim commands (``fcs/*-cmd-norm``)."""
+class Surfaces:
+    """Aileron, elevator, rudder and throttle positions, normalised as JSBSim's
+    ``fcs/*-cmd-norm`` (what the trim sets and every pilot commands)."""
 
     aileron: float = 0.0
     elevator: float = 0.0
     rudder: float = 0.0
     throttle: float = 0.0
+
+
+@dataclass
+class Controls(Surfaces):
+    """Normalised JSBSim commands (``fcs/*-cmd-norm``): the surfaces plus steering, brakes and
+    speed brake."""
+
     steer: float = 0.0
     brake_left: float = 0.0
     brake_right: float = 0.0
@@ -66,13 +73,9 @@ class Controls:
 
 
 @dataclass
-class Trim:
-    """Trimmed control positions and attitude (from JSBSim after its trim)."""
+class Trim(Surfaces):
+    """Trimmed control positions and pitch attitude ``theta`` [rad] (from JSBSim's trim)."""
 
-    aileron: float = 0.0
-    elevator: float = 0.0
-    rudder: float = 0.0
-    throttle: float = 0.0
     theta: float = 0.0
 
 
@@ -180,8 +183,7 @@ class AirPilot:
         self.k_bank_theta = 0.05
         self.v_pid = PID(kp=0.05, ki=0.01, i_limit=0.4)
         self.thr_ff = 0.35   # throttle per m/s^2 of commanded acceleration
-        self.c = Controls(aileron=trim.aileron, elevator=trim.elevator, rudder=trim.rudder,
-                          throttle=trim.throttle)
+        self.c = Controls(**{f.name: getattr(trim, f.name) for f in fields(Surfaces)})
 
     def update(self, s: PilotInput) -> Controls:
         """One control step at ``s.t``."""

@@ -29,7 +29,7 @@ from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution
 from sinsalign.transfer.filter import FlexureModel, TransferPriors, TransferTruth, transfer_align
 
-from aircraft_scenarios.spec import Vibration as SpecVibration
+from aircraft_scenarios.sensors import Vibration as SpecVibration
 from testbed.manifest import write_manifest
 
 #: How flexure enters the filter: ignored, as correlated measurement noise, or as states.

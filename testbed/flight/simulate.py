@@ -43,9 +43,10 @@ import pandas as pd
 
 import jsbsim
 
-from aircraft_scenarios.controllers import G0, PilotInput, Trim, make_pilot
+from aircraft_scenarios.controllers import PilotInput, Trim, make_pilot
 from aircraft_scenarios.schedules import BankSchedule, HeadingSchedule, SpeedSchedule
 from aircraft_scenarios.spec import ScenarioSpec
+from sinsalign.units import G0
 from testbed.flight.frames import FT_TO_M, C_bn_from_jsbsim_euler, euler_from_C_bn
 from testbed.flight.session import FlightError, NodeCache, build_fdm, quiet_jsbsim
 

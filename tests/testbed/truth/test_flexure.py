@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from aircraft_scenarios.spec import Flexure, Vibration, VibrationMode
+from aircraft_scenarios.sensors import Flexure, Vibration, VibrationMode
 from sinsalign.vibration import BAND_HZ
 from testbed.truth import flexure as fx
 from sinsalign.units import ARCMIN, ARCSEC
@@ -172,7 +172,7 @@ def test_flexure_motion_displacement_is_the_span_factor_of_the_bending():
 
 
 def test_airframe_vibration_amplitudes_and_subsampling():
-    from aircraft_scenarios.spec import EngineVibration
+    from aircraft_scenarios.sensors import EngineVibration
     ev = EngineVibration(modes=(VibrationMode(freq_hz=12.5, accel_amplitude_mps2=0.1,
                                               angular_amplitude_arcsec=2.0),))
     t = np.arange(8001) / 400.0                     # 20 s, 250 cycles of 12.5 Hz

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from aircraft_scenarios.spec import EngineVibration, Flexure, Vibration, VibrationMode
+from aircraft_scenarios.sensors import EngineVibration, Flexure, Vibration, VibrationMode
 from sinsalign import earth
 from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
