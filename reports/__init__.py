@@ -1,7 +1,7 @@
 """Study reports from stored campaign results: one HTML file and one PDF, same content.
 
 ``write_report(DIR)`` reads a study or campaign directory (see
-:mod:`testbed.runner`), builds the sections of each campaign with the builder
+:mod:`testbed.campaigns.runner`), builds the sections of each campaign with the builder
 registered for its run kind in :data:`SECTION_BUILDERS` (falling back to a
 per-metric statistics table) and writes ``DIR/report.html`` and
 ``DIR/report.pdf``. A ``study all`` directory gets one report of all its studies.

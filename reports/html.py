@@ -9,6 +9,7 @@ from pathlib import Path
 import jinja2
 
 from reports.document import Table
+from sinsalign.io import atomic_path
 
 TEMPLATES = Path(__file__).with_name("templates")
 DPI = 110
@@ -40,8 +41,7 @@ def render_html(report):
 
 
 def write_html(report, path):
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(render_html(report), encoding="utf-8")
-    tmp.replace(path)
-    return path
+    """Write the report's HTML to ``path`` (whole or not at all); returns the path."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(render_html(report), encoding="utf-8")
+    return Path(path)

@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt
 from matplotlib.backends.backend_pdf import PdfPages
 
 from reports.document import Table
+from sinsalign.io import atomic_path
 
 A4 = (8.27, 11.69)
 MARGIN = 0.06                  # page fraction
@@ -126,11 +127,10 @@ def _figure_page(pdf, header, item):
 
 
 def write_pdf(report, path):
-    """Write the :class:`~reports.document.Report` as a PDF; returns the path."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
+    """Write the :class:`~reports.document.Report` as a PDF (whole or not at all); returns
+    the path."""
     header = f"{report.title} - {report.subtitle}"
-    with PdfPages(tmp) as pdf:
+    with atomic_path(path) as tmp, PdfPages(tmp) as pdf:
         flow = _Flow(pdf, header)
         flow.need(1.0)
         flow.text(report.title, size=16, weight="bold", width=60)
@@ -151,5 +151,4 @@ def write_pdf(report, path):
                     flow.close()
                     _figure_page(pdf, header, item)
         flow.close()
-    tmp.replace(path)
-    return path
+    return Path(path)

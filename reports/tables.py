@@ -21,6 +21,13 @@ def fmt(value):
     return f"{value:.3g}"
 
 
+def rms(values):
+    """Root mean square of the finite values (NaN when none), in their unit."""
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    return float(np.sqrt(np.mean(x**2))) if len(x) else np.nan
+
+
 def stats(values):
     """n, mean, std, RMS, 5/50/95th percentiles of the finite values (NaN when none)."""
     x = np.asarray(values, dtype=float)
@@ -29,7 +36,7 @@ def stats(values):
         return dict(zip(STAT_COLUMNS, [0] + [np.nan] * 6))
     p5, p50, p95 = np.percentile(x, [5, 50, 95])
     return {"n": len(x), "mean": x.mean(), "std": x.std(ddof=1) if len(x) > 1 else np.nan,
-            "RMS": float(np.sqrt(np.mean(x**2))), "p5": p5, "p50": p50, "p95": p95}
+            "RMS": rms(x), "p5": p5, "p50": p50, "p95": p95}
 
 
 def formatted(df):

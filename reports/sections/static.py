@@ -13,13 +13,16 @@ import pandas as pd
 
 from reports import figures
 from reports.document import Figure, Section, Table
-from reports.tables import fmt, formatted, stats_table
+from reports.tables import fmt, formatted, rms, stats_table
+from sinsalign.units import ARCMIN, ARCSEC, DEG
 
 METHOD_NAMES = {"coarse": "coarse (i0)", "pi": "PI", "kf": "Kalman"}
-AXES = ("E", "N", "U")
+#: The axes of the attitude error φ (navigation frame east, north, up).
+PHI_AXES = ("E", "N", "U")
 #: Level errors are shown in arcsec, heading in arcmin (their sizes differ ~100 x).
 UNIT = {"E": "arcsec", "N": "arcsec", "U": "arcmin"}
-TO_UNIT = {"E": 60.0, "N": 60.0, "U": 1.0}
+#: Factor from arcmin (the stored unit) to the shown unit.
+TO_UNIT = {"E": ARCMIN / ARCSEC, "N": ARCMIN / ARCSEC, "U": 1.0}
 
 
 def label(row):
@@ -45,12 +48,6 @@ def _select(ok, method, grade="navigation", two_position=False, sway=False, pass
              & (ok["two_position"] == two_position) & (ok["sway"] == sway)
              & (ok["passes"] == passes)]
     return sel if len(sel) else None
-
-
-def _rms(x):
-    x = np.asarray(x, dtype=float)
-    x = x[np.isfinite(x)]
-    return float(np.sqrt(np.mean(x**2))) if len(x) else np.nan
 
 
 def _times(a, b):
@@ -114,11 +111,11 @@ def _setup_section(data, ok):
 # --- final errors -------------------------------------------------------------------
 
 def _error_columns(prefix, what):
-    return {f"{prefix}_{a}_arcmin": f"{what} φ{a} [{UNIT[a]}]" for a in AXES}
+    return {f"{prefix}_{a}_arcmin": f"{what} φ{a} [{UNIT[a]}]" for a in PHI_AXES}
 
 
 def _scale(prefix):
-    return {f"{prefix}_{a}_arcmin": TO_UNIT[a] for a in AXES}
+    return {f"{prefix}_{a}_arcmin": TO_UNIT[a] for a in PHI_AXES}
 
 
 def _errors_section(ok):
@@ -139,7 +136,7 @@ def _errors_section(ok):
                           "ylabel": "heading error φU [arcmin]" if grade == "navigation"
                           else "heading error φU [deg]",
                           "groups": {METHOD_NAMES[m]: g["phi_U_arcmin"].to_numpy()
-                                     * (1.0 if grade == "navigation" else 1 / 60)
+                                     * (1.0 if grade == "navigation" else ARCMIN / DEG)
                                      for m, g in sub.groupby("method", sort=False)}}
     if heading:
         items.append(Figure("Final heading error by method",
@@ -161,7 +158,7 @@ def _stack(data, runs, column):
 def _kf_figures(data, ref, two_pos):
     tol = json.loads(ref["conv_tol_arcmin"].iloc[0])
     panels_err, panels_dev = [], []
-    for i, a in enumerate(AXES):
+    for i, a in enumerate(PHI_AXES):
         t, Y = _stack(data, ref, f"phi_{a}_arcmin")
         _, S = _stack(data, ref, f"sigma_{a}_arcmin")
         k = TO_UNIT[a]
@@ -185,7 +182,7 @@ def _kf_figures(data, ref, two_pos):
     ]
     if two_pos is not None:
         panels = []
-        for a in AXES:
+        for a in PHI_AXES:
             curves = []
             for name, runs in (("static", ref), ("two-position", two_pos)):
                 t2, Y = _stack(data, runs, f"phi_{a}_arcmin")
@@ -205,7 +202,7 @@ def _convergence_section(data, ok):
     kf = ok[ok["method"] == "kf"]
     if not len(kf):
         return None
-    cols = {f"t_conv_{a}_s": f"t_conv φ{a} [s]" for a in AXES}
+    cols = {f"t_conv_{a}_s": f"t_conv φ{a} [s]" for a in PHI_AXES}
     table = stats_table(kf, "configuration", cols)
     converged = {(name, shown): f"{int(g[c].notna().sum())}/{len(g)}"
                  for name, g in kf.groupby("configuration", sort=False)
@@ -224,14 +221,14 @@ def _convergence_section(data, ok):
 
 def _limit_sentence(ref):
     tol = np.array(json.loads(ref["conv_tol_arcmin"].iloc[0]))
-    dev = ref[[f"dev_{a}_arcmin" for a in AXES]].to_numpy()
+    dev = ref[[f"dev_{a}_arcmin" for a in PHI_AXES]].to_numpy()
     inside = np.all(np.abs(dev) <= tol, axis=1)
     worst = np.nanmax(np.abs(dev), axis=0)
     nees = ref["nees_dev"].to_numpy()
-    return (f"{label(ref.iloc[0])}: the Kalman filter ends within {tol[0] * 60:.3g} arcsec "
+    return (f"{label(ref.iloc[0])}: the Kalman filter ends within {tol[0] * TO_UNIT['E']:.3g} arcsec "
             f"(level) and {tol[2]:.3g} arcmin (heading) of the physical limit on "
             f"{int(inside.sum())} of {len(ref)} seeds; the largest deviations are "
-            f"{max(worst[0], worst[1]) * 60:.3g} arcsec (level) and {worst[2]:.3g} arcmin "
+            f"{max(worst[0], worst[1]) * TO_UNIT['E']:.3g} arcsec (level) and {worst[2]:.3g} arcmin "
             f"(heading). Its mean normalised squared deviation from the limit is "
             f"{np.nanmean(nees):.3g} (3 for an honest filter).")
 
@@ -242,18 +239,18 @@ def _method_sentences(ok):
         kf, pi, co = (_select(ok, m, grade) for m in ("kf", "pi", "coarse"))
         if kf is None:
             continue
-        rms_kf, dev_kf = _rms(kf["phi_U_arcmin"]), _rms(kf["dev_U_arcmin"])
+        rms_kf, dev_kf = rms(kf["phi_U_arcmin"]), rms(kf["dev_U_arcmin"])
         parts = []
         for name, other in (("parameter identification", pi), ("coarse alignment", co)):
             if other is not None:
-                rms, dev = _rms(other["phi_U_arcmin"]), _rms(other["dev_U_arcmin"])
-                parts.append(f"{name}'s heading error is {_times(rms, rms_kf)} the Kalman "
-                             f"filter's ({rms:.3g} arcmin RMS) and its deviation from the limit "
+                rms_o, dev = rms(other["phi_U_arcmin"]), rms(other["dev_U_arcmin"])
+                parts.append(f"{name}'s heading error is {_times(rms_o, rms_kf)} the Kalman "
+                             f"filter's ({rms_o:.3g} arcmin RMS) and its deviation from the limit "
                              f"{_times(dev, dev_kf)} ({dev:.3g} arcmin RMS)")
         if parts:
             out.append(f"{grade} grade, {len(kf)} seeds: the Kalman filter's heading error is "
                        f"{rms_kf:.3g} arcmin RMS, of which the physical limit is "
-                       f"{_rms(kf['limit_U_arcmin']):.3g} arcmin RMS and the deviation from it "
+                       f"{rms(kf['limit_U_arcmin']):.3g} arcmin RMS and the deviation from it "
                        f"{dev_kf:.3g} arcmin RMS; " + "; ".join(parts) + ".")
     return out
 
@@ -263,7 +260,7 @@ def _variant_sentences(ok):
     base = _select(ok, "kf")
     if base is None:
         return out
-    rms0 = _rms(base["phi_U_arcmin"])
+    rms0 = rms(base["phi_U_arcmin"])
     variants = [("a two-position alignment", dict(two_position=True)),
                 ("forward-backward reprocessing (3 passes)", dict(passes=3)),
                 ("3 passes on the two-position record", dict(two_position=True, passes=3)),
@@ -271,9 +268,9 @@ def _variant_sentences(ok):
     for text, kw in variants:
         sel = _select(ok, "kf", **kw)
         if sel is not None:
-            rms = _rms(sel["phi_U_arcmin"])
-            out.append(f"With {text} the Kalman filter's RMS heading error is {rms:.3g} arcmin, "
-                       f"{_times(rms, rms0)} the single-pass static {rms0:.3g} arcmin.")
+            rms_v = rms(sel["phi_U_arcmin"])
+            out.append(f"With {text} the Kalman filter's RMS heading error is {rms_v:.3g} arcmin, "
+                       f"{_times(rms_v, rms0)} the single-pass static {rms0:.3g} arcmin.")
     conv = base["t_conv_U_s"]
     if conv.notna().any():
         out.append(f"The heading converged within its tolerance on {int(conv.notna().sum())} of "

@@ -1,0 +1,108 @@
+"""Error histories: μ error against time per configuration, with the filter's own sigma."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from reports import figures
+from reports.document import Figure, Section
+from reports.sections.transfer.common import (MU_AXES, common_time, reference_slice, stack,
+                                              value_text, varying)
+from sinsalign.units import ARCMIN, MRAD
+
+__all__ = ["envelope_figure", "history_section"]
+
+#: Preferred schemes when a figure can show only a few.
+KEY_SCHEMES = ("velocity+attitude", "velocity", "attitude", "angular-rate", "attitude-matrix",
+               "position")
+MAX_CURVES = 4
+MAX_ENVELOPE_FIGURES = 6
+#: One milliradian in arcmin (the grey line of the convergence figure).
+MRAD_ARCMIN = MRAD / ARCMIN
+
+
+def _primary(ok):
+    """The factor whose values become curves: flexure handling or scheme, if varying."""
+    vary = varying(ok)
+    for f in ("flexure_handling", "scheme"):
+        if f in vary:
+            return f
+    return vary[0] if vary else None
+
+
+def _curve_values(ok, factor):
+    values = list(pd.unique(ok[factor]))
+    if factor == "scheme":
+        values = sorted(values, key=lambda s: KEY_SCHEMES.index(s) if s in KEY_SCHEMES else 99)
+    return values[:MAX_CURVES]
+
+
+def envelope_figure(data, runs, primary, title):
+    """μ error per axis against time: seeds, their ±3σ band and the filter's ±3σ, one curve
+    per value of ``primary`` (at most :data:`MAX_CURVES`)."""
+    panels = []
+    values = _curve_values(runs, primary) if primary else [None]
+    t = common_time(data, runs)
+    for a in MU_AXES:
+        curves = []
+        for v in values:
+            sel = runs if v is None else runs[runs[primary] == v]
+            Y = stack(data, sel, f"mu_err_{a}_arcmin", t)
+            S = stack(data, sel, f"sigma_mu_{a}_arcmin", t)
+            curves.append(("all" if v is None else value_text(primary, v), Y, S))
+        panels.append({"ylabel": f"μ{a} error [arcmin]", "curves": curves})
+    return Figure(f"Mounting-misalignment error vs time: {title}",
+                  figures.envelopes(f"μ error: {title}", t, panels),
+                  "Thin lines: seeds; shaded: mean ± 3σ of the error across seeds; dashed: the "
+                  "filter's own ± 3σ (mean over seeds). The y axis is scaled to the part "
+                  "after the first 5 % of the record.")
+
+
+def _groups(ok, primary):
+    """(title, runs) per combination of the other varying factors; with too many
+    combinations, the reference slice split by one two-valued factor at most."""
+    others = [f for f in varying(ok) if f != primary]
+    sel = ok
+    if others and ok.groupby(others).ngroups > MAX_ENVELOPE_FIGURES:
+        keep = [f for f in others if ok[f].nunique() <= 2][:1]
+        sel, others = reference_slice(ok, [primary, *keep]), keep
+    if not others:
+        return [("reference conditions" if sel is not ok else "all runs", sel)]
+    out = []
+    for key, runs in sel.groupby(others, sort=False):
+        key = key if isinstance(key, tuple) else (key,)
+        out.append((", ".join(value_text(f, v) for f, v in zip(others, key)), runs))
+    return out
+
+
+def _norm_figure(data, ok, primary):
+    """RMS |μ error| and mean sigma norm vs time, every primary value, per secondary."""
+    others = [f for f in varying(ok) if f != primary]
+    second = min(others, key=lambda f: ok[f].nunique()) if others else None
+    base = reference_slice(ok, [primary, second])
+    panels = []
+    for sv, runs in (base.groupby(second, sort=False) if second else [(None, base)]):
+        curves = []
+        for v in (pd.unique(runs[primary]) if primary else [None]):
+            sel = runs if v is None else runs[runs[primary] == v]
+            t = common_time(data, sel)
+            E2 = sum(stack(data, sel, f"mu_err_{a}_arcmin", t) ** 2 for a in MU_AXES)
+            S2 = sum(stack(data, sel, f"sigma_mu_{a}_arcmin", t) ** 2 for a in MU_AXES)
+            curves.append(("all" if v is None else value_text(primary, v), t,
+                           np.sqrt(E2.mean(axis=0)), np.sqrt(S2).mean(axis=0)))
+        panels.append({"title": value_text(second, sv) if second else "all runs",
+                       "ylabel": "|μ error| [arcmin]", "curves": curves,
+                       "lines": {"1 mrad": MRAD_ARCMIN, "1 arcmin": 1.0}})
+    return Figure("Convergence of every configuration", figures.log_norms(
+        "Mounting misalignment: RMS over seeds of |μ error| (solid) and mean filter |σ| (dashed)",
+        panels), "Log scale; grey lines: 1 mrad and 1 arcmin. Other factors at their "
+                 "reference values.")
+
+
+def history_section(data, ok):
+    """Error histories: one envelope figure per group of runs and the convergence figure."""
+    primary = _primary(ok)
+    items = [envelope_figure(data, runs, primary, title) for title, runs in _groups(ok, primary)]
+    items.append(_norm_figure(data, ok, primary))
+    return Section("Error histories", [], items)
