@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from aircraft_scenarios.spec import Flexure, Vibration
+from aircraft_scenarios.sensors import Flexure, Vibration
 from sinsalign.vibration import BAND_HZ
 from sinsalign.gauss_markov import BETA_PER_TAU
 from testbed.truth import flexure as fx

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from aircraft_scenarios.spec import Vibration, VibrationMode
+from aircraft_scenarios.sensors import Vibration, VibrationMode
 from sinsalign.vibration import BAND_HZ
 from testbed.truth import vibration as vb
 from sinsalign.units import ARCSEC
@@ -49,7 +49,7 @@ def test_vibration_amplitudes_and_broadband_rms():
 
 
 def test_airframe_vibration_amplitudes_and_subsampling():
-    from aircraft_scenarios.spec import EngineVibration
+    from aircraft_scenarios.sensors import EngineVibration
     ev = EngineVibration(modes=(VibrationMode(freq_hz=12.5, accel_amplitude_mps2=0.1,
                                               angular_amplitude_arcsec=2.0),))
     t = np.arange(8001) / 400.0                     # 20 s, 250 cycles of 12.5 Hz
