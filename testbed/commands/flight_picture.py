@@ -1,15 +1,9 @@
 """The picture of a fly run (``flight.png``): track, height, attitude, load factor,
-flexure, master INS errors.
-
-:func:`plot_flight` draws it from a run directory. :class:`PictureWorker` draws it in a
-forked process started before the flight, which loads matplotlib (a third of a second)
-while JSBSim flies, then draws when the tables are written.
-"""
+flexure, master INS errors."""
 
 from __future__ import annotations
 
 import json
-import multiprocessing
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +14,7 @@ from sinsalign.strapdown import NavSolution
 from sinsalign.units import ARCMIN, ARCSEC
 from testbed.synth.master_ins import nav_errors
 
-__all__ = ["plot_flight", "PictureWorker", "PICTURE_POINTS"]
+__all__ = ["plot_flight", "PICTURE_POINTS"]
 
 #: Points per curve of the picture (the records are decimated to about this many).
 PICTURE_POINTS = 1000
@@ -102,75 +96,3 @@ def plot_flight(run_dir, png_path=None):
     # Fast zlib level: the default spends a fifth of the picture's time compressing.
     fig.savefig(png_path, dpi=90, pil_kwargs={"compress_level": 1})
     return png_path
-
-
-def _warm_up():
-    """Load matplotlib's Agg canvas and its font, as the first picture would."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(1, 1))
-    FigureCanvasAgg(fig)
-    fig.text(0.5, 0.5, "0")
-    fig.canvas.draw()
-
-
-def _serve(conn):
-    """The worker: warm up, then draw the one picture asked for and send back None or
-    the exception."""
-    try:
-        _warm_up()
-        run_dir, png_path = conn.recv()
-    except (EOFError, OSError):                  # the parent gave up: nothing to draw
-        return
-    try:
-        plot_flight(run_dir, png_path)
-        conn.send(None)
-    except BaseException as exc:                 # handed to the parent, which raises it
-        conn.send(exc)
-
-
-class PictureWorker:
-    """Draws one ``flight.png`` in a forked process that has loaded matplotlib meanwhile.
-
-    Where ``fork`` is not available the picture is drawn in this process. Use it as a
-    context manager: leaving the block stops a worker that was never asked to draw.
-    """
-
-    def __init__(self):
-        self._proc = None
-        if "fork" in multiprocessing.get_all_start_methods():
-            ctx = multiprocessing.get_context("fork")
-            self._conn, child = ctx.Pipe()
-            self._proc = ctx.Process(target=_serve, args=(child,), daemon=True)
-            self._proc.start()
-            child.close()
-
-    def draw(self, run_dir, png_path):
-        """:func:`plot_flight` of ``run_dir`` into ``png_path``; raises what it raised."""
-        if self._proc is None:
-            return plot_flight(run_dir, png_path)
-        try:
-            self._conn.send((str(run_dir), str(png_path)))
-            error = self._conn.recv()
-        except EOFError:
-            error = RuntimeError(f"the picture worker died (exit code {self._proc.exitcode})")
-        finally:
-            self.close()
-        if error is not None:
-            raise error
-        return Path(png_path)
-
-    def close(self):
-        """Stop the worker (if it still runs): it has answered, or is no longer needed."""
-        if self._proc is not None:
-            self._conn.close()
-            self._proc.kill()
-            self._proc.join()
-            self._proc = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()

@@ -26,7 +26,7 @@ from sinsalign.errors import InputError
 from sinsalign.strapdown import NavSolution
 from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.vibration import BAND_HZ
-from testbed.commands.flight_picture import PictureWorker, plot_flight
+from testbed.commands.flight_picture import plot_flight
 from testbed.manifest import provenance
 from testbed.synth.imu import STREAMS, imu_to_frame
 from testbed.synth.master_ins import nav_errors
@@ -115,7 +115,7 @@ def _check_out_dir(out_dir, overwrite):
     return out
 
 
-def write_run(tables, manifest, out_dir, overwrite=False, picture=None):
+def write_run(tables, manifest, out_dir, overwrite=False):
     """Write a run directory atomically: a temporary sibling directory, then a rename.
 
     Parameters
@@ -128,8 +128,6 @@ def write_run(tables, manifest, out_dir, overwrite=False, picture=None):
         Must not exist or be empty, unless ``overwrite``.
     overwrite : bool
         Replace an existing run directory.
-    picture : PictureWorker, optional
-        Draws ``flight.png``; default :func:`plot_flight` in this process.
 
     Returns
     -------
@@ -142,7 +140,7 @@ def write_run(tables, manifest, out_dir, overwrite=False, picture=None):
         for name, df in tables.items():
             df.to_parquet(tmp / f"{name}.parquet", index=False)
         (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
-        (picture.draw if picture is not None else plot_flight)(tmp, tmp / "flight.png")
+        plot_flight(tmp, tmp / "flight.png")
         if out.is_dir():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
             os.replace(out, old / "run")
@@ -202,13 +200,11 @@ def run_fly(spec, out_dir, *, overwrite=False, progress=None):
     _check_out_dir(out_dir, overwrite)
     check_master_vibration(spec)          # before flying, not after
     w0 = time.perf_counter()
-    with PictureWorker() as picture:      # loads matplotlib while JSBSim flies
-        flight = fly_truth(spec, progress=progress)
-        w1 = time.perf_counter()
-        p = synthesize_run(spec, flight)
-        w2 = time.perf_counter()
-        out = write_run(run_tables(p), _manifest(spec, p, flight.attrs), out_dir, overwrite,
-                        picture)
+    flight = fly_truth(spec, progress=progress)
+    w1 = time.perf_counter()
+    p = synthesize_run(spec, flight)
+    w2 = time.perf_counter()
+    out = write_run(run_tables(p), _manifest(spec, p, flight.attrs), out_dir, overwrite)
     w3 = time.perf_counter()
     walls = {"flight": w1 - w0, "synthesis": w2 - w1, "write": w3 - w2, "total": w3 - w0}
     return _summary(spec, p, out, walls)

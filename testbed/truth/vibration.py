@@ -70,7 +70,6 @@ class Multisine:
         t, h = uniform_step(t)
         n = len(t)
         block = int(np.ceil(np.sqrt(n)))
-        k = np.arange(n)
         out = np.zeros((3, n, 3))
         for i in range(3):
             keep = self.amplitude[i] != 0.0
@@ -79,7 +78,8 @@ class Multisine:
                 continue
             coarse = np.exp(1j * (np.outer(t[0] + h * block * np.arange(-(-n // block)), w) + p))
             fine = np.exp(1j * np.outer(h * np.arange(block), w))
-            z = coarse[k // block] * fine[k % block]
+            # t_k for k = b B + j: the (b, j) product, row-major (a reshape, not a gather)
+            z = (coarse[:, None, :] * fine[None, :, :]).reshape(-1, len(a))[:n]
             out[0, :, i] = z.real @ a
             out[1, :, i] = -(z.imag @ (a * w))
             out[2, :, i] = -(z.real @ (a * w**2))

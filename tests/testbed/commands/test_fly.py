@@ -83,8 +83,7 @@ def test_writing_is_atomic(tmp_path, monkeypatch, flight):
 
     def boom(*args, **kwargs):
         raise RuntimeError("disk full")
-    import testbed.commands.flight_picture
-    monkeypatch.setattr(testbed.commands.flight_picture, "plot_flight", boom)  # in the worker
+    monkeypatch.setattr(fly, "plot_flight", boom)
     with pytest.raises(RuntimeError, match="disk full"):
         fly.run_fly(spec, tmp_path / "run")
     assert list(tmp_path.iterdir()) == []                 # no half run, no temp dir
@@ -106,11 +105,3 @@ def test_run_fly_on_jsbsim(tmp_path):
     assert summary["jsbsim_steps"] == 6000
     assert max(abs(x) for x in summary["master_ins_end_error"]["position_m"]) < 5.0
     assert summary["load_factor_range_g"][1] > 1.1          # 30 deg banks: 1.15 g
-
-
-def test_a_picture_worker_never_asked_to_draw_stops():
-    from testbed.commands.flight_picture import PictureWorker
-
-    with PictureWorker() as worker:
-        proc = worker._proc
-    assert proc is None or not proc.is_alive()
