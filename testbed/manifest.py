@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import subprocess
 from importlib import metadata
 from pathlib import Path
@@ -37,14 +36,14 @@ def git_revision():
 
 
 def provenance():
+    """Versions and git revision, as every manifest and ``campaign.json`` records them."""
     return {"versions": versions(), "git": git_revision()}
 
 
 def write_manifest(out_dir, command, inputs, **extra):
     """Write ``out_dir/manifest.json`` atomically; returns the manifest."""
+    from sinsalign.io import write_json  # loads pandas: only when a manifest is written
+
     manifest = {"command": command, "inputs": inputs, **extra, **provenance()}
-    path = Path(out_dir) / "manifest.json"
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(manifest, indent=2, default=str) + "\n")
-    tmp.replace(path)
+    write_json(manifest, Path(out_dir) / "manifest.json", indent=2, default=str)
     return manifest

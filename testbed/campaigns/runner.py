@@ -1,6 +1,7 @@
 """Run a campaign: on a local process pool or a Dask cluster, resumably.
 
-Directory layout of a campaign ``DIR``::
+Directory layout of a campaign ``DIR`` (file names and writing:
+:mod:`testbed.campaigns.storage`)::
 
     DIR/campaign.json          the campaign spec, run count, provenance
     DIR/index.parquet          one row per run of the campaign (rebuilt from runs/)
@@ -12,13 +13,15 @@ Guarantees
 * **Resumable.** A run whose ``result.json`` says ``ok`` is skipped; failed
   runs are retried (a transient failure should not stick).
 * **Atomic.** Only the driver writes. A finished run is written to
-  ``runs/.tmp-<id>-<random>`` and renamed into place, so a crash or Ctrl-C
-  loses at most the runs in flight, never leaves a half-written run, and
-  leftovers of a crash are removed on the next start.
-* **Carries on.** A run that raises is recorded as ``failed`` with its
-  one-line message (and the traceback in ``result.json``).
+  ``runs/.tmp-<id>-<random>`` and renamed into place, so a crash loses at
+  most the runs in flight and the one being written, never leaves a
+  half-written run, and leftovers of a crash are removed on the next start.
+  A Ctrl-C waits for the run being written.
+* **Carries on.** A run that raises is recorded as ``failed`` with the
+  exception's type and first line (``RuntimeError: ...``: a bug is not
+  mistaken for bad input) and the traceback in ``result.json``.
 * **Same results everywhere.** A run depends only on its params and seed
-  (:class:`~testbed.campaign.RunSpec`), so the pool and Dask agree exactly.
+  (:class:`~testbed.campaigns.spec.RunSpec`), so the pool and Dask agree exactly.
 * **No shared file system needed.** Workers return results; the driver
   writes them. Workers build everything (JSBSim included) themselves.
 
@@ -31,13 +34,13 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import socket
 import sys
+import threading
 import time
 import traceback
-import uuid
+from contextlib import contextmanager
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -47,14 +50,12 @@ import numpy as np
 import pandas as pd
 
 from sinsalign.errors import InputError
-
-from testbed.campaigns.spec import CampaignError, expand
-from testbed.campaigns.storage import CAMPAIGN_FILE, INDEX_FILE, RESULT_FILE, RUNS_DIR
-from testbed.manifest import provenance
+from sinsalign.io import write_json
 from testbed.campaigns.kinds import RunOutput, get_kind
-
-_TMP_PREFIX = ".tmp-"
-_OLD_PREFIX = ".old-"
+from testbed.campaigns.spec import CampaignError, expand
+from testbed.campaigns.storage import (CAMPAIGN_FILE, RUNS_DIR, build_index, clean_leftovers,
+                                       json_default, read_result, write_run)
+from testbed.manifest import provenance
 
 
 @dataclass
@@ -113,30 +114,9 @@ def execute(spec):
                    out.info, out.tables)
 
 
-# --- storage ------------------------------------------------------------------------
-
-def _write_json(path, data):
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, default=_json_default) + "\n")
-    tmp.replace(path)
-
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
-
-
-def write_run(runs_dir, spec, outcome):
-    """Write one run atomically: into a temporary directory, then renamed into place."""
-    final = runs_dir / spec.run_id
-    tmp = runs_dir / f"{_TMP_PREFIX}{spec.run_id}-{uuid.uuid4().hex[:8]}"
-    tmp.mkdir()
-    for name, table in outcome.tables.items():
-        table.to_parquet(tmp / f"{name}.parquet", index=False)
-    result = {
+def _result_record(spec, outcome):
+    """The ``result.json`` record of a finished run."""
+    return {
         "run_id": spec.run_id, "point_id": spec.point_id, "kind": spec.kind,
         "kind_version": get_kind(spec.kind).version, "status": outcome.status,
         "error": outcome.error, "params": spec.params, "seed": spec.seed_dict(),
@@ -145,56 +125,6 @@ def write_run(runs_dir, spec, outcome):
         "finished_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "traceback": outcome.traceback,
     }
-    _write_json(tmp / RESULT_FILE, result)
-    if final.exists():  # a failed run being replaced by its retry
-        old = runs_dir / f"{_OLD_PREFIX}{spec.run_id}-{uuid.uuid4().hex[:8]}"
-        final.rename(old)
-        tmp.rename(final)
-        shutil.rmtree(old)
-    else:
-        tmp.rename(final)
-
-
-def read_result(runs_dir, run_id):
-    """The stored ``result.json`` of a run, or None if it has none (yet)."""
-    path = Path(runs_dir) / run_id / RESULT_FILE
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        return None
-
-
-def _clean_leftovers(runs_dir):
-    """Remove temporary directories a crashed or killed driver left behind."""
-    for path in runs_dir.iterdir():
-        if path.name.startswith((_TMP_PREFIX, _OLD_PREFIX)):
-            shutil.rmtree(path, ignore_errors=True)
-
-
-def _param_value(value):
-    return json.dumps(value) if isinstance(value, (list, dict)) else value
-
-
-def build_index(out_dir, specs):
-    """The campaign index from the run directories: one row per stored run of ``specs``."""
-    runs_dir = Path(out_dir) / RUNS_DIR
-    rows = []
-    for spec in specs:
-        res = read_result(runs_dir, spec.run_id)
-        if res is None:
-            continue
-        row = {"run_id": spec.run_id, "point_id": spec.point_id, "kind": spec.kind,
-               "status": res["status"], "error": res["error"], "seed_index": spec.seed_index,
-               "elapsed_s": res["elapsed_s"], "worker": res["worker"]}
-        row.update({k: _param_value(v) for k, v in spec.params.items()})
-        row.update(res["metrics"])
-        rows.append(row)
-    index = pd.DataFrame(rows)
-    path = Path(out_dir) / INDEX_FILE
-    tmp = path.with_name(path.name + ".tmp")
-    index.to_parquet(tmp, index=False)
-    tmp.replace(path)
-    return index
 
 
 # --- execution ----------------------------------------------------------------------
@@ -202,6 +132,27 @@ def build_index(out_dir, specs):
 def _ignore_sigint():
     """Worker initializer: Ctrl-C is the driver's to handle (no tracebacks from workers)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextmanager
+def _sigint_deferred():
+    """Hold a Ctrl-C that arrives inside the block until the block ends.
+
+    The driver writes each finished run inside it, so a Ctrl-C never loses a run that has
+    finished (a crash still loses at most the run being written). Only the main thread
+    may set signal handlers; elsewhere the block runs as it is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda *args: caught.append(args))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if caught and callable(previous):
+            previous(*caught[0])
 
 
 def _drain(futures, on_done, cancel):
@@ -254,7 +205,8 @@ def _connect(address):
     try:
         from dask.distributed import Client
     except ImportError:
-        raise InputError("--cluster needs dask.distributed: pip install 'dask[distributed]'") from None
+        raise InputError("--cluster needs Dask: install the 'cluster' extra "
+                         "(pip install -e '.[cluster]')") from None
     try:
         return Client(address, timeout="10s")
     except (OSError, TimeoutError, ValueError) as exc:
@@ -285,9 +237,9 @@ def _prepare_dir(out, campaign, n_runs):
             if old[key] != getattr(campaign, key):
                 raise CampaignError(f"{out} holds campaign {old['name']!r} (kind {old['kind']!r});"
                                     f" use another --out for {campaign.name!r}")
-    _write_json(path, {"campaign": campaign.model_dump(mode="json"), "n_runs": n_runs,
-                       **provenance()})
-    _clean_leftovers(out / RUNS_DIR)
+    write_json({"campaign": campaign.model_dump(mode="json"), "n_runs": n_runs,
+                **provenance()}, path, indent=1, default=json_default)
+    clean_leftovers(out / RUNS_DIR)
 
 
 def run_campaign(campaign, out_dir, workers=None, cluster=None, progress=True):
@@ -324,7 +276,9 @@ def run_campaign(campaign, out_dir, workers=None, cluster=None, progress=True):
                file=sys.stderr)
 
     def on_done(outcome):
-        write_run(runs_dir, by_id[outcome.run_id], outcome)
+        spec = by_id[outcome.run_id]
+        with _sigint_deferred():
+            write_run(runs_dir, spec.run_id, _result_record(spec, outcome), outcome.tables)
         counts[outcome.status] += 1
         bar.update()
         bar.set_postfix(failed=counts["failed"], refresh=False)

@@ -3,7 +3,7 @@
 A campaign file (TOML)::
 
     name = "static-demo"
-    kind = "static"            # a run kind of testbed.runs
+    kind = "static"            # a run kind of testbed.campaigns.kinds
     seed = 2024                # campaign seed: SeedSequence(seed).spawn(seeds)
     seeds = 10                 # Monte-Carlo seeds per grid point
 
@@ -164,6 +164,8 @@ def load_campaign(path):
         raise CampaignError(f"campaign file {path} not found") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise CampaignError(f"{path}: invalid TOML: {exc}") from None
+    except OSError as exc:
+        raise CampaignError(f"campaign file {path}: cannot read: {exc.strerror}") from None
     return parse_campaign(data, str(path))
 
 

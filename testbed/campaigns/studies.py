@@ -1,7 +1,7 @@
 """Built-in studies: named sets of campaigns, each followed by a report.
 
 A study directory ``DIR`` holds ``study.json``, one campaign directory per
-campaign (``DIR/<campaign name>/``, see :mod:`testbed.runner`) and the report
+campaign (``DIR/<campaign name>/``, see :mod:`testbed.campaigns.runner`) and the report
 (``DIR/report.html``, ``DIR/report.pdf``). ``study all`` puts each study in
 ``DIR/<study name>/``. Rerunning a study resumes its campaigns.
 
@@ -15,18 +15,16 @@ two cores) and a full size (120 s flights, 20-30 seeds).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from sinsalign.errors import InputError
-
+from sinsalign.io import write_json
+from testbed.campaigns.runner import run_campaign
 from testbed.campaigns.spec import parse_campaign
 from testbed.campaigns.storage import STUDIES_FILE, STUDY_FILE
 from testbed.manifest import provenance
-from testbed.campaigns.runner import run_campaign
-
 
 
 @dataclass(frozen=True)
@@ -188,16 +186,16 @@ def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=T
         sdir = out / study.name if name == "all" else out
         campaigns = study.campaigns(quick)
         sdir.mkdir(parents=True, exist_ok=True)
-        (sdir / STUDY_FILE).write_text(json.dumps({
-            "study": study.name, "title": study.title, "quick": quick,
-            "campaigns": [c.name for c in campaigns], **provenance()}, indent=1) + "\n")
+        write_json({"study": study.name, "title": study.title, "quick": quick,
+                    "campaigns": [c.name for c in campaigns], **provenance()},
+                   sdir / STUDY_FILE, indent=1)
         for campaign in campaigns:
             run_campaign(campaign, sdir / campaign.name, workers=workers, cluster=cluster,
                          progress=progress)
         write_report(sdir)
         written.append(sdir)
     if name == "all":
-        (out / STUDIES_FILE).write_text(json.dumps({"studies": [s.name for s in studies]}) + "\n")
+        write_json({"studies": [s.name for s in studies]}, out / STUDIES_FILE, indent=None)
         write_report(out)
         written.append(out)
     return written

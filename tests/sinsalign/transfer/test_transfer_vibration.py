@@ -87,13 +87,14 @@ def test_light_flexure_nominal_vibration_matching_is_honest(scheme):
     from aircraft_scenarios import apply_overrides, load_scenario
     from testbed.flight.simulate import fly_truth
     from testbed.commands.fly import synthesize_run
-    from testbed.campaigns.kinds import FLEXURE_PRESETS, VIBRATION_PRESETS, _toml
+    from testbed.campaigns.kinds.base import toml_literal
+    from testbed.campaigns.kinds.transfer import FLEXURE_PRESETS, VIBRATION_PRESETS
     from testbed.commands.transfer import inputs_from_products, run_transfer
 
     spec = apply_overrides(load_scenario("wing-rock"), ["duration_s=60.0"])
     df = fly_truth(spec)
-    sensors = [f"sensors.flexure={_toml(FLEXURE_PRESETS['light'])}",
-               f"sensors.vibration={_toml(VIBRATION_PRESETS['nominal'])}",
+    sensors = [f"sensors.flexure={toml_literal(FLEXURE_PRESETS['light'])}",
+               f"sensors.vibration={toml_literal(VIBRATION_PRESETS['nominal'])}",
                "sensors.lever_arm_m=[5.0,0.0,0.0]"]
     inside, nis = [], []
     for seed in range(N_SEEDS):

@@ -10,9 +10,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from testbed.campaigns import runner
+from testbed.campaigns import storage
+from testbed.campaigns.runner import run_campaign
 from testbed.campaigns.spec import expand, parse_campaign
-from testbed.campaigns.runner import build_index, run_campaign
+from testbed.campaigns.storage import build_index
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -108,20 +109,20 @@ def test_interrupted_campaign_resumes_skipping_finished_runs(tmp_path):
 def test_crash_while_writing_loses_only_that_run(tmp_path, monkeypatch):
     c = _probe_campaign(seeds=2)
     specs = expand(c)
-    real = runner._write_json
+    real = storage.write_json
     calls = {"n": 0}
 
-    def crash_on_third(path, data):
+    def crash_on_third(data, path, **kw):
         if path.name == "result.json":
             calls["n"] += 1
             if calls["n"] == 3:
-                raise KeyboardInterrupt  # as if Ctrl-C arrived mid-write
-        real(path, data)
+                raise KeyboardInterrupt  # as if the driver died mid-write
+        return real(data, path, **kw)
 
-    monkeypatch.setattr(runner, "_write_json", crash_on_third)
+    monkeypatch.setattr(storage, "write_json", crash_on_third)
     with pytest.raises(KeyboardInterrupt):
         run_campaign(c, tmp_path, workers=1, progress=False)
-    monkeypatch.setattr(runner, "_write_json", real)
+    monkeypatch.setattr(storage, "write_json", real)
     stored = [p for p in (tmp_path / "runs").iterdir()]
     complete = [p for p in stored if not p.name.startswith(".")]
     # The interrupted write is lost; the runs before it and those still in flight are kept.

@@ -12,9 +12,10 @@ import pytest
 from reports import write_report
 from reports.data import CampaignData
 from reports.sections.transfer import claim_verdicts, flexure_floor, label_runs, varying
-from testbed.campaigns.spec import CampaignError, expand, parse_campaign
+from testbed.campaigns.kinds import KINDS, get_kind
+from testbed.campaigns.kinds.transfer import _cached_flight
 from testbed.campaigns.runner import run_campaign
-from testbed.campaigns.kinds import KINDS, _cached_flight, get_kind
+from testbed.campaigns.spec import CampaignError, expand, parse_campaign
 from testbed.campaigns.studies import BEAT_ROCK_HZ, STUDIES
 
 TRANSFER_STUDIES = ("matching", "motion", "vibration", "filter-period", "flexure")

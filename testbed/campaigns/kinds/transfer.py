@@ -1,0 +1,246 @@
+"""The ``transfer`` run kind: transfer alignment of a slave IMU on a JSBSim flight.
+
+Transfer alignment (course notes 7.4) of a slave IMU on a JSBSim flight of a built-in
+scenario: flexure and vibration presets, one matching scheme, filter period and flexure
+handling; mounting-misalignment errors against the truth, convergence times, filter
+honesty. The flight is flown inside the worker and cached per process (it does not depend
+on the seed).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Literal
+
+import numpy as np
+import pandas as pd
+from pydantic import Field, field_validator, model_validator
+
+from aircraft_scenarios.spec import Flexure, Vibration, VibrationMode
+from sinsalign.units import ARCMIN, MRAD
+from testbed.campaigns.kinds.base import GradeName, KindParams, RunOutput, toml_literal
+from testbed.campaigns.storage import MU_AXES, PHI_AXES
+
+#: Flexure presets, as the scenario's ``sensors.flexure``: quasi-static bending [rad/g],
+#: dynamic std [arcmin], correlation time [s] per master-body axis (x torsion, y bending of a
+#: right-wing station, z in-plane).
+FLEXURE_PRESETS = {
+    "rigid": Flexure(bending_rad_per_g=(0.0, 0.0, 0.0), sigma_arcmin=(0.0, 0.0, 0.0),
+                     tau_s=(0.5, 0.5, 0.5)),
+    "light": Flexure(bending_rad_per_g=(0.0, -1.0e-3, 0.0), sigma_arcmin=(1.5, 2.5, 1.0),
+                     tau_s=(0.5, 0.5, 0.5)),
+    "heavy": Flexure(bending_rad_per_g=(0.0, -2.0e-3, 0.0), sigma_arcmin=(5.0, 8.0, 3.0),
+                     tau_s=(8.0, 8.0, 8.0)),
+}
+#: Wing-vibration presets, as the scenario's ``sensors.vibration`` (its ``.to_si()`` is the
+#: model the truth and the filter use): sinusoidal modes plus broadband vibration.
+#: ``nominal`` is the scenario default.
+VIBRATION_PRESETS = {
+    "none": Vibration(modes=(), broadband_accel_rms_mps2=0.0, broadband_gyro_rms_dps=0.0),
+    "nominal": Vibration(),
+    "strong": Vibration(modes=(VibrationMode(freq_hz=12.0, accel_amplitude_mps2=2.0,
+                                             angular_amplitude_arcsec=60.0),
+                               VibrationMode(freq_hz=23.0, accel_amplitude_mps2=1.0,
+                                             angular_amplitude_arcsec=30.0)),
+                        broadband_accel_rms_mps2=0.5, broadband_gyro_rms_dps=0.05),
+}
+#: Thresholds of the convergence times: name -> [rad].
+THRESHOLDS = {"1mrad": 1.0 * MRAD, "1arcmin": 1.0 * ARCMIN}
+
+
+class TransferParams(KindParams):
+    """Parameters of a ``transfer`` run (angles in arcmin, lengths in m, times in s).
+
+    ``scenario`` is a built-in scenario name; ``duration_s`` replaces its record
+    length; ``wing_rock_hz`` / ``wing_rock_deg`` (wing-rock scenarios only) its
+    rocking. ``flexure`` and ``vibration`` are presets (:data:`FLEXURE_PRESETS`,
+    :data:`VIBRATION_PRESETS`); ``history_step_s`` and ``flight_step_s`` thin
+    the stored error history and flight picture.
+    """
+
+    scenario: str = "wing-rock"
+    duration_s: float = Field(60.0, gt=0.0, le=7200.0)
+    wing_rock_hz: float | None = Field(None, gt=0.0, le=2.0)
+    wing_rock_deg: float | None = Field(None, gt=0.0, le=60.0)
+    scheme: str = "velocity+attitude"
+    filter_period_s: float = Field(0.1, ge=0.01, le=2.0)
+    measurement: Literal["average", "sample"] = "average"
+    flexure: Literal["rigid", "light", "heavy"] = "light"
+    vibration: Literal["none", "nominal", "strong"] = "nominal"
+    flexure_handling: Literal["none", "noise", "states"] = "noise"
+    slave_grade: GradeName = "tactical"
+    master_grade: GradeName = "navigation"
+    lever_arm_m: tuple[float, float, float] = (5.0, 0.0, 0.0)
+    mu_arcmin: tuple[float, float, float] = (10.0, 20.0, 30.0)
+    sigma_mu0_arcmin: float = Field(60.0, gt=0.0, le=600.0)
+    imu_errors: bool = True
+    history_step_s: float = Field(0.5, gt=0.0, le=60.0)
+    flight_step_s: float = Field(0.1, gt=0.0, le=60.0)
+
+    @field_validator("scheme")
+    @classmethod
+    def _known_scheme(cls, value):
+        from sinsalign.transfer.matching import SCHEMES
+
+        if value not in SCHEMES:
+            raise ValueError(f"unknown matching scheme {value!r}; use one of {', '.join(SCHEMES)}")
+        return value
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        from aircraft_scenarios import ScenarioError
+
+        try:
+            scenario_spec(self)
+        except ScenarioError as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
+
+def _flight_overrides(p):
+    """Scenario overrides that change the flight (not the sensors)."""
+    out = [f"duration_s={toml_literal(p.duration_s)}"]
+    for key, value in (("frequency_hz", p.wing_rock_hz), ("amplitude_deg", p.wing_rock_deg)):
+        if value is not None:
+            out.append(f"wing_rock.{key}={toml_literal(value)}")
+    return out
+
+
+def _base_spec(p):
+    from aircraft_scenarios import ScenarioError, apply_overrides, list_builtin, load_scenario
+
+    names = [s["name"] for s in list_builtin()]
+    if p.scenario not in names:
+        raise ScenarioError(f"scenario: unknown built-in {p.scenario!r}; use one of "
+                            f"{', '.join(names)}")
+    spec = load_scenario(p.scenario)
+    if spec.manoeuvre != "wing-rock" and (p.wing_rock_hz or p.wing_rock_deg):
+        raise ScenarioError(f"wing_rock_hz / wing_rock_deg: scenario {p.scenario!r} is "
+                            f"{spec.manoeuvre}, not wing-rock")
+    return apply_overrides(spec, _flight_overrides(p))
+
+
+def scenario_spec(p, seed=0):
+    """The scenario of a :class:`TransferParams` with its sensors set (``seed``: sensors)."""
+    from aircraft_scenarios import apply_overrides
+
+    sensors = {"lever_arm_m": list(p.lever_arm_m), "mu_arcmin": list(p.mu_arcmin),
+               "slave_grade": p.slave_grade, "master_grade": p.master_grade,
+               "imu_errors": p.imu_errors, "seed": int(seed),
+               "flexure": FLEXURE_PRESETS[p.flexure], "vibration": VIBRATION_PRESETS[p.vibration]}
+    return apply_overrides(_base_spec(p), [f"sensors.{k}={toml_literal(v)}"
+                                           for k, v in sensors.items()])
+
+
+@lru_cache(maxsize=8)
+def _cached_flight(scenario, overrides):
+    """The JSBSim CG flight of a built-in scenario with flight overrides (per process).
+
+    The flight does not depend on the sensors, so every run of a worker that shares
+    ``(scenario, overrides)`` reuses it; JSBSim is deterministic, so the result does not
+    depend on which worker flew it first.
+    """
+    from aircraft_scenarios import apply_overrides, load_scenario
+    from testbed.flight.simulate import fly_truth
+
+    return fly_truth(apply_overrides(load_scenario(scenario), list(overrides)))
+
+
+def _thin(t, step_s):
+    """Indices of the samples of t nearest to every multiple of step_s (and the last)."""
+    k = np.unique(np.searchsorted(t, np.arange(t[0], t[-1], step_s) - 1e-9))
+    return np.unique(np.append(k, len(t) - 1))
+
+
+def _transfer_history(res, step_s):
+    """mu and phi errors and sigmas [arcmin] and NIS every ``step_s``, as a table
+    (time since the start of the record)."""
+    k = _thin(res.t, step_s)
+    table = pd.DataFrame({"t_s": res.t[k], "nis": res.nis[k]})
+    for i, a in enumerate(MU_AXES):
+        table[f"mu_err_{a}_arcmin"] = res.mu_error[k, i] / ARCMIN
+        table[f"sigma_mu_{a}_arcmin"] = res.sigma_mu[k, i] / ARCMIN
+    for i, a in enumerate(PHI_AXES):
+        table[f"phi_err_{a}_arcmin"] = res.phi_error[k, i] / ARCMIN
+        table[f"sigma_phi_{a}_arcmin"] = res.sigma_phi[k, i] / ARCMIN
+    return table
+
+
+def _flight_table(products, step_s):
+    """Flight picture data: track, height, attitude, load factor, flexure every step_s."""
+    from sinsalign import earth
+    tm = products.truth_master
+    k = _thin(tm.t, step_s)
+    R_M, R_N = earth.radii(tm.lat[0])
+    table = pd.DataFrame({
+        "t_s": tm.t[k],
+        "east_km": (tm.lon[k] - tm.lon[0]) * (R_N + tm.h[0]) * np.cos(tm.lat[0]) / 1e3,
+        "north_km": (tm.lat[k] - tm.lat[0]) * (R_M + tm.h[0]) / 1e3,
+        "h_m": tm.h[k], "load_factor_g": products.load_factor_g[k]})
+    euler = tm.to_frame().iloc[k]
+    for col in ("pitch_deg", "roll_deg"):
+        table[col] = euler[col].to_numpy()
+    table["heading_deg"] = np.mod(-euler["yaw_deg"].to_numpy(), 360.0)
+    for i, a in enumerate(MU_AXES):  # the slave samples factor times per master step
+        table[f"theta_flex_{a}_arcmin"] = products.flex.theta[k * products.factor, i] / ARCMIN
+    return table
+
+
+def _axis_metrics(res):
+    """Per-axis final errors, sigmas, normalised errors and convergence times."""
+    err, sig = res.mu_error[-1] / ARCMIN, res.sigma_mu[-1] / ARCMIN
+    conv = res.converged()
+    metrics = {}
+    for i, a in enumerate(MU_AXES):
+        metrics[f"mu_err_{a}_arcmin"] = float(err[i])
+        metrics[f"sigma_mu_{a}_arcmin"] = float(sig[i])
+        metrics[f"nerr_{a}"] = float(err[i] / sig[i])
+        metrics[f"converged_mu_{a}"] = conv[f"mu_{a}"]
+    for name, thr in THRESHOLDS.items():
+        for use, tag in (("sigma", "sigma"), ("error", "err")):
+            t = res.time_to_reach(thr, use)
+            for i, a in enumerate(MU_AXES):
+                metrics[f"t_{name}_{tag}_{a}_s"] = float(t[i])
+            # All axes: the slowest axis, NaN when any axis never gets there.
+            metrics[f"t_{name}_{tag}_s"] = float(np.max(t))
+    return metrics
+
+
+def run_transfer_kind(p, rng):
+    """One transfer alignment: fly (cached), synthesise the IMUs with a drawn seed, align."""
+    from testbed.commands.fly import synthesize_run
+    from testbed.commands.transfer import inputs_from_products, run_transfer
+
+    seed = int(rng.integers(0, 2**62))
+    spec = scenario_spec(p, seed)
+    flight = _cached_flight(p.scenario, tuple(_flight_overrides(p))).copy()
+    products = synthesize_run(spec, flight)
+    res = run_transfer(inputs_from_products(products, spec), p.scheme, p.filter_period_s,
+                       flexure_handling=p.flexure_handling, measurement=p.measurement,
+                       sigma_mu0_arcmin=p.sigma_mu0_arcmin)
+    metrics = _axis_metrics(res)
+    err, sig = res.mu_error[-1], res.sigma_mu[-1]
+    phi = res.phi_error[-1] / ARCMIN
+    theta_rms = np.sqrt(np.mean(products.flex.theta**2, axis=0)) / ARCMIN
+    metrics.update({
+        "mu_err_norm_arcmin": float(np.linalg.norm(err) / ARCMIN),
+        "sigma_mu_norm_arcmin": float(np.linalg.norm(sig) / ARCMIN),
+        "nees_mu": float(np.sum((err / sig) ** 2)),
+        "nis_mean": float(np.mean(res.nis)),
+        **{f"phi_err_{a}_arcmin": float(phi[i]) for i, a in enumerate(PHI_AXES)},
+        **{f"theta_flex_rms_{a}_arcmin": float(theta_rms[i]) for i, a in enumerate(MU_AXES)},
+    })
+    info = {"scenario": {k: getattr(spec, k) for k in
+                         ("name", "description", "aircraft", "manoeuvre", "speed_mps", "alt_m",
+                          "duration_s", "rate_hz")},
+            "wing_rock": spec.wing_rock.model_dump(mode="json"),
+            "flexure": FLEXURE_PRESETS[p.flexure].model_dump(mode="json"),
+            "vibration": VIBRATION_PRESETS[p.vibration].model_dump(mode="json"),
+            "sensor_seed": seed, "slave_rate_hz": spec.rate_hz * products.factor,
+            "model": res.model, "sensor_errors": res.sensor_errors,
+            "filter_period_used_s": round(res.filter_period_s, 9),
+            "n_states": len(res.state_names)}
+    tables = {"history": _transfer_history(res, p.history_step_s),
+              "flight": _flight_table(products, p.flight_step_s)}
+    return RunOutput(metrics, info, tables)
+
