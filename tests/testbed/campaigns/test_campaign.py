@@ -3,6 +3,7 @@
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.stats import chi2
 
 from testbed.campaigns.kinds import KINDS, StaticParams
 from testbed.campaigns.kinds.static import _convergence
@@ -112,17 +113,58 @@ def test_static_kalman_settles_at_the_physical_limit(kf_runs):
         # Level: the limit -nabla_N/g, nabla_E/g holds to 0.1 arcmin; what remains is the
         # accelerometer bias instability (5 ug ~ 1 arcsec), not in the constant-bias limit.
         assert abs(m["dev_E_arcmin"]) < 0.1 and abs(m["dev_N_arcmin"]) < 0.1
-        # Heading after 300 s: noise-limited; within 3 sigma of the filter's own deviation sigma.
-        assert abs(m["dev_U_arcmin"]) < 3 * m["dev_sigma_U_arcmin"]
         # The limit itself is what the drawn biases imply: phi_N = nabla_E / g.
         assert m["limit_N_arcmin"] == pytest.approx(
             m["nabla_E_ug"] * 9.80665e-6 / 9.7966 / (np.pi / 180 / 60), rel=2e-3)
 
 
-def test_two_position_beats_the_static_heading_limit():
+def test_two_position_has_no_static_floor():
+    m = KINDS["static"].run(StaticParams(method="kf", two_position=True, duration_s=300.0),
+                            np.random.default_rng(0)).metrics
+    assert np.isnan(m["limit_U_arcmin"])  # the turn makes the biases observable
+    assert np.isnan(m["dev_U_arcmin"]) and np.isfinite(m["phi_U_arcmin"])
+
+
+# --- Monte-Carlo honesty: the static study's seeds, chi-square 95 % bands ---------------
+
+N_SEEDS = 40
+
+
+def _chi2_band(dof):
+    """Central 95 % interval of a chi-square variable with ``dof`` degrees of freedom."""
+    return chi2.ppf([0.025, 0.975], dof)
+
+
+def _study_seed_runs(**params):
+    """Metrics of the kf runs of ``params`` on the first N_SEEDS seeds of the static study."""
+    c = parse_campaign({"name": "mc", "kind": "static", "seed": 7201, "seeds": N_SEEDS,
+                        "fixed": {"method": "kf", **params}})
     kind = KINDS["static"]
-    errs = [kind.run(StaticParams(method="kf", two_position=True, duration_s=300.0),
-                     np.random.default_rng(s)).metrics for s in range(4)]
-    for m in errs:
-        assert np.isnan(m["limit_U_arcmin"])  # no static floor after a turn
-        assert abs(m["phi_U_arcmin"]) < 3 * m["sigma_U_arcmin"]
+    return [kind.run(kind.params.model_validate(s.params), s.rng()).metrics for s in expand(c)]
+
+
+@pytest.fixture(scope="module")
+def single_position_runs():
+    return _study_seed_runs()
+
+
+@pytest.mark.slow
+def test_static_heading_deviation_is_honest(single_position_runs):
+    # Heading after 300 s is noise-limited: its deviation from the physical limit, normalised
+    # by the filter's own deviation sigma, is chi-square with one degree per seed.
+    z2 = sum((m["dev_U_arcmin"] / m["dev_sigma_U_arcmin"]) ** 2 for m in single_position_runs)
+    lo, hi = _chi2_band(N_SEEDS)
+    assert lo <= z2 <= hi
+
+
+@pytest.mark.slow
+def test_two_position_beats_the_static_heading_limit(single_position_runs):
+    two = _study_seed_runs(two_position=True, duration_s=300.0)
+    z2 = sum((m["phi_U_arcmin"] / m["sigma_U_arcmin"]) ** 2 for m in two)
+    lo, hi = _chi2_band(N_SEEDS)
+    assert lo <= z2 <= hi  # the filter's heading sigma is honest after the turn
+    # ... and the heading error is below the floor a single position cannot pass
+    # (same instruments: the seeds are shared).
+    rms_two = np.sqrt(np.mean([m["phi_U_arcmin"] ** 2 for m in two]))
+    rms_floor = np.sqrt(np.mean([m["limit_U_arcmin"] ** 2 for m in single_position_runs]))
+    assert rms_two < rms_floor

@@ -10,12 +10,13 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from sinsalign.errors import InputError
 from testbed.campaigns import storage
 from testbed.campaigns.runner import run_campaign
 from testbed.campaigns.spec import expand, parse_campaign
 from testbed.campaigns.storage import build_index
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]  # the repository
 
 
 def _probe_campaign(seeds=3, **grid):
@@ -76,8 +77,8 @@ def test_dask_local_cluster_gives_the_pool_results(tmp_path):
 def test_interrupted_campaign_resumes_skipping_finished_runs(tmp_path):
     """SIGINT (Ctrl-C) to a running `sins-testbed campaign`, then rerun to completion."""
     spec = tmp_path / "c.toml"
-    # 1 s runs: the whole campaign takes 12 s on 2 workers, so the Ctrl-C sent after 4 runs
-    # arrives with seconds to spare even on a loaded machine.
+    # 1 s runs: the whole campaign takes 12 s on 2 workers; the Ctrl-C goes out as soon as
+    # the first run is stored, so about 11 s of runs are still to do.
     spec.write_text('name = "slow"\nkind = "probe"\nseeds = 12\n'
                     '[grid]\nsleep_s = [1.0]\nlabel = ["a", "b"]\n')
     out = tmp_path / "out"
@@ -85,17 +86,17 @@ def test_interrupted_campaign_resumes_skipping_finished_runs(tmp_path):
                              "--out", str(out), "--workers", "2"], cwd=ROOT,
                             stderr=subprocess.PIPE, text=True)
     runs = out / "runs"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        if runs.exists() and len([p for p in runs.iterdir() if not p.name.startswith(".")]) >= 4:
-            break
-        time.sleep(0.05)
+    deadline = time.monotonic() + 120  # the driver and its workers start (imports) first
+    while not list(runs.glob("*/result.json")):  # synchronise on the first stored run
+        assert proc.poll() is None and time.monotonic() < deadline, "no run finished"
+        time.sleep(0.01)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "Traceback" not in err
     done = {p.name: (p / "result.json").read_text() for p in runs.iterdir()}
-    assert 4 <= len(done) < 24
+    # The stored run plus the one in flight on the other worker (finished and recorded).
+    assert 2 <= len(done) < 24
     assert not any(name.startswith(".") for name in done)  # nothing half-written
     c = parse_campaign({"name": "slow", "kind": "probe", "seeds": 12,
                         "grid": {"sleep_s": [1.0], "label": ["a", "b"]}})
@@ -133,6 +134,15 @@ def test_crash_while_writing_loses_only_that_run(tmp_path, monkeypatch):
     assert (res.skipped, res.ok) == (len(specs) - 1, 1)
     assert not any(p.name.startswith(".") for p in (tmp_path / "runs").iterdir())
     assert len(build_index(tmp_path, specs)) == len(specs)
+
+
+def test_cluster_without_dask_names_the_extra(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)  # import fails: not installed
+    with pytest.raises(InputError) as exc:
+        run_campaign(_probe_campaign(seeds=1), tmp_path, cluster="tcp://127.0.0.1:8786",
+                     progress=False)
+    text = str(exc.value)
+    assert "'cluster' extra" in text and ".[cluster]" in text and "\n" not in text
 
 
 def test_directory_of_another_campaign_is_refused(tmp_path):

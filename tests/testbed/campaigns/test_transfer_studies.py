@@ -8,6 +8,7 @@ import re
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.stats import chi2
 
 from reports import write_report
 from reports.data import CampaignData
@@ -34,6 +35,7 @@ def short_run():
     return kind, params, kind.run(params, np.random.default_rng(5))
 
 
+@pytest.mark.slow
 def test_transfer_kind_sane_metrics(short_run):
     _, params, out = short_run
     m = out.metrics
@@ -53,6 +55,7 @@ def test_transfer_kind_sane_metrics(short_run):
     assert m["theta_flex_rms_x_arcmin"] == 0.0  # rigid and no vibration
 
 
+@pytest.mark.slow
 def test_transfer_kind_tables(short_run):
     _, _, out = short_run
     hist, flight = out.tables["history"], out.tables["flight"]
@@ -65,6 +68,7 @@ def test_transfer_kind_tables(short_run):
     assert flight["heading_deg"].between(80.0, 100.0).all()
 
 
+@pytest.mark.slow
 def test_transfer_kind_independent_of_the_flight_cache(short_run):
     kind, params, out = short_run
     _cached_flight.cache_clear()
@@ -72,6 +76,21 @@ def test_transfer_kind_independent_of_the_flight_cache(short_run):
     assert _same(out.metrics, again.metrics)
     other = kind.run(params, np.random.default_rng(6))
     assert other.metrics["mu_err_x_arcmin"] != out.metrics["mu_err_x_arcmin"]
+
+
+@pytest.mark.slow
+def test_transfer_kind_mu_errors_are_honest_over_seeds():
+    # The matching study's first 40 seeds of the short rigid run: the NEES of mu (3 axes)
+    # summed over the seeds is chi-square with 3 degrees per seed.
+    n_seeds = 40
+    c = parse_campaign({"name": "mc", "kind": "transfer", "seed": 7420, "seeds": n_seeds,
+                        "fixed": {"duration_s": 20.0, "vibration": "none", "flexure": "rigid",
+                                  "flexure_handling": "none"}})
+    kind = get_kind("transfer")
+    nees = [kind.run(kind.params.model_validate(s.params), s.rng()).metrics["nees_mu"]
+            for s in expand(c)]
+    lo, hi = chi2.ppf([0.025, 0.975], 3 * n_seeds)
+    assert lo <= sum(nees) <= hi
 
 
 @pytest.mark.parametrize("raw, field", [
