@@ -40,8 +40,8 @@ import sys
 import threading
 import time
 import traceback
-from contextlib import contextmanager
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -140,13 +140,15 @@ def _sigint_deferred():
 
     The driver writes each finished run inside it, so a Ctrl-C never loses a run that has
     finished (a crash still loses at most the run being written). Only the main thread
-    may set signal handlers; elsewhere the block runs as it is.
+    may set signal handlers, and only a handler Python installed can be put back; otherwise
+    the block runs as it is.
     """
-    if threading.current_thread() is not threading.main_thread():
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or previous is None:
         yield
         return
     caught = []
-    previous = signal.signal(signal.SIGINT, lambda *args: caught.append(args))
+    signal.signal(signal.SIGINT, lambda *args: caught.append(args))
     try:
         yield
     finally:
