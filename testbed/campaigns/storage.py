@@ -6,7 +6,8 @@ study directory adds ``study.json``; ``study all`` writes ``studies.json`` besid
 
 Only the driver writes. A run is written into ``runs/.tmp-<id>-<random>`` and renamed into
 place, so a crash leaves no half-written run, and :func:`clean_leftovers` removes what a
-crashed driver left behind. The reports read the layout from here, without the runner.
+crashed driver left behind. The reports and the run kinds import the names from here, so the
+writers import their libraries (pandas, :mod:`sinsalign.io`) when they write.
 """
 
 from __future__ import annotations
@@ -17,9 +18,6 @@ import uuid
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
-
-from sinsalign.io import atomic_path, write_json
 
 #: The campaign as expanded (points, seeds, kinds).
 CAMPAIGN_FILE = "campaign.json"
@@ -66,6 +64,8 @@ def write_run(runs_dir, run_id, result, tables):
     tables : dict of str -> pandas.DataFrame
         Written as ``<name>.parquet``.
     """
+    from sinsalign.io import write_json
+
     final = runs_dir / run_id
     tmp = runs_dir / f"{_TMP_PREFIX}{run_id}-{uuid.uuid4().hex[:8]}"
     tmp.mkdir()
@@ -106,6 +106,10 @@ def build_index(out_dir, specs):
 
     Written to ``out_dir/index.parquet`` (atomically) and returned as a DataFrame.
     """
+    import pandas as pd
+
+    from sinsalign.io import atomic_path
+
     runs_dir = Path(out_dir) / RUNS_DIR
     rows = []
     for spec in specs:

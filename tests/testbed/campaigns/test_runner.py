@@ -10,8 +10,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from sinsalign import io
 from sinsalign.errors import InputError
-from testbed.campaigns import storage
 from testbed.campaigns.runner import run_campaign
 from testbed.campaigns.spec import expand, parse_campaign
 from testbed.campaigns.storage import build_index
@@ -110,7 +110,7 @@ def test_interrupted_campaign_resumes_skipping_finished_runs(tmp_path):
 def test_crash_while_writing_loses_only_that_run(tmp_path, monkeypatch):
     c = _probe_campaign(seeds=2)
     specs = expand(c)
-    real = storage.write_json
+    real = io.write_json
     calls = {"n": 0}
 
     def crash_on_third(data, path, **kw):
@@ -120,10 +120,10 @@ def test_crash_while_writing_loses_only_that_run(tmp_path, monkeypatch):
                 raise KeyboardInterrupt  # as if the driver died mid-write
         return real(data, path, **kw)
 
-    monkeypatch.setattr(storage, "write_json", crash_on_third)
+    monkeypatch.setattr(io, "write_json", crash_on_third)
     with pytest.raises(KeyboardInterrupt):
         run_campaign(c, tmp_path, workers=1, progress=False)
-    monkeypatch.setattr(storage, "write_json", real)
+    monkeypatch.setattr(io, "write_json", real)
     stored = [p for p in (tmp_path / "runs").iterdir()]
     complete = [p for p in stored if not p.name.startswith(".")]
     # The interrupted write is lost; the runs before it and those still in flight are kept.
