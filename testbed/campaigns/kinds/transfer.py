@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 from pydantic import Field, field_validator, model_validator
 
-from aircraft_scenarios.spec import Flexure, Vibration, VibrationMode
+from aircraft_scenarios.sensors import Flexure, Vibration, VibrationMode
 from sinsalign.units import ARCMIN, MRAD
 from testbed.campaigns.kinds.base import GradeName, KindParams, RunOutput, toml_literal
 from testbed.campaigns.storage import MU_AXES, PHI_AXES
