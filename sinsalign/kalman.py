@@ -83,7 +83,7 @@ def van_loan(F, GQG, T):
     return Phi, 0.5 * (Q + np.swapaxes(Q, -1, -2))
 
 
-def discretize(F, GQG, T, rtol=1e-15, max_terms=40):
+def discretize(F, GQG, T, rtol=1e-15, max_terms=40, max_norm=None):
     """Series discretisation of the course notes, vectorised over a stack.
 
     Parameters
@@ -95,7 +95,11 @@ def discretize(F, GQG, T, rtol=1e-15, max_terms=40):
         the largest entry of its sum (over the whole stack).
     max_terms : int
         Upper bound on the number of terms; reaching it raises, since it means
-        ``F T`` is too large for the series (use :func:`van_loan`).
+        ``F T`` is too large for the series (use :func:`van_loan`, or ``max_norm``).
+    max_norm : float, optional
+        Scaling and squaring: when the largest ``|F T|`` (infinity norm) of the stack
+        exceeds it, the series runs over ``T / 2^s`` with ``|F T| / 2^s <= max_norm``
+        and ``s`` squarings ``Q = Phi Q Phi^T + Q``, ``Phi = Phi Phi`` follow.
 
     Returns
     -------
@@ -103,6 +107,18 @@ def discretize(F, GQG, T, rtol=1e-15, max_terms=40):
         As in :func:`van_loan`.
     """
     F, GQG, T = _check_model(F, GQG, T)
+    s = 0
+    if max_norm is not None:
+        norm = np.max(np.sum(np.abs(F), axis=-1), axis=-1) * T[..., 0, 0]
+        s = int(max(0, np.ceil(np.log2(np.max(norm) / max_norm))))
+    Phi, Q = _series(F, GQG, T / 2**s, rtol, max_terms)
+    for _ in range(s):
+        Q = Phi @ Q @ np.swapaxes(Phi, -1, -2) + Q
+        Phi = Phi @ Phi
+    return Phi, Q
+
+
+def _series(F, GQG, T, rtol, max_terms):
     FT = F * T
     Phi_term = np.broadcast_to(np.eye(F.shape[-1]), F.shape).copy()
     Phi = Phi_term.copy()

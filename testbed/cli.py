@@ -28,7 +28,7 @@ class _Parser(argparse.ArgumentParser):
 def _cmd_list(args):
     from aircraft_scenarios import list_builtin
     from aircraft_scenarios.envelope import ENVELOPES
-    from sinsalign.transfer.matching import SCHEMES
+    from sinsalign.transfer import SCHEMES
     from sinsalign.sensors import GRADES
     from testbed.campaigns.studies import STUDIES
 

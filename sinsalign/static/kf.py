@@ -2,8 +2,8 @@
 
 State ``x = [dv_E, dv_N, dv_U, phi_E, phi_N, phi_U, eps_x, eps_y, eps_z,
 nabla_x, nabla_y, nabla_z]`` with the dynamics of
-:func:`sinsalign.errormodel.static_F` (``dv_N' = +g phi_E``, see DESIGN.md's
-errata) and, on a base fixed to the Earth, the measurement ``z = v^n``: the
+:func:`sinsalign.errormodel.static_F` (``dv_N' = +g phi_E``; conventions:
+docs/conventions.md) and, on a base fixed to the Earth, the measurement ``z = v^n``: the
 mechanised velocity *is* the velocity error.
 
 Design
@@ -54,10 +54,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from sinsalign import earth, kalman
+from sinsalign.closed_loop import epoch_bounds, run_segments, segment_spans, step_means
 from sinsalign.errormodel import static_F
+from sinsalign.errors import InputError
+from sinsalign.io import ImuRecord
 from sinsalign.units import ARCMIN
-from sinsalign.rotations import dcm_to_euler, rotvec_to_dcm
-from sinsalign.strapdown import NavSolution, strapdown
+from sinsalign.rotations import dcm_to_euler
+from sinsalign.strapdown import NavSolution
 
 DV, PHI, EPS, NABLA = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
 N_STATES = 12
@@ -262,12 +265,6 @@ def limit_deviation_sigma(P, lat, C_bn, g=None):
     return np.sqrt(np.einsum("ij,jk,ik->i", a, P, a))
 
 
-def _step_mean_attitude(C_bn, bounds):
-    """Trapezoidal mean of C_bn over each filter step; bounds are sample indices."""
-    cum = np.concatenate([np.zeros((1, 3, 3)), np.cumsum(0.5 * (C_bn[1:] + C_bn[:-1]), axis=0)])
-    return (cum[bounds[1:]] - cum[bounds[:-1]]) / np.diff(bounds)[:, None, None]
-
-
 class _Discretizer:
     """Phi, Q for a segment's filter steps, with a cache for a static attitude."""
 
@@ -300,122 +297,86 @@ def _within(C_stack, C_ref):
     return bool(np.all(cos >= np.cos(_STATIC_TOL_RAD)))
 
 
-def _segments(n_steps, n_seg):
-    """Feedback segments (first step, end step) of 1, 2, 4, ... steps growing to n_seg.
+class _Pass:
+    """One pass of the static filter as a :class:`sinsalign.closed_loop.SegmentModel`.
 
-    Feeding back early keeps the initial tilt error short-lived: a tilt phi
-    left in the mechanisation for a whole segment adds the unmodelled
-    second-order vertical error -g (phi_E^2 + phi_N^2) / 2 (0.5 ug at 3 arcmin),
-    which vanishes at the feedback and would be mistaken for bias information.
+    ``ts`` (n+1,) are the sample times in the pass's direction and ``dtheta``, ``dv``
+    (n, 3) its increments (already reversed and negated for a backward pass, ``sign``
+    -1). The state is ``(v_n, C_bn, eps_b, nabla_b)``: the start velocity and attitude
+    of the next segment and the total bias estimates.
     """
-    start, length = 0, 1
-    while start < n_steps:
-        stop = min(start + length, n_steps)
-        yield start, stop
-        start, length = stop, min(2 * length, n_seg)
 
+    phi = PHI
 
-def _filter_pass(ts, dtheta, dv, site, state, est, P, n_per, n_seg, sign, disc, R):
-    """One pass (forward sign=+1 or backward sign=-1) over the stored increments.
+    def __init__(self, ts, dtheta, dv, site, sign, disc, R):
+        self.ts, self.dtheta, self.dv = ts, dtheta, dv
+        self.lat, self.lon, self.h, self.gravity = site
+        self.sign, self.disc, self.R = sign, disc, R
 
-    ``ts`` (n+1,) are the sample times in the pass's direction and
-    ``dtheta``, ``dv`` (n, 3) its increments (already reversed and negated for
-    a backward pass). ``state`` = (v_n, C_bn) at ts[0]; ``est`` = total bias
-    estimates (eps_b, nabla_b). Returns the state at ts[-1], est, P and the
-    history arrays.
-    """
-    lat, lon, h, gravity = site
-    n = len(dtheta)
-    bounds = np.arange(0, n + 1, n_per)
-    if bounds[-1] != n:
-        bounds = np.append(bounds, n)
-    v_n, C_bn = state
-    eps, nabla = est
-    dt = np.diff(ts)
-    hist_t, hist_x, hist_s, hist_C, hist_nis = [], [], [], [], []
-    x0 = np.zeros(N_STATES)
-    for s0, s1 in _segments(len(bounds) - 1, n_seg):
-        seg_b = bounds[s0:s1 + 1]
-        a, b = seg_b[0], seg_b[-1]
-        # The bias of a measured increment is bias * dt with the signed dt of this pass.
-        dth = dtheta[a:b] - np.outer(dt[a:b], eps)
-        dvc = dv[a:b] - np.outer(dt[a:b], nabla)
-        init = NavSolution(ts[a], lat, lon, h, v_n, C_bn)
-        nav = strapdown(ts[a + 1:b + 1], dth, dvc, init, gravity=gravity)
-        local = seg_b - a
-        Phi, Q = disc(_step_mean_attitude(nav.C_bn, local), np.diff(ts[seg_b]), sign)
-        x = x0
+    def start(self, state, a):
+        # The position is reset to the known site: the static model has no position states.
+        v_n, C_bn, eps, nabla = state
+        return NavSolution(self.ts[a], self.lat, self.lon, self.h, v_n, C_bn), eps, nabla, None, None
+
+    def chunk_s(self, a, b):
+        return 60.0
+
+    def system(self, state, nav, dth, dv, epochs):
+        local = epochs - epochs[0]
+        Phi, Q = self.disc(step_means(nav.C_bn, local), np.diff(self.ts[epochs]), self.sign)
         m = len(local) - 1
-        xs = np.empty((m, N_STATES))
-        ss = np.empty((m, N_STATES))
-        nis = np.empty(m)
-        for k in range(m):
-            x, P = kalman.predict(x, P, Phi[k], Q[k])
-            x, P, inn = kalman.update(x, P, nav.v_n[local[k + 1]], _H, R)
-            xs[k] = x
-            ss[k] = np.diag(P)
-            nis[k] = inn.nis
-        C_fb = rotvec_to_dcm(xs[:, PHI]) @ nav.C_bn[local[1:]]
+        return (Phi, Q, nav.v_n[local[1:]], np.broadcast_to(_H, (m,) + _H.shape),
+                np.broadcast_to(self.R, (m, 3, 3)))
+
+    def feed_back(self, state, nav, epochs, x, steps):
+        # C_true = exp([phi x]) C_est; the next segment starts error-free.
+        _, _, eps, nabla = state
+        xs = steps.x
         xs[:, EPS] += eps
         xs[:, NABLA] += nabla
-        hist_t.append(ts[seg_b[1:]])
-        hist_x.append(xs)
-        hist_s.append(np.sqrt(ss))
-        hist_C.append(C_fb)
-        hist_nis.append(nis)
-        # Feedback: C_true = exp([phi x]) C_est; the next segment starts error-free.
-        C_bn = C_fb[-1]
-        v_n = nav.v_n[-1] - x[DV]
-        eps = eps + x[EPS]
-        nabla = nabla + x[NABLA]
-    history = tuple(np.concatenate(hh) for hh in (hist_t, hist_x, hist_s, hist_C, hist_nis))
-    return (v_n, C_bn), (eps, nabla), P, history
+        hist = (self.ts[epochs[1:]], xs, np.sqrt(steps.var), steps.C_bn, steps.nis)
+        new = (nav.v_n[-1] - x[DV], steps.C_bn[-1], eps + x[EPS], nabla + x[NABLA])
+        return new, np.zeros(N_STATES), hist
 
 
-def _check_inputs(t, dtheta, dv, lat, C_bn0, t0, filter_period_s, segment_s, passes):
-    t = np.asarray(t, dtype=float)
-    dtheta = np.asarray(dtheta, dtype=float)
-    dv = np.asarray(dv, dtype=float)
-    C_bn0 = np.asarray(C_bn0, dtype=float)
-    if t.ndim != 1 or len(t) < 2:
-        raise ValueError(f"t must be a 1-D array of at least 2 samples, got shape {t.shape}")
-    if dtheta.shape != (len(t), 3) or dv.shape != (len(t), 3):
-        raise ValueError(f"dtheta and dv must have shape ({len(t)}, 3), "
-                         f"got {dtheta.shape} and {dv.shape}")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(dtheta)) and np.all(np.isfinite(dv))):
-        raise ValueError("IMU data contain NaN or inf")
-    if not np.all(np.diff(t) > 0):
-        raise ValueError("IMU time stamps must increase")
+def _check_options(imu, lat, C_bn0, t0, filter_period_s, segment_s, passes):
+    if not isinstance(imu, ImuRecord):
+        raise TypeError("imu must be an ImuRecord")
     if not abs(lat) < np.pi / 2:
-        raise ValueError(f"latitude must be inside (-90, 90) deg, got {np.degrees(lat)}")
+        raise InputError(f"latitude must be inside (-90, 90) deg, got {float(np.degrees(lat)):g}")
+    C_bn0 = np.asarray(C_bn0, dtype=float)
     if C_bn0.shape != (3, 3) or not np.allclose(C_bn0 @ C_bn0.T, np.eye(3), atol=1e-6):
         raise ValueError("C_bn0 must be a 3 x 3 rotation matrix")
-    if t0 is None:
-        t0 = t[0] - (t[1] - t[0])
-    if not t0 < t[0]:
-        raise ValueError("t0 must precede the first time stamp")
-    ts = np.concatenate([[t0], t])
+    t0 = imu.t0 if t0 is None else t0
+    if not t0 < imu.t[0]:
+        raise InputError("t0 must precede the first time stamp")
+    ts = np.concatenate([[t0], imu.t])
     dt_imu = float(np.median(np.diff(ts)))
     if not np.isfinite(filter_period_s) or filter_period_s < 0.999 * dt_imu:
-        raise ValueError(f"filter_period_s must be >= the IMU interval {dt_imu:g} s")
+        raise InputError(f"filter_period_s must be >= the IMU interval {dt_imu:g} s")
     if not np.isfinite(segment_s) or segment_s < filter_period_s:
-        raise ValueError("segment_s must be >= filter_period_s")
+        raise InputError("segment_s must be >= filter_period_s")
     if int(passes) != passes or passes < 1 or passes % 2 == 0:
-        raise ValueError(f"passes must be an odd positive integer, got {passes}")
+        raise InputError(f"passes must be an odd positive integer, got {passes}")
     n_per = max(1, int(round(filter_period_s / dt_imu)))
     n_seg = max(1, int(round(segment_s / (n_per * dt_imu))))
-    return ts, dtheta, dv, C_bn0, n_per, n_seg
+    return ts, C_bn0, n_per, n_seg
 
 
-def fine_align(t, dtheta, dv, lat, lon, h, C_bn0, priors, *, t0=None, filter_period_s=0.1,
+def fine_align(imu, lat, lon, h, C_bn0, priors, *, t0=None, filter_period_s=0.1,
                segment_s=5.0, passes=1, gravity="j2"):
     """Kalman fine alignment of a static (or swaying) base from a coarse attitude.
 
+    The record is filtered in closed loop (:func:`sinsalign.closed_loop.run_segments`)
+    over feedback segments of 1, 2, 4, ... filter steps growing to ``segment_s``:
+    feeding back early keeps the initial tilt error short-lived (a tilt phi left in the
+    mechanisation for a whole segment adds the unmodelled second-order vertical error
+    ``-g (phi_E^2 + phi_N^2) / 2``, 0.5 ug at 3 arcmin, which vanishes at the feedback
+    and would be mistaken for bias information).
+
     Parameters
     ----------
-    t : ndarray, shape (n,)
-        End time of each IMU interval [s].
-    dtheta, dv : ndarray, shape (n, 3)
+    imu : ImuRecord
         Angle [rad] and velocity [m/s] increments, b-frame (RFU).
     lat, lon, h : float
         Known position of the site [rad, rad, m].
@@ -424,7 +385,8 @@ def fine_align(t, dtheta, dv, lat, lon, h, C_bn0, priors, *, t0=None, filter_per
     priors : AlignmentPriors
         The filter's sensor model (e.g. ``AlignmentPriors.from_grade(grade)``).
     t0 : float, optional
-        Start time of the record; by default one IMU interval before t[0].
+        Start time of the record [s]; by default ``imu.t0`` (one IMU interval before
+        the first time stamp).
     filter_period_s : float
         Filter period [s], rounded to a whole number of IMU intervals
         (from one IMU interval up to about 1 s).
@@ -438,24 +400,33 @@ def fine_align(t, dtheta, dv, lat, lon, h, C_bn0, priors, *, t0=None, filter_per
     Returns
     -------
     FineAlignment
+
+    Raises
+    ------
+    InputError
+        For a latitude outside (-90, 90) deg, a filter period shorter than the IMU
+        interval, a segment shorter than the filter period, an even number of passes
+        or a ``t0`` not before the first time stamp.
     """
-    ts, dtheta, dv, C_bn0, n_per, n_seg = _check_inputs(
-        t, dtheta, dv, lat, C_bn0, t0, filter_period_s, segment_s, passes)
+    ts, C_bn0, n_per, n_seg = _check_options(imu, lat, C_bn0, t0, filter_period_s, segment_s,
+                                             passes)
     if not isinstance(priors, AlignmentPriors):
         raise ValueError("priors must be an AlignmentPriors")
     g = float(earth.gravity_somigliana(lat, h))
     site = (lat, lon, h, gravity)
     disc = _Discretizer(lat, g, priors.GQG())
     R = np.eye(3) * (priors.sigma_z**2 + _SIGMA_Z_FLOOR_MPS**2)
-    state, est, P = (np.zeros(3), C_bn0), (np.zeros(3), np.zeros(3)), priors.P0()
-    reversed_data = (ts[::-1], -dtheta[::-1], -dv[::-1])
+    state, P = (np.zeros(3), C_bn0, np.zeros(3), np.zeros(3)), priors.P0()
+    bounds = epoch_bounds(len(imu), n_per)
+    spans = segment_spans(len(bounds) - 1, n_seg, grow=True)
+    forward = _Pass(ts, imu.dtheta, imu.dv, site, 1, disc, R)
+    backward = _Pass(ts[::-1], -imu.dtheta[::-1], -imu.dv[::-1], site, -1, disc, R)
     histories = []
     for i in range(passes):
-        data = (ts, dtheta, dv) if i % 2 == 0 else reversed_data
-        state, est, P, hist = _filter_pass(*data, site, state, est, P, n_per, n_seg,
-                                           1 if i % 2 == 0 else -1, disc, R)
-        histories.append(hist)
+        state, _, P, hist = run_segments(forward if i % 2 == 0 else backward, bounds, spans,
+                                         state, np.zeros(N_STATES), P)
+        histories.append(tuple(np.concatenate(h) for h in zip(*hist)))
     t_h, x_h, s_h, C_h, nis_h = (np.concatenate(parts) for parts in zip(*histories))
     pass_index = np.concatenate([np.full(len(hh[0]), i) for i, hh in enumerate(histories)])
-    return FineAlignment(C_bn=state[1], P=P, gyro_bias=est[0], accel_bias=est[1], t=t_h,
+    return FineAlignment(C_bn=state[1], P=P, gyro_bias=state[2], accel_bias=state[3], t=t_h,
                          x=x_h, sigma=s_h, C_bn_history=C_h, nis=nis_h, pass_index=pass_index)

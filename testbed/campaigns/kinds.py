@@ -203,6 +203,7 @@ def run_static(p, rng):
     """One static-base alignment: simulate, align with ``p.method``, compare with truth."""
     from sinsalign.static import coarse, pi as pi_align
     from sinsalign.static.kf import AlignmentPriors, fine_align, limit_deviation_sigma
+    from sinsalign.io import ImuRecord
     from sinsalign.units import ARCMIN, DPH
     from sinsalign.rotations import euler_to_dcm, misalignment
     from sinsalign.sensors import GRADES, corrupt
@@ -224,7 +225,8 @@ def run_static(p, rng):
         res = pi_align.align(t, dtheta, dv, start.C_bn0, *site)
         C_end, sigma = res.C_bn, np.sqrt(np.diag(res.cov_phi)) / ARCMIN
     else:
-        res = fine_align(t, dtheta, dv, *site, start.C_bn0, AlignmentPriors.from_grade(grade),
+        res = fine_align(ImuRecord(t, dtheta, dv), *site, start.C_bn0,
+                         AlignmentPriors.from_grade(grade),
                          filter_period_s=p.filter_period_s or 0.1, passes=p.passes)
         C_end, sigma = res.C_bn, res.sigma_phi_arcmin
         if not p.two_position:
@@ -406,7 +408,7 @@ class TransferParams(_Params):
     @field_validator("scheme")
     @classmethod
     def _known_scheme(cls, value):
-        from sinsalign.transfer.matching import SCHEMES
+        from sinsalign.transfer import SCHEMES
 
         if value not in SCHEMES:
             raise ValueError(f"unknown matching scheme {value!r}; use one of {', '.join(SCHEMES)}")

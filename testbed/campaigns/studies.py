@@ -100,7 +100,7 @@ def _transfer_campaign(name, description, seed, quick, grid, fixed=None, seeds=(
 def matching_campaigns(quick):
     """7.4.2: every matching scheme on the wing-rock flight, without, with nominal and
     with strong vibration (the notes' vibration-sensitivity claims)."""
-    from sinsalign.transfer.matching import SCHEMES
+    from sinsalign.transfer import SCHEMES
 
     return [_transfer_campaign(
         "matching", "every matching scheme, wing rock, three vibration levels", 7420, quick,

@@ -142,7 +142,7 @@ def run_align(imu_path, lat_deg, method, out_dir, lon_deg=0.0, h_m=0.0, grade="n
         if base_motion_mps is None:
             base_motion_mps = base_motion_velocity(imu, start.C_bn0, site, imu_grade)
         priors = AlignmentPriors.from_grade(imu_grade, sway_velocity_mps=base_motion_mps)
-        res = fine_align(imu.t, imu.dtheta, imu.dv, *site, start.C_bn0, priors,
+        res = fine_align(imu, *site, start.C_bn0, priors,
                          filter_period_s=filter_period_s or 0.1)
         summary.update(_attitude_dict(res.C_bn))
         summary["sigma_phi_arcmin"] = res.sigma_phi_arcmin.tolist()

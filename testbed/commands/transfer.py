@@ -20,14 +20,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sinsalign.transfer import matching
+from sinsalign.transfer import parse_scheme
 from sinsalign.io import ImuRecord, read_imu, read_nav, read_table, write_table
 from sinsalign.errors import InputError
 from sinsalign.units import ARCMIN, DEG
 from sinsalign.vibration import Vibration
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution
-from sinsalign.transfer.filter import FlexureModel, TransferPriors, TransferTruth, transfer_align
+from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
 
 from aircraft_scenarios.spec import Vibration as SpecVibration
 from testbed.manifest import write_manifest
@@ -220,7 +220,7 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
     ----------
     inputs : TransferInputs
     scheme : str
-        A name of :data:`sinsalign.matching.SCHEMES`.
+        A name of :data:`sinsalign.transfer.SCHEMES`.
     filter_period_s : float
         Filter period [s], not shorter than the IMU interval.
     flexure_handling : {"none", "noise", "states"}
@@ -238,7 +238,7 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
     -------
     sinsalign.transfer.TransferResult
     """
-    matching.parse_scheme(scheme)
+    parse_scheme(scheme)
     if flexure_handling not in FLEXURE_HANDLING:
         raise InputError(f"unknown flexure handling {flexure_handling!r}; use one of "
                          f"{', '.join(FLEXURE_HANDLING)}")

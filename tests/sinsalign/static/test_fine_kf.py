@@ -6,6 +6,8 @@ import pytest
 
 from sinsalign import earth, sensors
 from sinsalign.errormodel import static_F
+from sinsalign.errors import InputError
+from sinsalign.io import ImuRecord
 from sinsalign.static.kf import AlignmentPriors, fine_align, limit_deviation_sigma, physical_limit
 from sinsalign.profiles import static_base, swaying_base
 from sinsalign.units import ARCMIN, ARCSEC
@@ -31,7 +33,8 @@ def _record(duration_s, errors, grade, seed, noise, **profile):
 
 def _align(truth, t, dtheta, dv, priors, phi0=PHI0, **kw):
     C_bn0 = apply_misalignment(truth.C_bn[0], phi0)
-    res = fine_align(t, dtheta, dv, LAT, LON, H, C_bn0, priors, t0=truth.t[0], **kw)
+    res = fine_align(ImuRecord(t, dtheta, dv), LAT, LON, H, C_bn0, priors, t0=truth.t[0],
+                     **kw)
     return res, misalignment(truth.C_bn[-1], res.C_bn)
 
 
@@ -205,18 +208,30 @@ def test_forward_backward_reprocessing_beats_a_single_forward_pass_on_a_short_re
 
 @pytest.mark.parametrize("change, match", [
     (dict(lat=np.radians(90.0)), "latitude"),
-    (dict(dtheta=np.zeros((5, 3))), "shape"),
-    (dict(dv=np.full((10, 3), np.nan)), "NaN"),
     (dict(filter_period_s=0.001), "filter_period_s"),
+    (dict(segment_s=0.05), "segment_s"),
     (dict(passes=2), "passes"),
-    (dict(C_bn0=2 * np.eye(3)), "rotation"),
-    (dict(priors="navigation"), "AlignmentPriors"),
+    (dict(t0=0.01), "t0"),
 ])
-def test_fine_align_rejects_bad_input(change, match):
-    args = dict(t=0.01 * np.arange(1, 11), dtheta=np.zeros((10, 3)), dv=np.zeros((10, 3)),
+def test_fine_align_rejects_bad_options_as_input_errors(change, match):
+    args = dict(imu=ImuRecord(0.01 * np.arange(1, 11), np.zeros((10, 3)), np.zeros((10, 3))),
                 lat=LAT, lon=LON, h=H, C_bn0=np.eye(3), priors=AlignmentPriors.from_grade(NAV))
     args.update(change)
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match) as e:
+        fine_align(**args)
+    assert "\n" not in str(e.value) and "np." not in str(e.value)
+
+
+@pytest.mark.parametrize("change, error, match", [
+    (dict(imu=np.zeros((10, 7))), TypeError, "ImuRecord"),
+    (dict(C_bn0=2 * np.eye(3)), ValueError, "rotation"),
+    (dict(priors="navigation"), ValueError, "AlignmentPriors"),
+])
+def test_fine_align_rejects_misuse(change, error, match):
+    args = dict(imu=ImuRecord(0.01 * np.arange(1, 11), np.zeros((10, 3)), np.zeros((10, 3))),
+                lat=LAT, lon=LON, h=H, C_bn0=np.eye(3), priors=AlignmentPriors.from_grade(NAV))
+    args.update(change)
+    with pytest.raises(error, match=match):
         fine_align(**args)
 
 

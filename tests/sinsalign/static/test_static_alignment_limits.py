@@ -13,6 +13,7 @@ import pytest
 
 from sinsalign.static import coarse, pi as pi_align
 from sinsalign import sensors
+from sinsalign.io import ImuRecord
 from sinsalign.static.kf import AlignmentPriors, fine_align, physical_limit
 from sinsalign.profiles import static_base
 from sinsalign.units import ARCMIN, ARCSEC, DPH
@@ -42,7 +43,7 @@ def _monte_carlo(record, sign):
         d, v = sensors.corrupt(t, dth, dv, sensors.ImuErrors.biases_only(eps, nabla), GRADE,
                                np.random.default_rng(seed))
         start = coarse.inertial_frame(t, d, v, LAT, LON, H)
-        res = fine_align(t, d, v, LAT, LON, H, start.C_bn0, priors)
+        res = fine_align(ImuRecord(t, d, v), LAT, LON, H, start.C_bn0, priors)
         kf.append(misalignment(C, res.C_bn))
         sigma.append(res.sigma_phi_arcmin * ARCMIN)
         pi.append(misalignment(C, pi_align.align(t, d, v, start.C_bn0, LAT, LON, H).C_bn))

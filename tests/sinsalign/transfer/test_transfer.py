@@ -1,171 +1,38 @@
-"""Transfer alignment (sinsalign.transfer, sinsalign.matching) on synthetic flights.
-
-The master truth is built by hand: 200 m/s level flight at 10 km, optional
-wing rock (roll 20 deg sin(2 pi 0.5 t)) and heading weave (yaw 10 deg
-sin(2 pi 0.1 t), the velocity turning with it). The slave truth follows from
-DESIGN.md: position ``p_m + C_mn r`` (exact, through ECEF), velocity
-``v_m + C_mn (omega_em^m x r)``, attitude ``C_mn exp([(mu + theta) x])`` with
-r = [5, 0, 0] m, mu = [10, 20, 30] arcmin and optionally a second-order
-Gauss-Markov flexure theta, which also displaces the slave by
-``d = k (theta x r)`` (k the model's span factor, the testbed's 0.75): position
-``p_m + C_mn (r + d)``, velocity ``v_m + C_mn (omega_em^m x (r + d) + d_dot)``.
-Error-free increments come from ``increments_from_trajectory``; the slave is
-corrupted with a tactical IMU's biases (10 deg/h, 1000 ug) and random processes (or
-its full error set, scale factors and non-orthogonality included), the master with a
-navigation IMU; the master navigation is the truth.
-"""
+"""Transfer alignment (sinsalign.transfer) on the synthetic flights of conftest.py."""
 
 import json
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
-from sinsalign import earth, kalman, sensors
-from sinsalign.transfer import matching, filter as transfer
-from sinsalign.io import ImuRecord
+from conftest import (H0, LAT0, LEVER, LIGHT_FLEX, MU, NAVIGATION, TACTICAL, WEAVE, align,
+                      gm2_flexure, make_run, master_flight, priors, slave_truth)
+from sinsalign import earth
 from sinsalign.errors import InputError
-from sinsalign.units import ARCMIN
+from sinsalign.io import ImuRecord
 from sinsalign.rotations import apply_misalignment, dcm_to_euler, euler_to_dcm, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution, increments_from_trajectory
-from sinsalign.transfer.filter import (FlexureModel, TransferPriors, TransferTruth, _reference,
-    _sample_rates, transfer_align)
-
-LAT0, LON0, H0 = np.radians(34.0), np.radians(108.0), 10000.0
-MU = np.array([10.0, 20.0, 30.0]) * ARCMIN
-LEVER = np.array([5.0, 0.0, 0.0])
-RATE_HZ = 100.0
-TACTICAL, NAVIGATION = sensors.GRADES["tactical"], sensors.GRADES["navigation"]
-WEAVE = dict(yaw_amp_deg=10.0)            # wing rock + heading weave
-LIGHT_FLEX = FlexureModel(np.full(3, 2.5 * ARCMIN), np.full(3, 0.5))
-
-
-def master_flight(duration_s, roll_amp_deg=20.0, roll_hz=0.5, yaw_amp_deg=0.0, yaw_hz=0.1,
-                  speed=200.0):
-    """Master truth and its body rate omega_nm^m (analytic)."""
-    t = np.arange(int(round(duration_s * RATE_HZ)) + 1) / RATE_HZ
-    wr, wy = 2 * np.pi * roll_hz, 2 * np.pi * yaw_hz
-    ar, ay = np.radians(roll_amp_deg), np.radians(yaw_amp_deg)
-    roll, roll_dot = ar * np.sin(wr * t), ar * wr * np.cos(wr * t)
-    yaw, yaw_dot = ay * np.sin(wy * t), ay * wy * np.cos(wy * t)
-    zero = np.zeros_like(t)
-    C = euler_to_dcm(zero, roll, yaw)
-    v = np.column_stack([-speed * np.sin(yaw), speed * np.cos(yaw), zero])
-    R_M, R_N = earth.radii(LAT0)
-    cum = lambda q: np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(t))])
-    lat = LAT0 + cum(v[:, 1]) / (R_M + H0)
-    lon = LON0 + cum(v[:, 0]) / ((R_N + H0) * np.cos(LAT0))
-    # omega_nb^n = Rz e_x pitch' + Rz e_y roll' + e_z yaw' (pitch = 0), then to body axes.
-    w_n = np.column_stack([-np.sin(yaw) * roll_dot, np.cos(yaw) * roll_dot, yaw_dot])
-    return NavSolution(t, lat, lon, np.full_like(t, H0), v, C), np.einsum("kji,kj->ki", C, w_n)
-
-
-def gm2_flexure(t, model, rng):
-    """theta'' + 2 beta theta' + beta^2 theta = w per axis, exact steps, started stationary.
-
-    Returns theta and theta_dot, shape (k, 3) each.
-    """
-    out = np.zeros((len(t), 3, 2))
-    for i, (sigma, beta) in enumerate(zip(model.sigma_rad, model.beta)):
-        F = np.array([[0.0, 1.0], [-beta**2, -2.0 * beta]])
-        Phi, Q = kalman.van_loan(F, np.diag([0.0, 4.0 * beta**3 * sigma**2]), t[1] - t[0])
-        L = np.linalg.cholesky(Q)
-        x = rng.normal(0.0, [sigma, beta * sigma])
-        w = rng.standard_normal((len(t), 2)) @ L.T
-        for k in range(len(t)):
-            out[k, i] = x
-            x = Phi @ x + w[k]
-    return out[..., 0], out[..., 1]
-
-
-def slave_truth(master, w_nm_b, theta, theta_dot=None, span_factor=0.0):
-    """Slave trajectory: lever arm (master body) plus the displacement
-    ``d = k (theta x r)``, C_sm = exp([(mu + theta) x])."""
-    theta_dot = np.zeros_like(theta) if theta_dot is None else theta_dot
-    rho = LEVER + span_factor * np.cross(theta, LEVER)
-    C_ne_m = earth.C_ne(master.lat, master.lon)
-    r_e = (earth.geodetic_to_ecef(master.lat, master.lon, master.h)
-           + np.einsum("kij,kj->ki", C_ne_m @ master.C_bn, rho))
-    lat, lon, h = earth.ecef_to_geodetic(r_e)
-    C_nm = np.swapaxes(master.C_bn, -1, -2)
-    w_em = w_nm_b + np.einsum("kij,kj->ki", C_nm,
-                              earth.omega_en_n(master.lat, master.h, master.v_n))
-    rho_dot = np.cross(w_em, rho) + span_factor * np.cross(theta_dot, LEVER)
-    v_e = np.einsum("kij,kj->ki", C_ne_m,
-                    master.v_n + np.einsum("kij,kj->ki", master.C_bn, rho_dot))
-    C_en_s = np.swapaxes(earth.C_ne(lat, lon), -1, -2)
-    C_sn = C_en_s @ C_ne_m @ master.C_bn @ rotvec_to_dcm(MU + theta)
-    return NavSolution(master.t, lat, lon, h, np.einsum("kij,kj->ki", C_en_s, v_e), C_sn)
-
-
-def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight):
-    """Slave IMU, master IMU, master navigation and truth of one synthetic flight.
-
-    slave_errors: "bias" (constant biases + random processes of the tactical
-    grade), "none" (error-free), "all" (also scale factors and misalignments) or
-    "scale" (only the drawn scale factors and misalignments, no noise).
-    """
-    rng = np.random.default_rng(seed)
-    master, w_nm = master_flight(duration_s, **flight)
-    theta = theta_dot = np.zeros((len(master), 3))
-    if flexure is not None:
-        theta, theta_dot = gm2_flexure(master.t, flexure, rng)
-    slave = slave_truth(master, w_nm, theta, theta_dot,
-                        0.0 if flexure is None else flexure.span_factor)
-    t, dth_m, dv_m = increments_from_trajectory(master)
-    _, dth_s, dv_s = increments_from_trajectory(slave)
-    errors = TACTICAL.draw(rng)
-    if slave_errors == "bias":
-        errors = sensors.ImuErrors.biases_only(errors.gyro_bias, errors.accel_bias)
-    if slave_errors == "scale":
-        errors = sensors.ImuErrors(gyro_scale=errors.gyro_scale, accel_scale=errors.accel_scale,
-                                   gyro_misalign=errors.gyro_misalign,
-                                   accel_misalign=errors.accel_misalign)
-    if slave_errors != "none":
-        dth_s, dv_s = sensors.corrupt(t, dth_s, dv_s, errors, TACTICAL, rng,
-                                      noise=slave_errors != "scale", t0=0.0)
-    dth_m, dv_m = sensors.corrupt(t, dth_m, dv_m, NAVIGATION.draw(rng), NAVIGATION, rng, t0=0.0)
-    truth = TransferTruth(MU, master.t, theta, slave.C_bn)
-    return ImuRecord(t, dth_s, dv_s), ImuRecord(t, dth_m, dv_m), master, truth
-
-
-#: Priors telling the filter the slave has no scale-factor / non-orthogonality errors.
-NO_SCALE_ERRORS = dict(sigma_gyro_scale=0.0, sigma_gyro_misalign=0.0, sigma_accel_scale=0.0,
-                       sigma_accel_misalign=0.0)
-
-
-def priors(scale_errors=False, **changes):
-    """Tactical slave, navigation master; the master is the truth, so small master errors.
-
-    Without ``scale_errors`` (the ``"bias"`` runs) the scale priors are zero, so
-    ``sensor_errors="auto"`` keeps the bias-only state model.
-    """
-    fields = dict(sigma_att_master=0.1 * ARCMIN, sigma_v_master=0.01)
-    if not scale_errors:
-        fields.update(NO_SCALE_ERRORS)
-    fields.update(changes)
-    return TransferPriors.from_grade(TACTICAL, NAVIGATION, sigma_mu0_arcmin=60.0, **fields)
-
-
-def align(run, scheme="velocity+attitude", **kwargs):
-    slave, master, nav, truth = run
-    return transfer_align(slave, master, nav, LEVER, scheme, kwargs.pop("priors", priors()),
-                          truth=truth, **kwargs)
-
-
-@pytest.fixture(scope="module")
-def weave_run():
-    return make_run(3, **WEAVE)
+from sinsalign.transfer import (SCALE_STATE_NAMES, SCHEMES, FlexureModel, TransferPriors,
+                                parse_scheme, transfer_align)
+from sinsalign.transfer.acceleration import lever_arm_rate_noise
+from sinsalign.transfer.attitude import euler_jacobian
+from sinsalign.transfer.noise import mean_gm2_rate_var
+from sinsalign.transfer.position_velocity import displacement_jacobians
+from sinsalign.transfer.reference import sample_rates, slave_reference
+from sinsalign.transfer.windows import SegmentData
+from sinsalign.units import ARCMIN
 
 
 # --- measurement models ----------------------------------------------------------------
 
 def test_scheme_names_parse_and_unknown_is_rejected():
-    assert matching.SCHEMES == ("position", "velocity", "angular-rate", "acceleration",
+    assert SCHEMES == ("position", "velocity", "angular-rate", "acceleration",
                                 "attitude", "attitude-matrix", "velocity+attitude",
                                 "velocity+angular-rate", "velocity+attitude-matrix")
-    assert matching.parse_scheme("velocity+attitude-matrix") == ("velocity", "attitude-matrix")
+    assert parse_scheme("velocity+attitude-matrix") == ("velocity", "attitude-matrix")
     with pytest.raises(ValueError, match=r"unknown matching scheme 'attitude\+velocity'") as e:
-        matching.parse_scheme("attitude+velocity")
+        parse_scheme("attitude+velocity")
     assert "\n" not in str(e.value)
 
 
@@ -175,9 +42,9 @@ def test_euler_jacobian_matches_finite_differences():
         C = euler_to_dcm(pitch, roll, yaw)
         e = rng.normal(0.0, 1e-6, 3)
         d = np.array(dcm_to_euler(apply_misalignment(C, e))) - np.array([pitch, roll, yaw])
-        np.testing.assert_allclose(d, -matching.euler_jacobian(C) @ e, rtol=0, atol=1e-11)
-    # DESIGN.md: an estimated yaw larger by d gives phi_U = -d.
-    assert matching.euler_jacobian(np.eye(3))[2] @ np.array([0, 0, -1.0]) == -1.0
+        np.testing.assert_allclose(d, -euler_jacobian(C) @ e, rtol=0, atol=1e-11)
+    # conventions (docs/conventions.md): an estimated yaw larger by d gives phi_U = -d.
+    assert euler_jacobian(np.eye(3))[2] @ np.array([0, 0, -1.0]) == -1.0
 
 
 def test_sample_rates_exact_for_cubic_rate():
@@ -185,7 +52,7 @@ def test_sample_rates_exact_for_cubic_rate():
     rate = lambda x: 1.0 + 2.0 * x - 3.0 * x**2 + 0.7 * x**3
     angle = lambda x: x + x**2 - x**3 + 0.175 * x**4
     dtheta = np.repeat((angle(t[1:]) - angle(t[:-1]))[:, None], 3, axis=1)
-    np.testing.assert_allclose(_sample_rates(dtheta, np.diff(t))[:, 0], rate(t), atol=1e-13)
+    np.testing.assert_allclose(sample_rates(dtheta, np.diff(t))[:, 0], rate(t), atol=1e-13)
 
 
 def test_lever_arm_reference_reproduces_the_slave_truth():
@@ -193,7 +60,7 @@ def test_lever_arm_reference_reproduces_the_slave_truth():
     master, w_nm = master_flight(10.0, **WEAVE)
     slave = slave_truth(master, w_nm, np.zeros((len(master), 3)))
     t, dtheta, _ = increments_from_trajectory(master)
-    lat, lon, h, v, C_mn = _reference(master, _sample_rates(dtheta, np.diff(master.t)), LEVER)
+    lat, lon, h, v, C_mn = slave_reference(master, sample_rates(dtheta, np.diff(master.t)), LEVER)
     R_M, R_N = earth.radii(LAT0)
     assert np.max(np.abs(lat - slave.lat)) * R_M < 1e-4                   # m
     assert np.max(np.abs(lon - slave.lon)) * R_N * np.cos(LAT0) < 1e-4
@@ -312,7 +179,7 @@ def test_level_flight_without_manoeuvre_yaw_axis_poorly_observable():
     assert sigma[2] > 100.0 * manoeuvre.sigma_mu[-1, 2]
 
 
-@pytest.mark.parametrize("scheme", matching.SCHEMES)
+@pytest.mark.parametrize("scheme", SCHEMES)
 def test_every_scheme_runs_and_its_sigma_covers_the_error(weave_run, scheme):
     res = align(weave_run, scheme)
     err, sigma = res.mu_error[-1], res.sigma_mu[-1]
@@ -364,9 +231,9 @@ def test_flexure_displacement_jacobians_reproduce_the_displaced_slave_truth():
     theta, theta_dot = gm2_flexure(master.t, flex, np.random.default_rng(7))
     slave = slave_truth(master, w_nm, theta, theta_dot, flex.span_factor)
     _, dtheta, _ = increments_from_trajectory(master)
-    omega = _sample_rates(dtheta, np.diff(master.t))
-    lat, lon, h, v, C_mn = _reference(master, omega, LEVER)
-    G_pos, G, G_dot = matching.displacement_jacobians(C_mn, omega, LEVER, flex.span_factor)
+    omega = sample_rates(dtheta, np.diff(master.t))
+    lat, lon, h, v, C_mn = slave_reference(master, omega, LEVER)
+    G_pos, G, G_dot = displacement_jacobians(C_mn, omega, LEVER, flex.span_factor)
     dv = np.einsum("kij,kj->ki", G, theta) + np.einsum("kij,kj->ki", G_dot, theta_dot)
     assert np.sqrt(np.mean(dv**2)) > 0.03                                  # m/s
     # rigid reference: 3e-5 m/s (rate stencils), second order in theta: 1e-5 m/s
@@ -383,12 +250,12 @@ def test_mean_gm2_rate_var_limits():
     """One sample: (beta sigma)^2; a long window of fine samples: the continuous
     ``2 (sigma^2 - R_theta(T)) / T^2``, R_theta(T) = sigma^2 exp(-beta T)(1 + beta T)."""
     sigma, beta = np.array([1.0, 2.0, 3.0]) * 1e-3, np.array([4.0, 1.0, 0.2])
-    one = matching.mean_gm2_rate_var(sigma, beta, np.array([1]), np.array([0.01]))
+    one = mean_gm2_rate_var(sigma, beta, np.array([1]), np.array([0.01]))
     np.testing.assert_allclose(one[0], (beta * sigma) ** 2, rtol=1e-12)
     n, dt = np.array([2000]), np.array([5e-4])
     T = n[0] * dt[0]
     cont = 2.0 * sigma**2 * (1.0 - np.exp(-beta * T) * (1.0 + beta * T)) / T**2
-    got = matching.mean_gm2_rate_var(sigma, beta, n, dt)[0]
+    got = mean_gm2_rate_var(sigma, beta, n, dt)[0]
     np.testing.assert_allclose(got, cont, rtol=2e-3)
 
 
@@ -437,16 +304,16 @@ def test_lever_arm_rate_noise_matches_monte_carlo():
     """R of (omega_end - omega_start) x r / T from master gyro white noise, through the stencil."""
     rng = np.random.default_rng(2)
     n, dt, arw, r = 4000, 0.01, 1e-3, np.array([5.0, -1.0, 0.5])
-    seg = matching.SegmentData(*([None] * 10), None, None, None, None, np.full(n, dt), None, r)
+    seg = SegmentData(*([None] * 10), None, None, None, None, np.full(n, dt), None, r)
     for lag in (1, 2, 3, 10):
         w1 = np.arange(lag + 4, n - 4, lag)
         w0 = w1 - lag
         samples = []
         for _ in range(100):
-            omega = _sample_rates(rng.normal(0.0, arw * np.sqrt(dt), (n, 3)), np.full(n, dt))
+            omega = sample_rates(rng.normal(0.0, arw * np.sqrt(dt), (n, 3)), np.full(n, dt))
             samples.append(np.cross(omega[w1] - omega[w0], r) / (lag * dt))
         cov = np.cov(np.concatenate(samples).T)
-        model = matching._lever_arm_rate_noise(seg, w0[:1], w1[:1], arw)[0]
+        model = lever_arm_rate_noise(seg, w0[:1], w1[:1], arw)[0]
         np.testing.assert_allclose(cov, model, rtol=0, atol=0.05 * np.max(model))
 
 
@@ -457,7 +324,7 @@ def test_scale_states_estimate_the_slave_scale_factors():
     drawn = TACTICAL.draw(np.random.default_rng(5))      # make_run's draw (no flexure)
     res = align(run, priors=priors(scale_errors=True))
     assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 17 + 18
-    assert res.state_names[17:] == transfer.SCALE_STATE_NAMES
+    assert res.state_names[17:] == SCALE_STATE_NAMES
     for K, K_hat, sigma, prior in (
             (drawn.gyro_matrix, res.gyro_matrix[-1], res.sigma_gyro_matrix[-1], 100e-6),
             (drawn.accel_matrix, res.accel_matrix[-1], res.sigma_accel_matrix[-1], 300e-6)):

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from sinsalign.vibration import Vibration, VibrationMode
-from sinsalign.transfer.matching import gm2_accel_projection, gm2_rate_increment_var
+from sinsalign.transfer.noise import gm2_accel_projection, gm2_rate_increment_var
 from sinsalign.units import ARCMIN, ARCSEC
 from testbed.truth.flexure import gauss_markov2
 

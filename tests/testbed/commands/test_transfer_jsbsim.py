@@ -45,7 +45,7 @@ import pytest
 
 from aircraft_scenarios import apply_overrides, load_scenario
 from sinsalign.units import ARCMIN
-from sinsalign.transfer.filter import MU, NABLA
+from sinsalign.transfer.states import MU, NABLA
 from testbed.flight.simulate import fly_truth
 from testbed.commands.fly import synthesize_run
 from testbed.commands.transfer import inputs_from_products, run_transfer

@@ -1,0 +1,107 @@
+"""Dynamics of the transfer filter: F of every filter step, process noise and P0.
+
+:func:`sinsalign.errormodel.nav_error_F` without the height error (rows and columns of
+``dh`` dropped), ``phi' += -C_sn eps``, ``dv' += C_sn nabla``, random-walk biases,
+constant mu, the flexure's second-order Gauss-Markov model
+``theta'' = -beta^2 theta - 2 beta theta' + w`` and, with the scale states,
+``phi' += -C_sn K_g omega_ib^s``, ``dv' += C_sn K_a f^s``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sinsalign import earth
+from sinsalign.closed_loop import step_means, step_sums
+from sinsalign.errormodel import nav_error_F
+from sinsalign.transfer.position_velocity import displacement_jacobians
+from sinsalign.transfer.states import DV, EPS, MU, NABLA, PHI, THETA, THETA_DOT
+
+
+def _scale_coupling(C_bn, u, bounds, T):
+    """Step means (m, 3, 9) of ``C_bn kron(I, u_b^T)`` from per-interval increments u (n, 3)."""
+    per_interval = np.einsum("kai,kj->kaij", C_bn[:-1], u).reshape(len(u), 3, 9)
+    return step_sums(per_interval, bounds) / T[:, None, None]
+
+
+def state_F(nav, dth, dv, bounds, layout, flexure):
+    """F (m, N, N) of every filter step from the slave mechanisation's step means.
+
+    Returns F and the step lengths T (m,) [s]; dth, dv (n, 3) are the increments used.
+    """
+    T = step_sums(np.diff(nav.t), bounds)
+    C_sn = step_means(nav.C_bn, bounds)
+    f_n = step_sums(np.einsum("kij,kj->ki", nav.C_bn[:-1], dv), bounds) / T[:, None]
+    F9 = nav_error_F(step_means(nav.lat, bounds), step_means(nav.h, bounds),
+                     step_means(nav.v_n, bounds), f_n)
+    F = np.zeros((len(T), layout.n, layout.n))
+    F[:, :8, :8] = F9[:, :8, :8]
+    F[:, PHI, EPS] = -C_sn
+    F[:, DV, NABLA] = C_sn
+    if layout.has_flex:
+        F[:, THETA, THETA_DOT] = np.eye(3)
+        F[:, THETA_DOT, THETA] = -np.diag(flexure.beta**2)
+        F[:, THETA_DOT, THETA_DOT] = -np.diag(2.0 * flexure.beta)
+    if layout.scale:
+        F[:, PHI, layout.KG] = -_scale_coupling(nav.C_bn, dth, bounds, T)
+        F[:, DV, layout.KA] = _scale_coupling(nav.C_bn, dv, bounds, T)
+    return F, T
+
+
+def process_noise(priors, layout, flexure):
+    """Continuous process noise ``G Qc G^T`` (N, N): random walks, flexure drive ``4 beta^3 sigma^2``."""
+    q = np.zeros(layout.n)
+    q[PHI], q[DV] = priors.arw**2, priors.vrw**2
+    q[EPS], q[NABLA] = priors.eps_rw**2, priors.nabla_rw**2
+    if layout.has_flex:
+        q[THETA_DOT] = 4.0 * flexure.beta**3 * flexure.sigma_rad**2
+    return np.diag(q)
+
+
+def initial_covariance(priors, layout, flexure, C, lat_h, geometry):
+    """Initial covariance with phi_0 = C_mn (mu + theta_0) + phi_master.
+
+    C is the master attitude C_mn, lat_h the slave's latitude and height and geometry
+    the master rate and the lever arm ``(omega, r)`` at the start.
+    """
+    lat, h = lat_h
+    P_mu = np.diag(priors.sigma_mu0**2)
+    P_th = np.zeros((3, 3)) if flexure is None else np.diag(flexure.sigma_rad**2)
+    P = np.zeros((layout.n, layout.n))
+    P[PHI, PHI] = C @ (P_mu + P_th) @ C.T + np.eye(3) * priors.sigma_att_master**2
+    P[DV, DV] = np.eye(3) * priors.sigma_v_master**2
+    R_M, R_N = earth.radii(lat)
+    P[6, 6] = (priors.sigma_pos_master_m / (R_M + h)) ** 2
+    P[7, 7] = (priors.sigma_pos_master_m / ((R_N + h) * np.cos(lat))) ** 2
+    P[EPS, EPS] = np.eye(3) * priors.sigma_eps0**2
+    P[NABLA, NABLA] = np.eye(3) * priors.sigma_nabla0**2
+    if layout.has_mu:
+        P[MU, MU] = P_mu
+        P[PHI, MU] = C @ P_mu
+        P[MU, PHI] = P[PHI, MU].T
+    if layout.has_flex:
+        P[THETA, THETA] = P_th
+        P[THETA_DOT, THETA_DOT] = np.diag(flexure.rate_var)
+        P[PHI, THETA] = C @ P_th
+        P[THETA, PHI] = P[PHI, THETA].T
+    if flexure is not None:
+        _displacement_P0(P, layout, flexure, C, geometry)
+    if layout.scale:
+        k = np.arange(layout.n_base, layout.n)
+        P[k, k] = priors.scale_variances()
+    return P
+
+
+def _displacement_P0(P, layout, flexure, C, geometry):
+    """Add ``dv_0 = -(G_theta theta_0 + G_theta_dot theta_dot_0)`` to P (in place).
+
+    theta_0 is also in phi_0 (``C_mn theta_0``), hence ``P[phi, dv]``.
+    """
+    _, G, G_dot = displacement_jacobians(C, *geometry, flexure.span_factor)
+    P_th, P_thd = np.diag(flexure.sigma_rad**2), np.diag(flexure.rate_var)
+    P[DV, DV] += G @ P_th @ G.T + G_dot @ P_thd @ G_dot.T
+    P[PHI, DV] -= C @ P_th @ G.T
+    P[DV, PHI] = P[PHI, DV].T
+    if layout.has_flex:
+        P[DV, THETA], P[DV, THETA_DOT] = -G @ P_th, -G_dot @ P_thd
+        P[THETA, DV], P[THETA_DOT, DV] = P[DV, THETA].T, P[DV, THETA_DOT].T

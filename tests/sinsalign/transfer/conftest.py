@@ -1,0 +1,152 @@
+"""Synthetic flights for the transfer-alignment tests: master truth, slave truth, IMU records.
+
+The master truth is built by hand: 200 m/s level flight at 10 km, optional
+wing rock (roll 20 deg sin(2 pi 0.5 t)) and heading weave (yaw 10 deg
+sin(2 pi 0.1 t), the velocity turning with it). The slave truth follows from the
+conventions (docs/conventions.md): position ``p_m + C_mn r`` (exact, through ECEF),
+velocity ``v_m + C_mn (omega_em^m x r)``, attitude ``C_mn exp([(mu + theta) x])`` with
+r = [5, 0, 0] m, mu = [10, 20, 30] arcmin and optionally a second-order
+Gauss-Markov flexure theta, which also displaces the slave by
+``d = k (theta x r)`` (k the model's span factor, the testbed's 0.75): position
+``p_m + C_mn (r + d)``, velocity ``v_m + C_mn (omega_em^m x (r + d) + d_dot)``.
+Error-free increments come from ``increments_from_trajectory``; the slave is
+corrupted with a tactical IMU's biases (10 deg/h, 1000 ug) and random processes (or
+its full error set, scale factors and non-orthogonality included), the master with a
+navigation IMU; the master navigation is the truth.
+"""
+
+import numpy as np
+import pytest
+
+from sinsalign import earth, kalman, sensors
+from sinsalign.io import ImuRecord
+from sinsalign.rotations import euler_to_dcm, rotvec_to_dcm
+from sinsalign.strapdown import NavSolution, increments_from_trajectory
+from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
+from sinsalign.units import ARCMIN
+
+LAT0, LON0, H0 = np.radians(34.0), np.radians(108.0), 10000.0
+MU = np.array([10.0, 20.0, 30.0]) * ARCMIN
+LEVER = np.array([5.0, 0.0, 0.0])
+RATE_HZ = 100.0
+TACTICAL, NAVIGATION = sensors.GRADES["tactical"], sensors.GRADES["navigation"]
+WEAVE = dict(yaw_amp_deg=10.0)            # wing rock + heading weave
+LIGHT_FLEX = FlexureModel(np.full(3, 2.5 * ARCMIN), np.full(3, 0.5))
+
+
+def master_flight(duration_s, roll_amp_deg=20.0, roll_hz=0.5, yaw_amp_deg=0.0, yaw_hz=0.1,
+                  speed=200.0):
+    """Master truth and its body rate omega_nm^m (analytic)."""
+    t = np.arange(int(round(duration_s * RATE_HZ)) + 1) / RATE_HZ
+    wr, wy = 2 * np.pi * roll_hz, 2 * np.pi * yaw_hz
+    ar, ay = np.radians(roll_amp_deg), np.radians(yaw_amp_deg)
+    roll, roll_dot = ar * np.sin(wr * t), ar * wr * np.cos(wr * t)
+    yaw, yaw_dot = ay * np.sin(wy * t), ay * wy * np.cos(wy * t)
+    zero = np.zeros_like(t)
+    C = euler_to_dcm(zero, roll, yaw)
+    v = np.column_stack([-speed * np.sin(yaw), speed * np.cos(yaw), zero])
+    R_M, R_N = earth.radii(LAT0)
+    cum = lambda q: np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(t))])
+    lat = LAT0 + cum(v[:, 1]) / (R_M + H0)
+    lon = LON0 + cum(v[:, 0]) / ((R_N + H0) * np.cos(LAT0))
+    # omega_nb^n = Rz e_x pitch' + Rz e_y roll' + e_z yaw' (pitch = 0), then to body axes.
+    w_n = np.column_stack([-np.sin(yaw) * roll_dot, np.cos(yaw) * roll_dot, yaw_dot])
+    return NavSolution(t, lat, lon, np.full_like(t, H0), v, C), np.einsum("kji,kj->ki", C, w_n)
+
+
+def gm2_flexure(t, model, rng):
+    """theta'' + 2 beta theta' + beta^2 theta = w per axis, exact steps, started stationary.
+
+    Returns theta and theta_dot, shape (k, 3) each.
+    """
+    out = np.zeros((len(t), 3, 2))
+    for i, (sigma, beta) in enumerate(zip(model.sigma_rad, model.beta)):
+        F = np.array([[0.0, 1.0], [-beta**2, -2.0 * beta]])
+        Phi, Q = kalman.van_loan(F, np.diag([0.0, 4.0 * beta**3 * sigma**2]), t[1] - t[0])
+        L = np.linalg.cholesky(Q)
+        x = rng.normal(0.0, [sigma, beta * sigma])
+        w = rng.standard_normal((len(t), 2)) @ L.T
+        for k in range(len(t)):
+            out[k, i] = x
+            x = Phi @ x + w[k]
+    return out[..., 0], out[..., 1]
+
+
+def slave_truth(master, w_nm_b, theta, theta_dot=None, span_factor=0.0):
+    """Slave trajectory: lever arm (master body) plus the displacement
+    ``d = k (theta x r)``, C_sm = exp([(mu + theta) x])."""
+    theta_dot = np.zeros_like(theta) if theta_dot is None else theta_dot
+    rho = LEVER + span_factor * np.cross(theta, LEVER)
+    C_ne_m = earth.C_ne(master.lat, master.lon)
+    r_e = (earth.geodetic_to_ecef(master.lat, master.lon, master.h)
+           + np.einsum("kij,kj->ki", C_ne_m @ master.C_bn, rho))
+    lat, lon, h = earth.ecef_to_geodetic(r_e)
+    C_nm = np.swapaxes(master.C_bn, -1, -2)
+    w_em = w_nm_b + np.einsum("kij,kj->ki", C_nm,
+                              earth.omega_en_n(master.lat, master.h, master.v_n))
+    rho_dot = np.cross(w_em, rho) + span_factor * np.cross(theta_dot, LEVER)
+    v_e = np.einsum("kij,kj->ki", C_ne_m,
+                    master.v_n + np.einsum("kij,kj->ki", master.C_bn, rho_dot))
+    C_en_s = np.swapaxes(earth.C_ne(lat, lon), -1, -2)
+    C_sn = C_en_s @ C_ne_m @ master.C_bn @ rotvec_to_dcm(MU + theta)
+    return NavSolution(master.t, lat, lon, h, np.einsum("kij,kj->ki", C_en_s, v_e), C_sn)
+
+
+def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight):
+    """Slave IMU, master IMU, master navigation and truth of one synthetic flight.
+
+    slave_errors: "bias" (constant biases + random processes of the tactical
+    grade), "none" (error-free), "all" (also scale factors and misalignments) or
+    "scale" (only the drawn scale factors and misalignments, no noise).
+    """
+    rng = np.random.default_rng(seed)
+    master, w_nm = master_flight(duration_s, **flight)
+    theta = theta_dot = np.zeros((len(master), 3))
+    if flexure is not None:
+        theta, theta_dot = gm2_flexure(master.t, flexure, rng)
+    slave = slave_truth(master, w_nm, theta, theta_dot,
+                        0.0 if flexure is None else flexure.span_factor)
+    t, dth_m, dv_m = increments_from_trajectory(master)
+    _, dth_s, dv_s = increments_from_trajectory(slave)
+    errors = TACTICAL.draw(rng)
+    if slave_errors == "bias":
+        errors = sensors.ImuErrors.biases_only(errors.gyro_bias, errors.accel_bias)
+    if slave_errors == "scale":
+        errors = sensors.ImuErrors(gyro_scale=errors.gyro_scale, accel_scale=errors.accel_scale,
+                                   gyro_misalign=errors.gyro_misalign,
+                                   accel_misalign=errors.accel_misalign)
+    if slave_errors != "none":
+        dth_s, dv_s = sensors.corrupt(t, dth_s, dv_s, errors, TACTICAL, rng,
+                                      noise=slave_errors != "scale", t0=0.0)
+    dth_m, dv_m = sensors.corrupt(t, dth_m, dv_m, NAVIGATION.draw(rng), NAVIGATION, rng, t0=0.0)
+    truth = TransferTruth(MU, master.t, theta, slave.C_bn)
+    return ImuRecord(t, dth_s, dv_s), ImuRecord(t, dth_m, dv_m), master, truth
+
+
+#: Priors telling the filter the slave has no scale-factor / non-orthogonality errors.
+NO_SCALE_ERRORS = dict(sigma_gyro_scale=0.0, sigma_gyro_misalign=0.0, sigma_accel_scale=0.0,
+                       sigma_accel_misalign=0.0)
+
+
+def priors(scale_errors=False, **changes):
+    """Tactical slave, navigation master; the master is the truth, so small master errors.
+
+    Without ``scale_errors`` (the ``"bias"`` runs) the scale priors are zero, so
+    ``sensor_errors="auto"`` keeps the bias-only state model.
+    """
+    fields = dict(sigma_att_master=0.1 * ARCMIN, sigma_v_master=0.01)
+    if not scale_errors:
+        fields.update(NO_SCALE_ERRORS)
+    fields.update(changes)
+    return TransferPriors.from_grade(TACTICAL, NAVIGATION, sigma_mu0_arcmin=60.0, **fields)
+
+
+def align(run, scheme="velocity+attitude", **kwargs):
+    slave, master, nav, truth = run
+    return transfer_align(slave, master, nav, LEVER, scheme, kwargs.pop("priors", priors()),
+                          truth=truth, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def weave_run():
+    return make_run(3, **WEAVE)
