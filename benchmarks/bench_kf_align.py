@@ -13,6 +13,7 @@ import time
 import numpy as np
 
 from sinsalign import sensors
+from sinsalign.io import ImuRecord
 from sinsalign.static.kf import AlignmentPriors, fine_align
 from sinsalign.profiles import swaying_base
 from sinsalign.units import ARCMIN
@@ -32,7 +33,7 @@ def _case(sway):
     rng = np.random.default_rng(0)
     dtheta, dv = sensors.corrupt(t, dtheta, dv, grade.draw(rng), grade, rng)
     C_bn0 = apply_misalignment(truth.C_bn[0], np.array([2.0, -3.0, 8.0]) * ARCMIN)
-    return (t, dtheta, dv, LAT, LON, H, C_bn0, AlignmentPriors.from_grade(grade)), truth.t[0]
+    return (ImuRecord(t, dtheta, dv), LAT, LON, H, C_bn0, AlignmentPriors.from_grade(grade)), truth.t[0]
 
 
 def main():

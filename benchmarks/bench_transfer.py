@@ -1,7 +1,7 @@
 """Benchmark: transfer alignment with the largest state models, in multiples of real time.
 
 A 60 s synthetic flight (200 m/s, wing rock and heading weave, 5 m lever arm,
-light flexure) at 100 Hz, built with the helpers of ``tests/test_transfer.py``;
+light flexure) at 100 Hz, built with the helpers of ``tests/sinsalign/transfer/conftest.py``;
 :func:`sinsalign.transfer.transfer_align` with the ``flexure`` model,
 ``velocity+attitude`` matching (6 rows), 0.1 s filter period: 23 states with a
 bias-only slave (``sensor_errors="bias"``) and 41 with the full tactical error
@@ -18,11 +18,11 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "sinsalign" / "transfer"))
 
-from test_transfer import LEVER, LIGHT_FLEX, WEAVE, make_run, priors  # noqa: E402
+from conftest import LEVER, LIGHT_FLEX, WEAVE, make_run, priors  # noqa: E402
 
-from sinsalign.transfer.filter import transfer_align
+from sinsalign.transfer import transfer_align  # noqa: E402
 
 DURATION_S = 60.0
 CASES = (("bias", "bias"), ("bias+scale", "all"))   # sensor_errors, slave errors simulated

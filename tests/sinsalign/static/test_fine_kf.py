@@ -50,7 +50,7 @@ BIAS_SIGNS = [(np.array([1, -1, 1]), np.array([-1, 1, 1])),
 
 def test_physical_limit_is_the_steady_state_of_the_static_error_model():
     # With phi at the limit, dv_E' = dv_N' = 0 and phi_E' = 0: the velocity shows nothing,
-    # which is why the filter cannot tell these phi from the biases (signs of DESIGN.md).
+    # which is why the filter cannot tell these phi from the biases (signs: docs/conventions.md).
     C_bn = euler_to_dcm(*ATT)
     eps = np.array([0.3, -0.7, 0.2]) * NAV.gyro_bias_rad_s
     nab = np.array([-0.4, 0.9, 0.5]) * NAV.accel_bias_mps2

@@ -123,6 +123,9 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight)
     return ImuRecord(t, dth_s, dv_s), ImuRecord(t, dth_m, dv_m), master, truth
 
 
+#: Master errors far below the slave's (0.01 arcmin, 1 mm/s): the master navigation of these
+#: flights is the truth, so a filter told these is told the truth about its references.
+MASTER_IS_TRUTH = dict(sigma_att_master=0.01 * ARCMIN, sigma_v_master=0.001)
 #: Priors telling the filter the slave has no scale-factor / non-orthogonality errors.
 NO_SCALE_ERRORS = dict(sigma_gyro_scale=0.0, sigma_gyro_misalign=0.0, sigma_accel_scale=0.0,
                        sigma_accel_misalign=0.0)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from conftest import (H0, LAT0, LEVER, LIGHT_FLEX, MU, NAVIGATION, TACTICAL, WEAVE, align,
-                      gm2_flexure, make_run, master_flight, priors, slave_truth)
+from conftest import (H0, LAT0, LEVER, LIGHT_FLEX, MASTER_IS_TRUTH, MU, NAVIGATION, TACTICAL,
+                      WEAVE, align, gm2_flexure, make_run, master_flight, priors, slave_truth)
 from sinsalign import earth
 from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
@@ -20,6 +20,7 @@ from sinsalign.transfer.attitude import euler_jacobian
 from sinsalign.transfer.noise import mean_gm2_rate_var
 from sinsalign.transfer.position_velocity import displacement_jacobians
 from sinsalign.transfer.reference import sample_rates, slave_reference
+from sinsalign.transfer.states import MU as MU_STATES
 from sinsalign.transfer.windows import SegmentData
 from sinsalign.units import ARCMIN
 
@@ -126,7 +127,6 @@ def test_velocity_attitude_rigid_wing_within_half_arcmin_after_20s(weave_run):
     assert res.t[-1] == pytest.approx(20.0)
     err = res.mu_error[-1]
     assert np.all(np.abs(err) < 0.5 * ARCMIN), err / ARCMIN
-    assert np.all(np.abs(err) < 3.0 * res.sigma_mu[-1])
     assert np.all(np.abs(res.phi_error[-1]) < 0.5 * ARCMIN)
     s = res.summary()
     assert all(s["converged"][f"mu_{a}"] for a in "xyz")
@@ -139,53 +139,103 @@ def test_light_flexure_within_3_arcmin(model):
     res = align(make_run(4, flexure=LIGHT_FLEX, **WEAVE), model=model, flexure=LIGHT_FLEX)
     err = res.mu_error[-1]
     assert np.all(np.abs(err) < 3.0 * ARCMIN), err / ARCMIN
-    assert np.all(np.abs(err) < 3.0 * res.sigma_mu[-1])
-    if model == "flexure":
-        assert "theta_flex_arcmin" in res.summary()
-        assert np.all(np.abs(res.theta_error[-1]) < 3.0 * res.sigma_theta[-1])
+    assert ("theta_flex_arcmin" in res.summary()) == (model == "flexure")
 
 
 def _inside_3_sigma(results):
+    """Fraction of the final mu errors (every axis of every run) inside 3 sigma."""
     ratio = np.array([np.abs(r.mu_error[-1]) / r.sigma_mu[-1] for r in results])
-    return np.mean(ratio < 3.0), np.sqrt(np.mean(ratio**2))
+    return np.mean(ratio < 3.0)
+
+
+def _nees_in_chi2_band(results):
+    """Mean NEES per axis of the final mu (full 3 x 3 covariance) and its chi-square 95 % band.
+
+    An honest filter's ``e^T P^-1 e`` summed over k runs is chi-square with 3k degrees of
+    freedom; the band is that of its mean per degree of freedom.
+    """
+    nees = [r.mu_error[-1] @ np.linalg.solve(r.P[MU_STATES, MU_STATES], r.mu_error[-1])
+            for r in results]
+    dof = 3 * len(results)
+    lo, hi = chi2.ppf([0.025, 0.975], dof) / dof
+    return float(np.sum(nees) / dof), (lo, hi)
+
+
+def _assert_honest(results):
+    value, (lo, hi) = _nees_in_chi2_band(results)
+    assert lo <= value <= hi, (value, lo, hi)
 
 
 def test_monte_carlo_rigid_wing_errors_inside_filter_sigma():
-    results = [align(make_run(seed, **WEAVE)) for seed in range(20)]
-    fraction, rms = _inside_3_sigma(results)
-    assert fraction >= 0.95
-    assert 0.3 < rms < 1.5          # normalised errors: neither optimistic nor far too pessimistic
+    """Told the truth about its references (the master navigation is the truth here), the
+    filter's NEES lies in the chi-square 95 % band of 20 runs."""
+    results = [align(make_run(seed, **WEAVE), priors=priors(**MASTER_IS_TRUTH))
+               for seed in range(20)]
+    assert _inside_3_sigma(results) >= 0.95
+    _assert_honest(results)
 
 
-def test_monte_carlo_flexure_as_noise_inside_filter_sigma():
-    results = [align(make_run(100 + seed, flexure=LIGHT_FLEX, **WEAVE), model="mu",
-                     flexure=LIGHT_FLEX) for seed in range(20)]
-    fraction, _ = _inside_3_sigma(results)
-    assert fraction >= 0.95
+@pytest.fixture(scope="module")
+def light_flex_runs():
+    return [make_run(100 + seed, flexure=LIGHT_FLEX, **WEAVE) for seed in range(20)]
+
+
+def test_monte_carlo_flexure_as_noise_inside_filter_sigma(light_flex_runs):
+    results = [align(run, model="mu", flexure=LIGHT_FLEX) for run in light_flex_runs]
+    assert _inside_3_sigma(results) >= 0.95
+    _assert_honest(results)
+
+
+def test_monte_carlo_flexure_as_states_inside_filter_sigma(light_flex_runs):
+    """mu and the final flexure angle: >= 95 % of the errors inside 3 sigma."""
+    results = [align(run, model="flexure", flexure=LIGHT_FLEX) for run in light_flex_runs]
+    assert _inside_3_sigma(results) >= 0.95
+    theta = np.array([np.abs(r.theta_error[-1]) / r.sigma_theta[-1] for r in results])
+    assert np.mean(theta < 3.0) >= 0.95
 
 
 def test_level_flight_without_manoeuvre_yaw_axis_poorly_observable():
     """No rotation: velocity holds the tilt only down to nabla / g, and nothing separates
-    phi_U from mu_z; the filter's sigma must say so (and still cover the error)."""
-    res = align(make_run(1, roll_amp_deg=0.0))
+    phi_U from mu_z; the filter's sigma must say so (and still cover the error: >= 95 % of
+    20 runs' errors inside 3 sigma)."""
+    results = [align(make_run(seed, roll_amp_deg=0.0)) for seed in range(1, 21)]
+    assert _inside_3_sigma(results) >= 0.95
+    res = results[0]
     sigma = res.sigma_mu[-1]
     g = float(earth.gravity_somigliana(LAT0, H0))
     limit = np.hypot(TACTICAL.accel_bias_mps2, TACTICAL.accel_instability_mps2) / g
     np.testing.assert_allclose(sigma[:2], limit, rtol=0.05)
     assert sigma[2] > 20.0 * ARCMIN
     assert not res.converged()["mu_z"]
-    assert np.all(np.abs(res.mu_error[-1]) < 3.0 * sigma)
     manoeuvre = align(make_run(1, **WEAVE))
     assert sigma[2] > 100.0 * manoeuvre.sigma_mu[-1, 2]
 
 
 @pytest.mark.parametrize("scheme", SCHEMES)
-def test_every_scheme_runs_and_its_sigma_covers_the_error(weave_run, scheme):
+def test_every_scheme_runs_and_observes_mu(weave_run, scheme):
     res = align(weave_run, scheme)
-    err, sigma = res.mu_error[-1], res.sigma_mu[-1]
-    assert np.all(np.abs(err) < 3.0 * sigma), (err / ARCMIN, sigma / ARCMIN)
-    assert np.min(sigma) < 0.2 * 60.0 * ARCMIN          # at least one axis is observed
+    assert np.min(res.sigma_mu[-1]) < 0.2 * 60.0 * ARCMIN     # at least one axis is observed
     assert np.isfinite(res.nis).all()
+
+
+@pytest.fixture(scope="module")
+def weave_runs():
+    return [make_run(seed, **WEAVE) for seed in range(20)]
+
+
+COVERAGE_CASES = ([dict(scheme=s) for s in SCHEMES]
+                  + [dict(scheme=s, model="nav") for s in ("position", "velocity")]
+                  + [dict(filter_period_s=p, measurement=m) for p in (0.05, 0.5, 2.0)
+                     for m in ("average", "sample")])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("options", COVERAGE_CASES,
+                         ids=["-".join(map(str, c.values())) for c in COVERAGE_CASES])
+def test_sigma_covers_the_error_over_seeds(weave_runs, options):
+    """Every scheme, the nav model, every filter period and measurement forming: >= 95 % of
+    the final mu errors of 20 runs inside 3 sigma."""
+    assert _inside_3_sigma([align(run, **options) for run in weave_runs]) >= 0.95
 
 
 @pytest.mark.parametrize("scheme", ["position", "velocity"])
@@ -193,7 +243,6 @@ def test_nav_model_reads_mu_off_the_aligned_slave(weave_run, scheme):
     nav_res = align(weave_run, scheme, model="nav")
     mu_res = align(weave_run, scheme, model="mu")
     assert len(nav_res.sigma0) == 14
-    assert np.all(np.abs(nav_res.mu_error[-1]) < 3.0 * nav_res.sigma_mu[-1])
     # The mu model ties the attitude at every epoch to one constant mu, so it knows at
     # least as much; the nav model reads mu off the current attitude (with its drift).
     nav_sigma, mu_sigma = nav_res.sigma_mu[-1], mu_res.sigma_mu[-1]
@@ -207,7 +256,6 @@ def test_filter_period_and_measurement_forming(weave_run, period, measurement):
     res = align(weave_run, "velocity+attitude", filter_period_s=period, measurement=measurement)
     assert res.filter_period_s == pytest.approx(period)
     assert np.diff(res.t) == pytest.approx(period)
-    assert np.all(np.abs(res.mu_error[-1]) < 3.0 * res.sigma_mu[-1])
 
 
 def test_summary_has_the_design_keys_and_is_json(weave_run):
@@ -282,18 +330,17 @@ def test_displacement_left_out_makes_tight_velocity_matching_over_confident(disp
     assert _nis_per_row(results) > 4.0
 
 
-@pytest.mark.parametrize("model, nis_range", [("mu", (0.2, 1.2)), ("flexure", (0.2, 1.2))])
-def test_displacement_in_the_model_keeps_tight_velocity_matching_honest(
-        displaced_runs, model, nis_range):
+@pytest.mark.parametrize("model", ["mu", "flexure"])
+def test_displacement_in_the_model_keeps_tight_velocity_matching_honest(displaced_runs, model):
     """With the displacement (R for "mu", H on theta / theta_dot for "flexure") the NIS
-    per row is ~0.5 and >= 95 % of mu errors lie inside 3 sigma; the flexure states
-    then observe the roll-axis mu through the displacement rate (mu_y sigma 0.18')."""
+    per row stays at or below 1 (R holds the 0.002 m/s master error the truth does not
+    have), >= 95 % of mu errors lie inside 3 sigma and the NEES is in its chi-square band;
+    the flexure states then observe the roll-axis mu through the displacement rate."""
     results = [align(run, model=model, flexure=LIGHT_FLEX, priors=priors(sigma_v_master=0.002))
                for run in displaced_runs]
-    lo, hi = nis_range
-    assert lo < _nis_per_row(results) < hi
-    fraction, rms = _inside_3_sigma(results)
-    assert fraction >= 0.95 and rms < 1.5
+    assert _nis_per_row(results) <= 1.0
+    assert _inside_3_sigma(results) >= 0.95
+    _assert_honest(results)
     if model == "flexure":
         assert np.mean([r.sigma_mu[-1, 1] for r in results]) < 0.3 * ARCMIN
 
@@ -318,20 +365,24 @@ def test_lever_arm_rate_noise_matches_monte_carlo():
 
 
 def test_scale_states_estimate_the_slave_scale_factors():
-    """Noise-free slave with only S + M errors: every K element inside 3 sigma; the roll-axis
-    gyro (1.1 rad/s wing rock) and the x accelerometer (g sin(roll)) well observed."""
-    run = make_run(5, slave_errors="scale", **WEAVE)
-    drawn = TACTICAL.draw(np.random.default_rng(5))      # make_run's draw (no flexure)
-    res = align(run, priors=priors(scale_errors=True))
+    """Noise-free slaves with only S + M errors (20 draws): >= 95 % of the K elements and of
+    the mu errors inside 3 sigma; the roll-axis gyro (1.1 rad/s wing rock) and the x
+    accelerometer (g sin(roll)) observed to better than a fifth of their priors."""
+    ratios, results = [], []
+    for seed in range(20):
+        drawn = TACTICAL.draw(np.random.default_rng(seed))      # make_run's draw (no flexure)
+        res = align(make_run(seed, slave_errors="scale", **WEAVE), priors=priors(scale_errors=True))
+        for K, K_hat, sigma in ((drawn.gyro_matrix, res.gyro_matrix[-1], res.sigma_gyro_matrix[-1]),
+                                (drawn.accel_matrix, res.accel_matrix[-1],
+                                 res.sigma_accel_matrix[-1])):
+            ratios.append(np.abs(K_hat - K) / sigma)
+        assert res.sigma_gyro_matrix[-1, 1, 1] < 0.2 * TACTICAL.gyro_scale_ppm * 1e-6
+        assert res.sigma_accel_matrix[-1, 0, 0] < 0.2 * TACTICAL.accel_scale_ppm * 1e-6
+        results.append(res)
+    assert np.mean(np.array(ratios) < 3.0) >= 0.95
+    assert _inside_3_sigma(results) >= 0.95
     assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 17 + 18
     assert res.state_names[17:] == SCALE_STATE_NAMES
-    for K, K_hat, sigma, prior in (
-            (drawn.gyro_matrix, res.gyro_matrix[-1], res.sigma_gyro_matrix[-1], 100e-6),
-            (drawn.accel_matrix, res.accel_matrix[-1], res.sigma_accel_matrix[-1], 300e-6)):
-        assert np.all(np.abs(K_hat - K) < 3.0 * sigma), (K_hat - K) / sigma
-    assert res.sigma_gyro_matrix[-1, 1, 1] < 0.2 * 100e-6
-    assert res.sigma_accel_matrix[-1, 0, 0] < 0.2 * 300e-6
-    assert np.all(np.abs(res.mu_error[-1]) < 3.0 * res.sigma_mu[-1])
     s = res.summary()
     assert len(s["gyro_scale_ppm"]) == 3 and len(s["accel_misalign_arcsec"]) == 6
     json.dumps(s)
@@ -350,18 +401,17 @@ def test_auto_sensor_errors_follow_the_priors(weave_run):
 def test_full_tactical_error_set_inside_sigma():
     """Bias, 100 ppm / 20 arcsec gyros, 300 ppm / 20 arcsec accelerometers, instability.
 
-    With the scale states the final mu errors sit inside 3 sigma (measured: all 60;
-    normalised rms 0.86) at 0.18-0.23 arcmin rms per axis, sigma ~0.25 arcmin -- a floor
-    set by the common rotation of both triads' non-orthogonality, which no measurement
-    separates from mu. Bias states alone claim 0.04-0.11 arcmin: half the errors outside.
+    With the scale states the final mu errors sit inside 3 sigma, their NEES in its
+    chi-square band, at under 0.3 arcmin rms per axis -- a floor set by the common rotation
+    of both triads' non-orthogonality, which no measurement separates from mu. Bias states
+    alone are over-confident: fewer than 80 % of the errors inside 3 sigma.
     """
     runs = [make_run(seed, slave_errors="all", **WEAVE) for seed in range(20)]
-    full = [align(run, priors=priors(scale_errors=True)) for run in runs]
-    fraction, rms = _inside_3_sigma(full)
-    assert fraction >= 0.95
-    assert 0.3 < rms < 1.5
+    full = [align(run, priors=priors(scale_errors=True, **MASTER_IS_TRUTH)) for run in runs]
+    assert _inside_3_sigma(full) >= 0.95
+    _assert_honest(full)
     rms_error = np.sqrt(np.mean([r.mu_error[-1] ** 2 for r in full], axis=0))
     assert np.all(rms_error < 0.3 * ARCMIN), rms_error / ARCMIN
-    bias_only, _ = _inside_3_sigma([align(run, priors=priors(scale_errors=True),
-                                          sensor_errors="bias") for run in runs])
+    bias_only = _inside_3_sigma([align(run, priors=priors(scale_errors=True, **MASTER_IS_TRUTH),
+                                       sensor_errors="bias") for run in runs])
     assert bias_only < 0.8

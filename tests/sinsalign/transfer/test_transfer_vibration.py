@@ -1,20 +1,21 @@
 """Flexure acceleration and vibration in the R of acceleration / angular-rate matching.
 
-Measured (wing rock, 737, 60 s, light flexure preset [1.5, 2.5, 1.0]' tau 0.5 s, lever arm
-5 m, nominal vibration (12 Hz mode 0.2 m/s^2 / 5", broadband 0.05 m/s^2), tactical slave,
-0.1 s averaged, flexure as noise, 20 seeds): before, the flexure's window-mean
-``d_ddot`` (~0.13 m/s^2) and the vibration were not in R: mean NIS ~1.4e3, 33-58 % of
-final mu errors inside 3 sigma. Now acceleration matching: 100 % inside, mean NIS 2.57
-(3.57 with the flexure term but without the vibration statistics); angular-rate: 100 %,
-mean NIS 2.21. Sampled measurements: NIS 2.97 (acceleration), 2.92 (rate); flexure as
-states: 100 %, NIS 3.29 (acceleration), 0.92 (rate); flexure ignored: NIS 37.
+The window variances of the vibration and of the second-order Gauss-Markov flexure
+against simulation and their limits; and, on a JSBSim wing-rock flight (737, 60 s, light
+flexure preset, lever arm 5 m, nominal vibration: 12 Hz mode 0.2 m/s^2 / 5", broadband
+0.05 m/s^2; tactical slave, 0.1 s averaged, flexure as noise, 20 seeds), that the filter
+with these terms in R is not over-confident: its errors inside 3 sigma, its NIS and NEES
+not above the chi-square 95 % band of an honest filter.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
+from sinsalign.gauss_markov import BETA_PER_TAU
+from sinsalign.transfer.states import MU
 from sinsalign.vibration import Vibration, VibrationMode
 from sinsalign.transfer.noise import gm2_accel_projection, gm2_rate_increment_var
 from sinsalign.units import ARCMIN, ARCSEC
@@ -60,7 +61,7 @@ def test_vibration_rejects_bad_values():
 
 def test_gm2_rate_increment_var_matches_simulation():
     sigma, tau, T, h = np.full(3, 2.5 * ARCMIN), np.full(3, 0.5), 0.1, 0.001
-    beta = 2.146 / tau
+    beta = BETA_PER_TAU / tau
     t = np.arange(0, 4000.0, h)
     _, theta_dot, _ = gauss_markov2(np.random.default_rng(2), t, sigma, tau)
     n = int(round(T / h))
@@ -95,13 +96,20 @@ def test_light_flexure_nominal_vibration_matching_is_honest(scheme):
     sensors = [f"sensors.flexure={_toml(FLEXURE_PRESETS['light'])}",
                f"sensors.vibration={_toml(VIBRATION_PRESETS['nominal'])}",
                "sensors.lever_arm_m=[5.0,0.0,0.0]"]
-    inside, nis = [], []
+    inside, nis, nees = [], [], []
     for seed in range(N_SEEDS):
         s = apply_overrides(spec, sensors + [f"sensors.seed={seed}"])
         inputs = inputs_from_products(synthesize_run(s, df), s)
         assert inputs.vibration is not None
         r = run_transfer(inputs, scheme, 0.1, flexure_handling="noise")
         inside.append(np.abs(r.mu_error[-1]) <= 3 * r.sigma_mu[-1])
-        nis.append(np.mean(r.nis))
+        nis.append(r.nis)
+        nees.append(r.mu_error[-1] @ np.linalg.solve(r.P[MU, MU], r.mu_error[-1]))
     assert np.all(np.mean(inside, axis=0) >= 0.95)
-    assert 2.0 <= np.mean(nis) <= 4.0      # 3 rows per measurement
+    # An honest filter's NIS sum is chi-square with 3 dof per step (3 rows), its final NEES
+    # sum chi-square with 3 per run. The flexure enters R as white-equivalent noise, which
+    # bounds its effect from above, so the filter may be pessimistic: only the upper side of
+    # the 95 % band (not over-confident) is a property of the model.
+    dof = 3 * sum(len(v) for v in nis)
+    assert np.sum(np.concatenate(nis)) <= chi2.ppf(0.975, dof)
+    assert np.sum(nees) <= chi2.ppf(0.975, 3 * N_SEEDS), np.sum(nees) / (3 * N_SEEDS)
