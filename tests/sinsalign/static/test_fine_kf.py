@@ -3,6 +3,7 @@ swaying base, two-position alignment, forward-backward reprocessing."""
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from sinsalign import earth, sensors
 from sinsalign.errormodel import static_F
@@ -36,6 +37,13 @@ def _align(truth, t, dtheta, dv, priors, phi0=PHI0, **kw):
     res = fine_align(ImuRecord(t, dtheta, dv), LAT, LON, H, C_bn0, priors, t0=truth.t[0],
                      **kw)
     return res, misalignment(truth.C_bn[-1], res.C_bn)
+
+
+def _nis_in_chi2_band(nis):
+    """Whether the NIS samples (3 rows each) of an honest filter: their sum in the chi-square
+    95 % band of 3 dof per sample."""
+    lo, hi = chi2.ppf([0.025, 0.975], 3 * len(nis))
+    return lo <= np.sum(nis) <= hi
 
 
 def _residual_limit(res, errors):
@@ -96,12 +104,10 @@ def test_static_alignment_with_navigation_grade_noise_is_at_the_limit_within_noi
     # leaves the textbook limit of the true biases by a few arcsec.)
     priors = AlignmentPriors.from_grade(NAV_CONST)
     res, phi = _align(truth, t, dtheta, dv, priors)
-    dev_sigma = limit_deviation_sigma(res.P, LAT, res.C_bn)
-    assert np.all(np.abs(phi - _residual_limit(res, errors)) < 3 * dev_sigma)
     # tilt: within 3 arcsec of the textbook limit of the true biases
     limit = physical_limit(LAT, truth.C_bn[-1], errors.gyro_bias, errors.accel_bias)
     assert np.all(np.abs(phi - limit)[:2] < 3 * ARCSEC)
-    assert 2.8 < res.nis.mean() < 3.2                    # 3000 chi2(3) samples
+    assert _nis_in_chi2_band(res.nis), res.nis.mean()    # 3000 chi2(3) samples
     assert res.sigma_phi_arcmin.shape == (3,)
     assert res.t.shape == (3000,) and res.x.shape == res.sigma.shape == (3000, 12)
     assert np.isclose(res.t[-1], truth.t[-1])
@@ -113,7 +119,7 @@ def test_monte_carlo_final_errors_lie_inside_the_filters_3_sigma():
     priors = AlignmentPriors.from_grade(NAV)
     truth = static_base(LAT, LON, H, ATT, 300.0)
     t, dtheta0, dv0 = increments_from_trajectory(truth)
-    inside, nis = [], []
+    inside, nis, nees = [], [], []
     for seed in range(24):
         rng = np.random.default_rng(100 + seed)
         drawn = NAV.draw(rng)
@@ -123,9 +129,12 @@ def test_monte_carlo_final_errors_lie_inside_the_filters_3_sigma():
         res, phi = _align(truth, t, dtheta, dv, priors, phi0=phi0)
         sigma = np.sqrt(np.diag(res.P)[3:6])
         inside.append(np.abs(phi) < 3 * sigma)
-        nis.append(res.nis.mean())
+        nis.append(res.nis)
+        nees.append(phi @ np.linalg.solve(res.P[3:6, 3:6], phi))
     assert np.all(np.mean(inside, axis=0) >= 0.95)
-    assert 2.8 < np.mean(nis) < 3.2
+    assert _nis_in_chi2_band(np.concatenate(nis))
+    lo, hi = chi2.ppf([0.025, 0.975], 3 * len(nees))      # NEES of phi, 3 dof per run
+    assert lo <= np.sum(nees) <= hi, np.mean(nees) / 3
 
 
 def test_swaying_base_settles_at_the_limit_with_an_honest_sigma():
@@ -137,8 +146,9 @@ def test_swaying_base_settles_at_the_limit_with_an_honest_sigma():
         truth, t, dtheta, dv = _record(300.0, errors, NAV_CONST, 2, noise=noise, **SWAY)
         res, phi = _align(truth, t, dtheta, dv, priors)
         dev_sigma = limit_deviation_sigma(res.P, LAT, res.C_bn)
-        assert np.all(np.abs(phi - _residual_limit(res, errors)) < 3 * dev_sigma)
-        assert np.all(np.abs(phi) < 3 * np.sqrt(np.diag(res.P)[3:6]))
+        if not noise:     # deterministic; the noisy case's coverage: over seeds, below
+            assert np.all(np.abs(phi - _residual_limit(res, errors)) < 3 * dev_sigma)
+            assert np.all(np.abs(phi) < 3 * np.sqrt(np.diag(res.P)[3:6]))
         # the sway makes part of the biases observable: never worse than the static limit
         static_limit = physical_limit(LAT, truth.C_bn[-1], errors.gyro_bias, errors.accel_bias)
         assert np.all(np.abs(phi) < np.abs(static_limit) + 3 * dev_sigma)
@@ -172,9 +182,32 @@ def test_two_position_alignment_beats_the_one_position_heading_limit():
         assert abs(limit[2]) == pytest.approx(one_position, rel=0.1)
         sigma_u = np.sqrt(res.P[5, 5])
         assert sigma_u < 0.5 * one_position
-        assert abs(phi[2]) < 3 * sigma_u
-        if not noise:
+        if not noise:     # deterministic; the noisy case's coverage: over seeds, below
+            assert abs(phi[2]) < 3 * sigma_u
             assert abs(phi[2]) < 0.15 * one_position     # measured 26 arcsec vs 232
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("profile", [{}, SWAY, dict(heading_change=(100.0, 110.0, np.pi))],
+                         ids=["static", "swaying", "two-position"])
+def test_noisy_alignment_deviation_from_the_limit_inside_3_sigma_over_seeds(profile):
+    """Navigation-grade noise, 20 seeds: >= 95 % of the axes' deviations from the physical
+    limit of the residual biases (the heading itself after two positions) inside 3 sigma."""
+    errors = sensors.ImuErrors.biases_only(np.array([1, -1, 1]) * NAV.gyro_bias_rad_s,
+                                           np.array([-1, 1, 1]) * NAV.accel_bias_mps2)
+    priors = AlignmentPriors.from_grade(NAV_CONST, sigma_phi0_arcmin=(3.0, 3.0, 60.0)
+                                        if profile else (3.0, 3.0, 10.0))
+    inside = []
+    for seed in range(20):
+        truth, t, dtheta, dv = _record(300.0, errors, NAV_CONST, 1000 + seed, noise=True,
+                                       **profile)
+        res, phi = _align(truth, t, dtheta, dv, priors)
+        if "heading_change" in profile:
+            inside.append([abs(phi[2]) < 3 * np.sqrt(res.P[5, 5])])
+        else:
+            dev_sigma = limit_deviation_sigma(res.P, LAT, res.C_bn)
+            inside.append(np.abs(phi - _residual_limit(res, errors)) < 3 * dev_sigma)
+    assert np.mean(inside) >= 0.95
 
 
 def test_backward_mechanisation_retraces_the_trajectory():
