@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from sinsalign import kalman
 from sinsalign.errormodel import static_F
@@ -130,9 +131,12 @@ def test_constant_velocity_tracker_is_honest_nees_and_nis():
         e = x_true - kf.x
         nees[i] = e @ np.linalg.solve(kf.P, e)
         nis[i] = s / steps
-    # Mean of 200 chi2(2): sd 2/sqrt(200) = 0.14; mean of 20000 chi2(1): sd 0.01.
-    assert abs(nees.mean() - 2.0) < 3 * 0.14
-    assert abs(nis.mean() - 1.0) < 3 * 0.01
+    # The NEES sum of 200 runs is chi2(400), the NIS sum of 20000 steps chi2(20000): each
+    # inside its 95 % band.
+    lo, hi = chi2.ppf([0.025, 0.975], 2 * runs)
+    assert lo <= nees.sum() <= hi, nees.mean()
+    lo, hi = chi2.ppf([0.025, 0.975], runs * steps)
+    assert lo <= steps * nis.sum() <= hi, nis.mean()
     assert np.allclose(kf.sigma, np.sqrt(np.diag(kf.P)))
 
 
@@ -143,3 +147,21 @@ def test_kalman_filter_rejects_bad_prior():
         kalman.KalmanFilter(np.zeros(2), np.array([[1.0, 0.5], [0.0, 1.0]]))
     with pytest.raises(ValueError):
         kalman.KalmanFilter(np.array([np.nan, 0.0]), np.eye(2))
+
+
+def test_scaling_and_squaring_matches_van_loan_where_the_plain_series_cannot_converge():
+    # |F T| = 40: the series alone needs far more than max_terms terms.
+    rng = np.random.default_rng(4)
+    F = rng.normal(0.0, 4.0, (3, 6, 6))
+    A = rng.normal(size=(6, 6))
+    GQG = A @ A.T
+    with pytest.raises(ValueError, match="did not converge"):
+        kalman.discretize(F, GQG, 2.0)
+    Phi, Q = kalman.discretize(F, GQG, 2.0, max_norm=0.5)
+    Phi_v, Q_v = kalman.van_loan(F, GQG, 2.0)
+    np.testing.assert_allclose(Phi, Phi_v, rtol=0, atol=1e-9 * np.max(np.abs(Phi_v)))
+    np.testing.assert_allclose(Q, Q_v, rtol=0, atol=1e-9 * np.max(np.abs(Q_v)))
+    # Small |F T|: no squaring, the plain series exactly.
+    small = kalman.discretize(F * 1e-3, GQG, 0.1, max_norm=0.5)
+    for a, b in zip(small, kalman.discretize(F * 1e-3, GQG, 0.1)):
+        assert np.array_equal(a, b)
