@@ -9,7 +9,8 @@ from sinsalign import earth, sensors
 from sinsalign.errormodel import static_F
 from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
-from sinsalign.static.kf import AlignmentPriors, fine_align, limit_deviation_sigma, physical_limit
+from sinsalign.static.kf import fine_align, limit_deviation_sigma, physical_limit
+from sinsalign.static.priors import AlignmentPriors
 from sinsalign.profiles import static_base, swaying_base
 from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.rotations import apply_misalignment, euler_to_dcm, misalignment
