@@ -8,9 +8,10 @@ mechanised velocity *is* the velocity error.
 
 Design
 ------
-* **Closed loop in segments.** The strapdown is a vectorised batch
-  integrator, so the record is mechanised in segments of ``segment_s``
-  seconds. Inside a segment the filter runs open loop over its filter steps
+* **Closed loop in segments** (:func:`sinsalign.closed_loop.run_segments`). The
+  strapdown is a vectorised batch integrator, so the record is mechanised in
+  segments of ``segment_s`` seconds. Inside a segment the filter runs open loop
+  over its filter steps
   (the errors grow from small values for a few seconds only, far inside the
   linear regime); at the segment's end the estimated ``phi`` and ``dv`` are
   fed back into the start state of the next segment and zeroed, the bias
@@ -216,7 +217,8 @@ class _Pass:
     def start(self, state, a):
         # The position is reset to the known site: the static model has no position states.
         v_n, C_bn, eps, nabla = state
-        return NavSolution(self.ts[a], self.lat, self.lon, self.h, v_n, C_bn), eps, nabla, None, None
+        init = NavSolution(self.ts[a], self.lat, self.lon, self.h, v_n, C_bn)
+        return init, eps, nabla, None, None
 
     def chunk_s(self, a, b):
         return 60.0
@@ -225,8 +227,8 @@ class _Pass:
         local = epochs - epochs[0]
         Phi, Q = self.disc(step_means(nav.C_bn, local), np.diff(self.ts[epochs]), self.sign)
         m = len(local) - 1
-        return (Phi, Q, nav.v_n[local[1:]], np.broadcast_to(MEASUREMENT_H, (m,) + MEASUREMENT_H.shape),
-                np.broadcast_to(self.R, (m, 3, 3)))
+        H = np.broadcast_to(MEASUREMENT_H, (m,) + MEASUREMENT_H.shape)
+        return Phi, Q, nav.v_n[local[1:]], H, np.broadcast_to(self.R, (m, 3, 3))
 
     def feed_back(self, state, nav, epochs, x, steps):
         # C_true = exp([phi x]) C_est; the next segment starts error-free.

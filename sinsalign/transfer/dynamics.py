@@ -49,7 +49,11 @@ def state_F(nav, dth, dv, bounds, layout, flexure):
 
 
 def process_noise(priors, layout, flexure):
-    """Continuous process noise ``G Qc G^T`` (N, N): random walks, flexure drive ``4 beta^3 sigma^2``."""
+    """Continuous process noise ``G Qc G^T`` (N, N).
+
+    The random walks of the slave (angle, velocity, biases) and the flexure's drive
+    ``4 beta^3 sigma^2``.
+    """
     q = np.zeros(layout.n)
     q[PHI], q[DV] = priors.arw**2, priors.vrw**2
     q[EPS], q[NABLA] = priors.eps_rw**2, priors.nabla_rw**2

@@ -265,13 +265,15 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
         ``S_theta(0) / T = 4 sigma^2 / (beta T)`` (at least ``sigma^2``) and, for
         rate matching, by the variance of the flexure rate; position and velocity R
         grow likewise by the slave's flexure displacement ``d = k (theta x r)`` and by
-        its rate (the variance of its window mean, :func:`sinsalign.transfer.noise.mean_gm2_rate_var`).
+        its rate (the variance of its window mean,
+        :func:`sinsalign.transfer.noise.mean_gm2_rate_var`).
     ``"flexure"`` (23)
         + the flexure angle and rate ``theta, theta_dot`` per axis, the
         second-order Gauss-Markov model ``theta'' = -beta^2 theta - 2 beta theta' + w``,
-        ``beta = BETA_PER_TAU / tau`` (:mod:`sinsalign.gauss_markov`), PSD of w ``4 beta^3 sigma^2`` (stationary std sigma).
-        The displacement ``d`` enters the position rows through theta and the velocity
-        rows through theta and theta_dot (:func:`sinsalign.transfer.position_velocity.displacement_jacobians`).
+        ``beta = BETA_PER_TAU / tau`` (:mod:`sinsalign.gauss_markov`), PSD of w
+        ``4 beta^3 sigma^2`` (stationary std sigma). The displacement ``d`` enters the
+        position rows through theta and the velocity rows through theta and theta_dot
+        (:func:`sinsalign.transfer.position_velocity.displacement_jacobians`).
 
     Each model optionally (``sensor_errors="bias+scale"``, or ``"auto"`` with non-zero
     scale priors) appends 18 constant states: the slave gyros' and accelerometers'
@@ -297,23 +299,21 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     the position prior).
 
     Closed loop in segments (:func:`sinsalign.closed_loop.run_segments`, as the static
-    filter :func:`sinsalign.static.kf.fine_align`): the slave increments
-    are mechanised by :func:`sinsalign.strapdown.strapdown` over ``segment_s``; the
-    filter runs over the segment's filter steps (Phi, Q and H built for all of them
-    at once); at the segment's end phi, dv, dL, dlambda are fed back into the
-    slave's state, the bias, K and mu estimates are accumulated (the next segment's
-    increments are compensated, ``(I + K_hat)^-1 (d - b_hat dt)``, its measurements use
-    ``C_sm_hat``)
-    and those states zeroed; theta is not fed back. Both attitude-like errors
+    filter :func:`sinsalign.static.kf.fine_align`): the slave increments are mechanised
+    by :func:`sinsalign.strapdown.strapdown` over ``segment_s``; the filter runs over the
+    segment's filter steps (Phi, Q and H built for all of them at once); at the segment's
+    end phi, dv, dL, dlambda are fed back into the slave's state, the bias, K and mu
+    estimates are accumulated (the next segment's increments are compensated,
+    ``(I + K_hat)^-1 (d - b_hat dt)``, its measurements use ``C_sm_hat``) and those
+    states zeroed; theta is not fed back. Both attitude-like errors
     are left (reference-axis) perturbations -- ``C_sn = exp([phi x]) C_sn_hat``,
     ``C_sm = exp([d_mu x]) C_sm_hat`` -- so a feedback keeps the unobservable
     direction of a rotation about a fixed axis (``phi = s C_mn e``, ``d_mu = s e``)
     the same in the new error coordinates and P needs no reset transformation.
     (An additive ``mu_hat + d_mu`` would turn that direction by ``mu_hat / 2``
     at each feedback, and the filter would make up information about it: tested.)
-    The slave height is reset to
-    the master's lever-arm-compensated height at every segment start, which holds
-    the (unstable, unmodelled) vertical position channel.
+    The slave height is reset to the master's lever-arm-compensated height at every
+    segment start, which holds the (unstable, unmodelled) vertical position channel.
 
     References
     ----------

@@ -157,7 +157,8 @@ class TransferResult:
                 for name, s, s0 in zip(self.state_names, sigma, self.sigma0)}
 
     def summary(self):
-        """The summary keys (conventions: docs/conventions.md) (arc-minutes, deg/h, micro-g; lists for JSON).
+        """The summary keys (conventions: docs/conventions.md): arc-minutes, deg/h, micro-g,
+        lists for JSON.
 
         ``mu_arcmin`` / ``sigma_mu_arcmin``: the constant mounting misalignment
         at the last epoch, master-body [x, y, z]; ``phi_arcmin`` /
