@@ -17,12 +17,14 @@ navigation IMU; the master navigation is the truth.
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from sinsalign import earth, kalman, sensors
 from sinsalign.io import ImuRecord
 from sinsalign.rotations import euler_to_dcm, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution, increments_from_trajectory
 from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
+from sinsalign.transfer.states import MU as MU_STATE
 from sinsalign.units import ARCMIN
 
 LAT0, LON0, H0 = np.radians(34.0), np.radians(108.0), 10000.0
@@ -153,3 +155,27 @@ def align(run, scheme="velocity+attitude", **kwargs):
 @pytest.fixture(scope="module")
 def weave_run():
     return make_run(3, **WEAVE)
+
+
+def inside_3_sigma(results):
+    """Fraction of the final mu errors (every axis of every run) inside 3 sigma."""
+    ratio = np.array([np.abs(r.mu_error[-1]) / r.sigma_mu[-1] for r in results])
+    return np.mean(ratio < 3.0)
+
+
+def nees_in_chi2_band(results):
+    """Mean NEES per axis of the final mu (full 3 x 3 covariance) and its chi-square 95 % band.
+
+    An honest filter's ``e^T P^-1 e`` summed over k runs is chi-square with 3k degrees of
+    freedom; the band is that of its mean per degree of freedom.
+    """
+    nees = [r.mu_error[-1] @ np.linalg.solve(r.P[MU_STATE, MU_STATE], r.mu_error[-1])
+            for r in results]
+    dof = 3 * len(results)
+    lo, hi = chi2.ppf([0.025, 0.975], dof) / dof
+    return float(np.sum(nees) / dof), (lo, hi)
+
+
+def assert_honest(results):
+    value, (lo, hi) = nees_in_chi2_band(results)
+    assert lo <= value <= hi, (value, lo, hi)

@@ -4,33 +4,26 @@ import json
 
 import numpy as np
 import pytest
-from scipy.stats import chi2
 
-from conftest import (H0, LAT0, LEVER, LIGHT_FLEX, MASTER_IS_TRUTH, MU, NAVIGATION, TACTICAL,
-                      WEAVE, align, gm2_flexure, make_run, master_flight, priors, slave_truth)
+from conftest import (H0, LAT0, LEVER, LIGHT_FLEX, MASTER_IS_TRUTH, MU, TACTICAL, WEAVE, align,
+                      assert_honest, inside_3_sigma, make_run, master_flight, priors, slave_truth)
 from sinsalign import earth
 from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
 from sinsalign.rotations import apply_misalignment, dcm_to_euler, euler_to_dcm, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution, increments_from_trajectory
-from sinsalign.transfer import (SCALE_STATE_NAMES, SCHEMES, FlexureModel, TransferPriors,
-                                parse_scheme, transfer_align)
-from sinsalign.transfer.acceleration import lever_arm_rate_noise
+from sinsalign.transfer import SCHEMES, parse_scheme, transfer_align
 from sinsalign.transfer.attitude import euler_jacobian
-from sinsalign.transfer.noise import mean_gm2_rate_var
-from sinsalign.transfer.position_velocity import displacement_jacobians
 from sinsalign.transfer.reference import sample_rates, slave_reference
-from sinsalign.transfer.states import MU as MU_STATES
-from sinsalign.transfer.windows import SegmentData
 from sinsalign.units import ARCMIN
 
 
 # --- measurement models ----------------------------------------------------------------
 
 def test_scheme_names_parse_and_unknown_is_rejected():
-    assert SCHEMES == ("position", "velocity", "angular-rate", "acceleration",
-                                "attitude", "attitude-matrix", "velocity+attitude",
-                                "velocity+angular-rate", "velocity+attitude-matrix")
+    assert SCHEMES == ("position", "velocity", "angular-rate", "acceleration", "attitude",
+                       "attitude-matrix", "velocity+attitude", "velocity+angular-rate",
+                       "velocity+attitude-matrix")
     assert parse_scheme("velocity+attitude-matrix") == ("velocity", "attitude-matrix")
     with pytest.raises(ValueError, match=r"unknown matching scheme 'attitude\+velocity'") as e:
         parse_scheme("attitude+velocity")
@@ -142,37 +135,13 @@ def test_light_flexure_within_3_arcmin(model):
     assert ("theta_flex_arcmin" in res.summary()) == (model == "flexure")
 
 
-def _inside_3_sigma(results):
-    """Fraction of the final mu errors (every axis of every run) inside 3 sigma."""
-    ratio = np.array([np.abs(r.mu_error[-1]) / r.sigma_mu[-1] for r in results])
-    return np.mean(ratio < 3.0)
-
-
-def _nees_in_chi2_band(results):
-    """Mean NEES per axis of the final mu (full 3 x 3 covariance) and its chi-square 95 % band.
-
-    An honest filter's ``e^T P^-1 e`` summed over k runs is chi-square with 3k degrees of
-    freedom; the band is that of its mean per degree of freedom.
-    """
-    nees = [r.mu_error[-1] @ np.linalg.solve(r.P[MU_STATES, MU_STATES], r.mu_error[-1])
-            for r in results]
-    dof = 3 * len(results)
-    lo, hi = chi2.ppf([0.025, 0.975], dof) / dof
-    return float(np.sum(nees) / dof), (lo, hi)
-
-
-def _assert_honest(results):
-    value, (lo, hi) = _nees_in_chi2_band(results)
-    assert lo <= value <= hi, (value, lo, hi)
-
-
 def test_monte_carlo_rigid_wing_errors_inside_filter_sigma():
     """Told the truth about its references (the master navigation is the truth here), the
     filter's NEES lies in the chi-square 95 % band of 20 runs."""
     results = [align(make_run(seed, **WEAVE), priors=priors(**MASTER_IS_TRUTH))
                for seed in range(20)]
-    assert _inside_3_sigma(results) >= 0.95
-    _assert_honest(results)
+    assert inside_3_sigma(results) >= 0.95
+    assert_honest(results)
 
 
 @pytest.fixture(scope="module")
@@ -182,14 +151,14 @@ def light_flex_runs():
 
 def test_monte_carlo_flexure_as_noise_inside_filter_sigma(light_flex_runs):
     results = [align(run, model="mu", flexure=LIGHT_FLEX) for run in light_flex_runs]
-    assert _inside_3_sigma(results) >= 0.95
-    _assert_honest(results)
+    assert inside_3_sigma(results) >= 0.95
+    assert_honest(results)
 
 
 def test_monte_carlo_flexure_as_states_inside_filter_sigma(light_flex_runs):
     """mu and the final flexure angle: >= 95 % of the errors inside 3 sigma."""
     results = [align(run, model="flexure", flexure=LIGHT_FLEX) for run in light_flex_runs]
-    assert _inside_3_sigma(results) >= 0.95
+    assert inside_3_sigma(results) >= 0.95
     theta = np.array([np.abs(r.theta_error[-1]) / r.sigma_theta[-1] for r in results])
     assert np.mean(theta < 3.0) >= 0.95
 
@@ -199,7 +168,7 @@ def test_level_flight_without_manoeuvre_yaw_axis_poorly_observable():
     phi_U from mu_z; the filter's sigma must say so (and still cover the error: >= 95 % of
     20 runs' errors inside 3 sigma)."""
     results = [align(make_run(seed, roll_amp_deg=0.0)) for seed in range(1, 21)]
-    assert _inside_3_sigma(results) >= 0.95
+    assert inside_3_sigma(results) >= 0.95
     res = results[0]
     sigma = res.sigma_mu[-1]
     g = float(earth.gravity_somigliana(LAT0, H0))
@@ -235,7 +204,7 @@ COVERAGE_CASES = ([dict(scheme=s) for s in SCHEMES]
 def test_sigma_covers_the_error_over_seeds(weave_runs, options):
     """Every scheme, the nav model, every filter period and measurement forming: >= 95 % of
     the final mu errors of 20 runs inside 3 sigma."""
-    assert _inside_3_sigma([align(run, **options) for run in weave_runs]) >= 0.95
+    assert inside_3_sigma([align(run, **options) for run in weave_runs]) >= 0.95
 
 
 @pytest.mark.parametrize("scheme", ["position", "velocity"])
@@ -266,152 +235,3 @@ def test_summary_has_the_design_keys_and_is_json(weave_run):
     assert len(s["mu_arcmin"]) == 3
     np.testing.assert_allclose(s["mu_arcmin"], MU / ARCMIN, atol=3.0)
     json.dumps(s)
-
-
-# --- flexure displacement of the slave --------------------------------------------------
-
-def test_flexure_displacement_jacobians_reproduce_the_displaced_slave_truth():
-    """The slave at p_m + C_mn (r + d), d = k (theta x r), moving at
-    v_m + C_mn (omega x (r + d) + d_dot): the rigid reference misses exactly
-    ``G_pos theta`` and ``G theta + G_dot theta_dot`` (sign and size)."""
-    flex = FlexureModel(np.full(3, 10.0 * ARCMIN), np.full(3, 0.5))
-    master, w_nm = master_flight(10.0, **WEAVE)
-    theta, theta_dot = gm2_flexure(master.t, flex, np.random.default_rng(7))
-    slave = slave_truth(master, w_nm, theta, theta_dot, flex.span_factor)
-    _, dtheta, _ = increments_from_trajectory(master)
-    omega = sample_rates(dtheta, np.diff(master.t))
-    lat, lon, h, v, C_mn = slave_reference(master, omega, LEVER)
-    G_pos, G, G_dot = displacement_jacobians(C_mn, omega, LEVER, flex.span_factor)
-    dv = np.einsum("kij,kj->ki", G, theta) + np.einsum("kij,kj->ki", G_dot, theta_dot)
-    assert np.sqrt(np.mean(dv**2)) > 0.03                                  # m/s
-    # rigid reference: 3e-5 m/s (rate stencils), second order in theta: 1e-5 m/s
-    assert np.max(np.abs(slave.v_n - v - dv)) < 5e-5
-    R_M, R_N = earth.radii(LAT0)
-    d_ne = np.column_stack([(slave.lon - lon) * R_N * np.cos(LAT0), (slave.lat - lat) * R_M])
-    d_pos = np.einsum("kij,kj->ki", G_pos, theta)
-    assert np.sqrt(np.mean(d_pos[:, :2] ** 2)) > 5e-3                    # m
-    assert np.max(np.abs(d_ne - d_pos[:, :2])) < 1e-4
-    assert np.max(np.abs(slave.h - h - d_pos[:, 2])) < 1e-4
-
-
-def test_mean_gm2_rate_var_limits():
-    """One sample: (beta sigma)^2; a long window of fine samples: the continuous
-    ``2 (sigma^2 - R_theta(T)) / T^2``, R_theta(T) = sigma^2 exp(-beta T)(1 + beta T)."""
-    sigma, beta = np.array([1.0, 2.0, 3.0]) * 1e-3, np.array([4.0, 1.0, 0.2])
-    one = mean_gm2_rate_var(sigma, beta, np.array([1]), np.array([0.01]))
-    np.testing.assert_allclose(one[0], (beta * sigma) ** 2, rtol=1e-12)
-    n, dt = np.array([2000]), np.array([5e-4])
-    T = n[0] * dt[0]
-    cont = 2.0 * sigma**2 * (1.0 - np.exp(-beta * T) * (1.0 + beta * T)) / T**2
-    got = mean_gm2_rate_var(sigma, beta, n, dt)[0]
-    np.testing.assert_allclose(got, cont, rtol=2e-3)
-
-
-def test_span_factor_is_validated():
-    with pytest.raises(ValueError, match="span_factor"):
-        FlexureModel(np.full(3, ARCMIN), np.full(3, 0.5), span_factor=-0.1)
-
-
-@pytest.fixture(scope="module")
-def displaced_runs():
-    return [make_run(300 + seed, flexure=LIGHT_FLEX, **WEAVE) for seed in range(20)]
-
-
-def _nis_per_row(results, rows=6):
-    return np.mean([np.mean(r.nis[50:]) for r in results]) / rows
-
-
-def test_displacement_left_out_makes_tight_velocity_matching_over_confident(displaced_runs):
-    """Light flexure (2.5', 0.5 s) moves the slave by ~0.01 m/s; with a master good to
-    0.002 m/s, a filter without the displacement (span_factor 0) sees NIS ~8 per row."""
-    tight = priors(sigma_v_master=0.002)
-    rigid = FlexureModel(LIGHT_FLEX.sigma_rad, LIGHT_FLEX.tau_s, span_factor=0.0)
-    results = [align(run, model="mu", flexure=rigid, priors=tight) for run in displaced_runs]
-    assert _nis_per_row(results) > 4.0
-
-
-@pytest.mark.parametrize("model", ["mu", "flexure"])
-def test_displacement_in_the_model_keeps_tight_velocity_matching_honest(displaced_runs, model):
-    """With the displacement (R for "mu", H on theta / theta_dot for "flexure") the NIS
-    per row stays at or below 1 (R holds the 0.002 m/s master error the truth does not
-    have), >= 95 % of mu errors lie inside 3 sigma and the NEES is in its chi-square band;
-    the flexure states then observe the roll-axis mu through the displacement rate."""
-    results = [align(run, model=model, flexure=LIGHT_FLEX, priors=priors(sigma_v_master=0.002))
-               for run in displaced_runs]
-    assert _nis_per_row(results) <= 1.0
-    assert _inside_3_sigma(results) >= 0.95
-    _assert_honest(results)
-    if model == "flexure":
-        assert np.mean([r.sigma_mu[-1, 1] for r in results]) < 0.3 * ARCMIN
-
-
-# --- slave scale-factor / non-orthogonality errors ----------------------------------------
-
-def test_lever_arm_rate_noise_matches_monte_carlo():
-    """R of (omega_end - omega_start) x r / T from master gyro white noise, through the stencil."""
-    rng = np.random.default_rng(2)
-    n, dt, arw, r = 4000, 0.01, 1e-3, np.array([5.0, -1.0, 0.5])
-    seg = SegmentData(*([None] * 10), None, None, None, None, np.full(n, dt), None, r)
-    for lag in (1, 2, 3, 10):
-        w1 = np.arange(lag + 4, n - 4, lag)
-        w0 = w1 - lag
-        samples = []
-        for _ in range(100):
-            omega = sample_rates(rng.normal(0.0, arw * np.sqrt(dt), (n, 3)), np.full(n, dt))
-            samples.append(np.cross(omega[w1] - omega[w0], r) / (lag * dt))
-        cov = np.cov(np.concatenate(samples).T)
-        model = lever_arm_rate_noise(seg, w0[:1], w1[:1], arw)[0]
-        np.testing.assert_allclose(cov, model, rtol=0, atol=0.05 * np.max(model))
-
-
-def test_scale_states_estimate_the_slave_scale_factors():
-    """Noise-free slaves with only S + M errors (20 draws): >= 95 % of the K elements and of
-    the mu errors inside 3 sigma; the roll-axis gyro (1.1 rad/s wing rock) and the x
-    accelerometer (g sin(roll)) observed to better than a fifth of their priors."""
-    ratios, results = [], []
-    for seed in range(20):
-        drawn = TACTICAL.draw(np.random.default_rng(seed))      # make_run's draw (no flexure)
-        res = align(make_run(seed, slave_errors="scale", **WEAVE), priors=priors(scale_errors=True))
-        for K, K_hat, sigma in ((drawn.gyro_matrix, res.gyro_matrix[-1], res.sigma_gyro_matrix[-1]),
-                                (drawn.accel_matrix, res.accel_matrix[-1],
-                                 res.sigma_accel_matrix[-1])):
-            ratios.append(np.abs(K_hat - K) / sigma)
-        assert res.sigma_gyro_matrix[-1, 1, 1] < 0.2 * TACTICAL.gyro_scale_ppm * 1e-6
-        assert res.sigma_accel_matrix[-1, 0, 0] < 0.2 * TACTICAL.accel_scale_ppm * 1e-6
-        results.append(res)
-    assert np.mean(np.array(ratios) < 3.0) >= 0.95
-    assert _inside_3_sigma(results) >= 0.95
-    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 17 + 18
-    assert res.state_names[17:] == SCALE_STATE_NAMES
-    s = res.summary()
-    assert len(s["gyro_scale_ppm"]) == 3 and len(s["accel_misalign_arcsec"]) == 6
-    json.dumps(s)
-
-
-def test_auto_sensor_errors_follow_the_priors(weave_run):
-    assert align(weave_run).sensor_errors == "bias"                      # zero scale priors
-    assert len(align(weave_run, model="nav", scheme="velocity").sigma0) == 14
-    graded = TransferPriors.from_grade(TACTICAL, NAVIGATION)
-    assert graded.sigma_gyro_scale == pytest.approx(100e-6)
-    assert graded.sigma_accel_misalign == pytest.approx(20.0 * ARCMIN / 60.0)
-    res = align(weave_run, model="flexure", flexure=LIGHT_FLEX, priors=priors(scale_errors=True))
-    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 23 + 18
-
-
-def test_full_tactical_error_set_inside_sigma():
-    """Bias, 100 ppm / 20 arcsec gyros, 300 ppm / 20 arcsec accelerometers, instability.
-
-    With the scale states the final mu errors sit inside 3 sigma, their NEES in its
-    chi-square band, at under 0.3 arcmin rms per axis -- a floor set by the common rotation
-    of both triads' non-orthogonality, which no measurement separates from mu. Bias states
-    alone are over-confident: fewer than 80 % of the errors inside 3 sigma.
-    """
-    runs = [make_run(seed, slave_errors="all", **WEAVE) for seed in range(20)]
-    full = [align(run, priors=priors(scale_errors=True, **MASTER_IS_TRUTH)) for run in runs]
-    assert _inside_3_sigma(full) >= 0.95
-    _assert_honest(full)
-    rms_error = np.sqrt(np.mean([r.mu_error[-1] ** 2 for r in full], axis=0))
-    assert np.all(rms_error < 0.3 * ARCMIN), rms_error / ARCMIN
-    bias_only = _inside_3_sigma([align(run, priors=priors(scale_errors=True, **MASTER_IS_TRUTH),
-                                       sensor_errors="bias") for run in runs])
-    assert bias_only < 0.8
