@@ -137,7 +137,7 @@ def run_static(p, rng):
         res = pi_align.align(imu, *site, start.C_bn0)
         C_end, sigma = res.C_bn, np.sqrt(np.diag(res.cov_phi)) / ARCMIN
     else:
-        res = fine_align(t, dtheta, dv, *site, start.C_bn0, AlignmentPriors.from_grade(grade),
+        res = fine_align(imu, *site, start.C_bn0, AlignmentPriors.from_grade(grade),
                          filter_period_s=p.filter_period_s or 0.1, passes=p.passes)
         C_end, sigma = res.C_bn, res.sigma_phi_arcmin
         if not p.two_position:

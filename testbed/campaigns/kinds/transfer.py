@@ -80,7 +80,7 @@ class TransferParams(KindParams):
     @field_validator("scheme")
     @classmethod
     def _known_scheme(cls, value):
-        from sinsalign.transfer.matching import SCHEMES
+        from sinsalign.transfer import SCHEMES
 
         if value not in SCHEMES:
             raise ValueError(f"unknown matching scheme {value!r}; use one of {', '.join(SCHEMES)}")

@@ -45,7 +45,7 @@ def _monte_carlo(record, sign):
                                np.random.default_rng(seed))
         imu = ImuRecord(t, d, v)
         start = coarse.inertial_frame(imu, LAT, LON, H)
-        res = fine_align(t, d, v, LAT, LON, H, start.C_bn0, priors)
+        res = fine_align(imu, LAT, LON, H, start.C_bn0, priors)
         kf.append(misalignment(C, res.C_bn))
         sigma.append(res.sigma_phi_arcmin * ARCMIN)
         pi.append(misalignment(C, pi_align.align(imu, LAT, LON, H, start.C_bn0).C_bn))
