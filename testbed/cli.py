@@ -26,13 +26,13 @@ METHODS = ("coarse", "pi", "kf")
 GRADES = ("navigation", "tactical", "mems")
 #: Normal-gravity models (sinsalign.earth.gravity_n).
 GRAVITY_MODELS = ("j2", "somigliana")
-#: Matching schemes (sinsalign.transfer.matching.SCHEMES).
+#: Matching schemes (sinsalign.transfer.SCHEMES).
 SCHEMES = ("position", "velocity", "angular-rate", "acceleration", "attitude",
            "attitude-matrix", "velocity+attitude", "velocity+angular-rate",
            "velocity+attitude-matrix")
 #: Flexure handling of the transfer filter (testbed.commands.transfer.FLEXURE_HANDLING).
 FLEXURE_HANDLING = ("none", "noise", "states")
-#: Transfer measurements (sinsalign.transfer.filter).
+#: Transfer measurements (sinsalign.transfer.transfer_align).
 MEASUREMENTS = ("average", "sample")
 #: Built-in studies (testbed.campaigns.studies.STUDIES).
 STUDIES = ("static", "matching", "motion", "vibration", "filter-period", "flexure")

@@ -3,10 +3,14 @@ swaying base, two-position alignment, forward-backward reprocessing."""
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from sinsalign import earth, sensors
 from sinsalign.errormodel import static_F
-from sinsalign.static.kf import AlignmentPriors, fine_align, limit_deviation_sigma, physical_limit
+from sinsalign.errors import InputError
+from sinsalign.io import ImuRecord
+from sinsalign.static.kf import fine_align, limit_deviation_sigma, physical_limit
+from sinsalign.static.priors import AlignmentPriors
 from sinsalign.profiles import static_base, swaying_base
 from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.rotations import apply_misalignment, euler_to_dcm, misalignment
@@ -31,8 +35,16 @@ def _record(duration_s, errors, grade, seed, noise, **profile):
 
 def _align(truth, t, dtheta, dv, priors, phi0=PHI0, **kw):
     C_bn0 = apply_misalignment(truth.C_bn[0], phi0)
-    res = fine_align(t, dtheta, dv, LAT, LON, H, C_bn0, priors, t0=truth.t[0], **kw)
+    res = fine_align(ImuRecord(t, dtheta, dv), LAT, LON, H, C_bn0, priors, t0=truth.t[0],
+                     **kw)
     return res, misalignment(truth.C_bn[-1], res.C_bn)
+
+
+def _nis_in_chi2_band(nis):
+    """Whether the NIS samples (3 rows each) of an honest filter: their sum in the chi-square
+    95 % band of 3 dof per sample."""
+    lo, hi = chi2.ppf([0.025, 0.975], 3 * len(nis))
+    return lo <= np.sum(nis) <= hi
 
 
 def _residual_limit(res, errors):
@@ -47,7 +59,7 @@ BIAS_SIGNS = [(np.array([1, -1, 1]), np.array([-1, 1, 1])),
 
 def test_physical_limit_is_the_steady_state_of_the_static_error_model():
     # With phi at the limit, dv_E' = dv_N' = 0 and phi_E' = 0: the velocity shows nothing,
-    # which is why the filter cannot tell these phi from the biases (signs of DESIGN.md).
+    # which is why the filter cannot tell these phi from the biases (signs: docs/conventions.md).
     C_bn = euler_to_dcm(*ATT)
     eps = np.array([0.3, -0.7, 0.2]) * NAV.gyro_bias_rad_s
     nab = np.array([-0.4, 0.9, 0.5]) * NAV.accel_bias_mps2
@@ -93,12 +105,10 @@ def test_static_alignment_with_navigation_grade_noise_is_at_the_limit_within_noi
     # leaves the textbook limit of the true biases by a few arcsec.)
     priors = AlignmentPriors.from_grade(NAV_CONST)
     res, phi = _align(truth, t, dtheta, dv, priors)
-    dev_sigma = limit_deviation_sigma(res.P, LAT, res.C_bn)
-    assert np.all(np.abs(phi - _residual_limit(res, errors)) < 3 * dev_sigma)
     # tilt: within 3 arcsec of the textbook limit of the true biases
     limit = physical_limit(LAT, truth.C_bn[-1], errors.gyro_bias, errors.accel_bias)
     assert np.all(np.abs(phi - limit)[:2] < 3 * ARCSEC)
-    assert 2.8 < res.nis.mean() < 3.2                    # 3000 chi2(3) samples
+    assert _nis_in_chi2_band(res.nis), res.nis.mean()    # 3000 chi2(3) samples
     assert res.sigma_phi_arcmin.shape == (3,)
     assert res.t.shape == (3000,) and res.x.shape == res.sigma.shape == (3000, 12)
     assert np.isclose(res.t[-1], truth.t[-1])
@@ -110,7 +120,7 @@ def test_monte_carlo_final_errors_lie_inside_the_filters_3_sigma():
     priors = AlignmentPriors.from_grade(NAV)
     truth = static_base(LAT, LON, H, ATT, 300.0)
     t, dtheta0, dv0 = increments_from_trajectory(truth)
-    inside, nis = [], []
+    inside, nis, nees = [], [], []
     for seed in range(24):
         rng = np.random.default_rng(100 + seed)
         drawn = NAV.draw(rng)
@@ -120,9 +130,12 @@ def test_monte_carlo_final_errors_lie_inside_the_filters_3_sigma():
         res, phi = _align(truth, t, dtheta, dv, priors, phi0=phi0)
         sigma = np.sqrt(np.diag(res.P)[3:6])
         inside.append(np.abs(phi) < 3 * sigma)
-        nis.append(res.nis.mean())
+        nis.append(res.nis)
+        nees.append(phi @ np.linalg.solve(res.P[3:6, 3:6], phi))
     assert np.all(np.mean(inside, axis=0) >= 0.95)
-    assert 2.8 < np.mean(nis) < 3.2
+    assert _nis_in_chi2_band(np.concatenate(nis))
+    lo, hi = chi2.ppf([0.025, 0.975], 3 * len(nees))      # NEES of phi, 3 dof per run
+    assert lo <= np.sum(nees) <= hi, np.mean(nees) / 3
 
 
 def test_swaying_base_settles_at_the_limit_with_an_honest_sigma():
@@ -134,8 +147,9 @@ def test_swaying_base_settles_at_the_limit_with_an_honest_sigma():
         truth, t, dtheta, dv = _record(300.0, errors, NAV_CONST, 2, noise=noise, **SWAY)
         res, phi = _align(truth, t, dtheta, dv, priors)
         dev_sigma = limit_deviation_sigma(res.P, LAT, res.C_bn)
-        assert np.all(np.abs(phi - _residual_limit(res, errors)) < 3 * dev_sigma)
-        assert np.all(np.abs(phi) < 3 * np.sqrt(np.diag(res.P)[3:6]))
+        if not noise:     # deterministic; the noisy case's coverage: over seeds, below
+            assert np.all(np.abs(phi - _residual_limit(res, errors)) < 3 * dev_sigma)
+            assert np.all(np.abs(phi) < 3 * np.sqrt(np.diag(res.P)[3:6]))
         # the sway makes part of the biases observable: never worse than the static limit
         static_limit = physical_limit(LAT, truth.C_bn[-1], errors.gyro_bias, errors.accel_bias)
         assert np.all(np.abs(phi) < np.abs(static_limit) + 3 * dev_sigma)
@@ -169,9 +183,32 @@ def test_two_position_alignment_beats_the_one_position_heading_limit():
         assert abs(limit[2]) == pytest.approx(one_position, rel=0.1)
         sigma_u = np.sqrt(res.P[5, 5])
         assert sigma_u < 0.5 * one_position
-        assert abs(phi[2]) < 3 * sigma_u
-        if not noise:
+        if not noise:     # deterministic; the noisy case's coverage: over seeds, below
+            assert abs(phi[2]) < 3 * sigma_u
             assert abs(phi[2]) < 0.15 * one_position     # measured 26 arcsec vs 232
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("profile", [{}, SWAY, dict(heading_change=(100.0, 110.0, np.pi))],
+                         ids=["static", "swaying", "two-position"])
+def test_noisy_alignment_deviation_from_the_limit_inside_3_sigma_over_seeds(profile):
+    """Navigation-grade noise, 20 seeds: >= 95 % of the axes' deviations from the physical
+    limit of the residual biases (the heading itself after two positions) inside 3 sigma."""
+    errors = sensors.ImuErrors.biases_only(np.array([1, -1, 1]) * NAV.gyro_bias_rad_s,
+                                           np.array([-1, 1, 1]) * NAV.accel_bias_mps2)
+    priors = AlignmentPriors.from_grade(NAV_CONST, sigma_phi0_arcmin=(3.0, 3.0, 60.0)
+                                        if profile else (3.0, 3.0, 10.0))
+    inside = []
+    for seed in range(20):
+        truth, t, dtheta, dv = _record(300.0, errors, NAV_CONST, 1000 + seed, noise=True,
+                                       **profile)
+        res, phi = _align(truth, t, dtheta, dv, priors)
+        if "heading_change" in profile:
+            inside.append([abs(phi[2]) < 3 * np.sqrt(res.P[5, 5])])
+        else:
+            dev_sigma = limit_deviation_sigma(res.P, LAT, res.C_bn)
+            inside.append(np.abs(phi - _residual_limit(res, errors)) < 3 * dev_sigma)
+    assert np.mean(inside) >= 0.95
 
 
 def test_backward_mechanisation_retraces_the_trajectory():
@@ -205,18 +242,30 @@ def test_forward_backward_reprocessing_beats_a_single_forward_pass_on_a_short_re
 
 @pytest.mark.parametrize("change, match", [
     (dict(lat=np.radians(90.0)), "latitude"),
-    (dict(dtheta=np.zeros((5, 3))), "shape"),
-    (dict(dv=np.full((10, 3), np.nan)), "NaN"),
     (dict(filter_period_s=0.001), "filter_period_s"),
+    (dict(segment_s=0.05), "segment_s"),
     (dict(passes=2), "passes"),
-    (dict(C_bn0=2 * np.eye(3)), "rotation"),
-    (dict(priors="navigation"), "AlignmentPriors"),
+    (dict(t0=0.01), "t0"),
 ])
-def test_fine_align_rejects_bad_input(change, match):
-    args = dict(t=0.01 * np.arange(1, 11), dtheta=np.zeros((10, 3)), dv=np.zeros((10, 3)),
+def test_fine_align_rejects_bad_options_as_input_errors(change, match):
+    args = dict(imu=ImuRecord(0.01 * np.arange(1, 11), np.zeros((10, 3)), np.zeros((10, 3))),
                 lat=LAT, lon=LON, h=H, C_bn0=np.eye(3), priors=AlignmentPriors.from_grade(NAV))
     args.update(change)
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match) as e:
+        fine_align(**args)
+    assert "\n" not in str(e.value) and "np." not in str(e.value)
+
+
+@pytest.mark.parametrize("change, error, match", [
+    (dict(imu=np.zeros((10, 7))), TypeError, "ImuRecord"),
+    (dict(C_bn0=2 * np.eye(3)), ValueError, "rotation"),
+    (dict(priors="navigation"), ValueError, "AlignmentPriors"),
+])
+def test_fine_align_rejects_misuse(change, error, match):
+    args = dict(imu=ImuRecord(0.01 * np.arange(1, 11), np.zeros((10, 3)), np.zeros((10, 3))),
+                lat=LAT, lon=LON, h=H, C_bn0=np.eye(3), priors=AlignmentPriors.from_grade(NAV))
+    args.update(change)
+    with pytest.raises(error, match=match):
         fine_align(**args)
 
 

@@ -10,6 +10,7 @@ from dataclasses import replace
 from sinsalign import earth
 from sinsalign import observability as ob
 from sinsalign.errormodel import STATIC_STATE_NAMES, static_F
+from sinsalign.io import ImuRecord
 from sinsalign.profiles import static_base
 from sinsalign.rotations import euler_to_dcm
 from sinsalign.sensors import GRADES
@@ -187,7 +188,8 @@ def test_covariance_degree_is_that_of_the_kalman_filter():
     duration_s = 120.0
     truth = static_base(LAT, 0.0, 0.0, (0.0, 0.0, 0.0), duration_s, rate_hz=10.0)
     t, dtheta, dv = increments_from_trajectory(truth)
-    res = fine_align(t, dtheta, dv, LAT, 0.0, 0.0, truth.C_bn[0], PRIORS, t0=truth.t[0],
+    res = fine_align(ImuRecord(t, dtheta, dv), LAT, 0.0, 0.0, truth.C_bn[0], PRIORS,
+                     t0=truth.t[0],
                      filter_period_s=0.1)
     ana = sob.static_base_analysis(LAT, (0.0, 0.0, 0.0), PRIORS, duration_s, 0.1)
     np.testing.assert_allclose(np.sqrt(np.diag(res.P)), ana.table.sigma_end, rtol=1e-3)

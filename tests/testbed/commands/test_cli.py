@@ -19,7 +19,7 @@ from testbed import cli
 
 def test_parser_choices_are_the_librarys():
     from sinsalign.sensors import GRADES
-    from sinsalign.transfer.matching import SCHEMES
+    from sinsalign.transfer import SCHEMES
     from testbed.campaigns.studies import STUDIES
     from testbed.commands.align import METHODS
     from testbed.commands.transfer import FLEXURE_HANDLING
