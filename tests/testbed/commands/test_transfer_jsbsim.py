@@ -2,7 +2,7 @@
 
 Every flight is flown once per module (a fixture; ~0.3 s per 60 s of JSBSim); the
 Monte-Carlo runs vary only the sensor seed (IMU errors, master INS initial errors,
-flexure and vibration draws) through :func:`testbed.fly.synthesize_run`. The true
+flexure and vibration draws) through :func:`testbed.synth.run.synthesize_run`. The true
 mounting misalignment is the scenario's fixed mu = [10', 20', 30'] (not drawn from the
 filter's 60' prior), so a seed average of the error need not be zero while the filter
 is still converging; honesty is judged per seed against the filter's own sigma.
@@ -42,13 +42,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from aircraft_scenarios import apply_overrides, load_scenario
 from sinsalign.units import ARCMIN
 from sinsalign.transfer.states import MU, NABLA
 from testbed.flight.simulate import fly_truth
-from testbed.commands.fly import synthesize_run
+from testbed.synth.run import synthesize_run
 from testbed.commands.transfer import inputs_from_products, run_transfer
+
+pytestmark = pytest.mark.slow          # every test here flies JSBSim
 
 SCHEME = "velocity+attitude"
 N_SEEDS = 20
@@ -138,16 +141,17 @@ def rigid_mc(wing_rock):
     return MonteCarlo(wing_rock, RIGID, range(N_SEEDS), (5, 10, 20, 40, 60))
 
 
-@pytest.mark.slow
 def test_rigid_wing_rock_is_honest_over_seeds(rigid_mc):
     for t in (20, 60):
         _assert_honest(rigid_mc, t)
-    # the normalised errors are not inflated either: rms(err / sigma) per axis
+    # the normalised errors are not inflated either: an honest filter's sum of z^2 over
+    # N seeds is chi-square with N degrees of freedom; it stays under the 95 % band's top
+    # (the roll axis is conservative, below the band's bottom: see the module docstring)
     z = rigid_mc.err[:, -1] / rigid_mc.sig[:, -1]
-    assert np.all(np.sqrt(np.mean(z**2, axis=0)) < 1.5), rigid_mc.table()
+    n = len(z)
+    assert np.all(np.sum(z**2, axis=0) <= chi2.ppf(0.975, n)), rigid_mc.table()
 
 
-@pytest.mark.slow
 def test_rigid_wing_rock_half_arcmin_at_20s_holds_for_pitch_and_yaw_axes_only(rigid_mc):
     """Issue claim: every mu axis within 0.5' after 20 s. Measured: x, z yes (1 sigma), y no."""
     s20, e20, s60 = rigid_mc.sigma(20), rigid_mc.rms(20), rigid_mc.sigma(60)
@@ -160,7 +164,6 @@ def test_rigid_wing_rock_half_arcmin_at_20s_holds_for_pitch_and_yaw_axes_only(ri
     assert s60[1] < 0.8 * s20[1] and s60[1] > 0.8, rigid_mc.table()
 
 
-@pytest.mark.slow
 def test_rigid_roll_axis_mu_is_tied_to_lateral_accelerometer_bias(rigid_mc):
     """The filter says why mu_y is slow: mu_y and nabla_x stay strongly correlated."""
     assert np.all(np.abs(rigid_mc.corr_mu_y_nabla_x) > 0.7), rigid_mc.corr_mu_y_nabla_x
@@ -183,7 +186,6 @@ def test_larger_manoeuvres_in_the_envelope_observe_the_roll_axis_better(
 
 # --- (b) light random flexure -----------------------------------------------------------
 
-@pytest.mark.slow
 @pytest.mark.parametrize("handling", ["noise", "states"])
 def test_light_flexure_every_axis_within_3_arcmin(wing_rock, handling):
     mc = MonteCarlo(wing_rock, LIGHT, range(N_SEEDS), (20, 60), flexure=handling)
@@ -198,7 +200,6 @@ def test_light_flexure_every_axis_within_3_arcmin(wing_rock, handling):
 
 # --- (c) heavy flexure ------------------------------------------------------------------
 
-@pytest.mark.slow
 @pytest.mark.parametrize("handling", ["noise", "states"])
 def test_heavy_flexure_is_honest_and_shows_its_floor(wing_rock, handling):
     times = (5, 10, 20, 40, 60)
