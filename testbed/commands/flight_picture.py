@@ -1,58 +1,84 @@
 """The picture of a fly run (``flight.png``): track, height, attitude, load factor,
-flexure, master INS errors."""
+flexure, master INS errors.
+
+:func:`picture_series` decimates a run's tables to the few points a curve needs (cheap, in
+the caller's process); :func:`plot_flight` draws them (matplotlib: its import and the
+drawing are most of the cost, so ``fly`` runs it in a child process, see
+:func:`picture_worker`, while it writes the tables).
+"""
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
+import multiprocessing
+import signal
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 
 import numpy as np
-import pandas as pd
 
 from sinsalign import earth
 from sinsalign.strapdown import NavSolution
 from sinsalign.units import ARCMIN, ARCSEC
 from testbed.synth.master_ins import nav_errors
 
-__all__ = ["plot_flight", "PICTURE_POINTS"]
+__all__ = ["PICTURE_POINTS", "picture_series", "plot_flight", "picture_worker"]
 
 #: Points per curve of the picture (the records are decimated to about this many).
 PICTURE_POINTS = 1000
 
 
-def plot_flight(run_dir, png_path=None):
-    """A picture of a fly run: track, height, attitude, load factor, flexure, master INS.
+def picture_series(tables, name):
+    """The curves of a fly run's picture, decimated to about :data:`PICTURE_POINTS` points.
 
     Parameters
     ----------
-    run_dir : str or Path
-        A fly run directory (reads the truth and nav tables and the manifest).
-    png_path : str or Path, optional
-        Default ``run_dir / "flight.png"``.
+    tables : dict of str -> DataFrame
+        The run's tables (:func:`testbed.commands.fly.run_tables`): ``truth_master``,
+        ``truth_slave``, ``nav_master``.
+    name : str
+        The scenario's name (the picture's title).
 
     Returns
     -------
-    Path
-        The PNG written.
+    dict
+        ``name`` and arrays of shape (m,) or (m, 3): ``t`` [s], ``east``, ``north`` [km],
+        ``h`` [m], ``pitch``, ``roll``, ``yaw`` [deg], ``load_factor`` [g], ``theta_flex``
+        [rad], ``position_error`` [m], ``phi`` [rad].
+    """
+    tm, ts, nav = tables["truth_master"], tables["truth_slave"], tables["nav_master"]
+    # About 1000 points a curve: more than the pixels of a panel's width.
+    step = max(1, len(tm) // PICTURE_POINTS)
+    truth = NavSolution.from_frame(tm.iloc[::step])
+    err = nav_errors(NavSolution.from_frame(nav.iloc[::step]), truth)
+    R_M, R_N = earth.radii(truth.lat[0])
+
+    def col(df, c):
+        return df[c].to_numpy()[::step]
+    return {
+        "name": name, "t": col(tm, "t_s"),
+        "east": (truth.lon - truth.lon[0]) * (R_N + truth.h[0]) * np.cos(truth.lat[0]) / 1e3,
+        "north": (truth.lat - truth.lat[0]) * (R_M + truth.h[0]) / 1e3,
+        "h": col(tm, "h_m"), "pitch": col(tm, "pitch_deg"), "roll": col(tm, "roll_deg"),
+        "yaw": col(tm, "yaw_deg"), "load_factor": col(tm, "load_factor_g"),
+        "theta_flex": np.column_stack([col(ts, f"theta_flex_{a}_rad") for a in "xyz"]),
+        "position_error": err["position_m"], "phi": err["phi_rad"],
+    }
+
+
+def plot_flight(series, png_path):
+    """Draw a fly run's picture.
+
+    Parameters
+    ----------
+    series : dict
+        :func:`picture_series`.
+    png_path : str or Path
+        The PNG to write.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    run_dir = Path(run_dir)
-    png_path = Path(png_path) if png_path is not None else run_dir / "flight.png"
-    tm = pd.read_parquet(run_dir / "truth_master.parquet")
-    ts = pd.read_parquet(run_dir / "truth_slave.parquet")
-    nav = pd.read_parquet(run_dir / "nav_master.parquet")
-    name = json.loads((run_dir / "manifest.json").read_text())["inputs"]["scenario"]["name"]
-    # About 1000 points a curve: more than the pixels of a panel's width.
-    step = max(1, len(tm) // PICTURE_POINTS)
-    t = tm["t_s"].to_numpy()[::step]
-    truth = NavSolution.from_frame(tm.iloc[::step])
-    err = nav_errors(NavSolution.from_frame(nav.iloc[::step]), truth)
-    R_M, R_N = earth.radii(truth.lat[0])
-    east = (truth.lon - truth.lon[0]) * (R_N + truth.h[0]) * np.cos(truth.lat[0]) / 1e3
-    north = (truth.lat - truth.lat[0]) * (R_M + truth.h[0]) / 1e3
-
+    t, east, north = series["t"], series["east"], series["north"]
     fig = Figure(figsize=(13, 12))
     FigureCanvasAgg(fig)
     ax = fig.subplots(4, 2)
@@ -62,24 +88,24 @@ def plot_flight(run_dir, png_path=None):
     # Equal scales by widening the data limits, so a straight track keeps a usable box.
     ax[0, 0].set_aspect("equal", adjustable="datalim")
     ax[0, 0].legend()
-    ax[0, 1].plot(t, tm["h_m"].to_numpy()[::step])
+    ax[0, 1].plot(t, series["h"])
     ax[0, 1].set(ylabel="height above ellipsoid [m]", title="height")
-    for col in ("pitch_deg", "roll_deg"):
-        ax[1, 0].plot(t, tm[col].to_numpy()[::step], label=col.split("_")[0])
+    for angle in ("pitch", "roll"):
+        ax[1, 0].plot(t, series[angle], label=angle)
     ax[1, 0].set(ylabel="[deg]", title="pitch and roll")
     ax[1, 0].legend()
-    heading = np.degrees(np.unwrap(-np.radians(tm["yaw_deg"].to_numpy()[::step])))
+    heading = np.degrees(np.unwrap(-np.radians(series["yaw"])))
     ax[1, 1].plot(t, heading - 360.0 * np.floor(heading[0] / 360.0))
     ax[1, 1].set(ylabel="heading [deg]", title="heading = -yaw (clockwise from North, unwrapped)")
-    ax[2, 0].plot(t, tm["load_factor_g"].to_numpy()[::step])
+    ax[2, 0].plot(t, series["load_factor"])
     ax[2, 0].set(ylabel="load factor [g]", title="load factor")
-    for axis in "xyz":
-        ax[2, 1].plot(t, ts[f"theta_flex_{axis}_rad"].to_numpy()[::step] / ARCMIN, label=axis)
+    for i, axis in enumerate("xyz"):
+        ax[2, 1].plot(t, series["theta_flex"][:, i] / ARCMIN, label=axis)
     ax[2, 1].set(ylabel="theta_flex [arcmin]", title="flexure angle slave vs master (without mu)")
     ax[2, 1].legend()
     for i, axis in enumerate("ENU"):
-        ax[3, 0].plot(t, err["position_m"][:, i], label=axis)
-        ax[3, 1].plot(t, err["phi_rad"][:, i] / ARCSEC, label=f"phi {axis}")
+        ax[3, 0].plot(t, series["position_error"][:, i], label=axis)
+        ax[3, 1].plot(t, series["phi"][:, i] / ARCSEC, label=f"phi {axis}")
     ax[3, 0].set(ylabel="position error [m]", title="master INS position error")
     ax[3, 1].set(ylabel="misalignment [arcsec]", title="master INS attitude error")
     ax[3, 0].legend()
@@ -91,8 +117,38 @@ def plot_flight(run_dir, png_path=None):
         a.set_xlabel("time [s]")
         a.grid(True, alpha=0.3)
     ax[0, 0].grid(True, alpha=0.3)
-    fig.suptitle(f"fly: {name}")
+    fig.suptitle(f"fly: {series['name']}")
     fig.subplots_adjust(left=0.07, right=0.98, bottom=0.05, top=0.94, hspace=0.45, wspace=0.22)
     # Fast zlib level: the default spends a fifth of the picture's time compressing.
     fig.savefig(png_path, dpi=90, pil_kwargs={"compress_level": 1})
-    return png_path
+
+
+# --- the child process -------------------------------------------------------------------
+
+def _import_matplotlib():
+    from matplotlib.backends import backend_agg  # noqa: F401  (the import is the point)
+    from matplotlib import figure  # noqa: F401
+
+
+@contextmanager
+def picture_worker():
+    """A child process for :func:`plot_flight`, or None where ``fork`` is not available.
+
+    The child is forked at once (sharing the parent's imports) and imports matplotlib
+    straight away, while the parent flies and synthesises. It ignores Ctrl-C: the parent
+    gets it, and leaving the ``with`` block waits for the child's current picture (under a
+    second) and then ends the child. An exception in the child is raised again by the
+    future's ``result()`` in the parent, its traceback attached.
+
+    Yields
+    ------
+    concurrent.futures.ProcessPoolExecutor or None
+    """
+    if "fork" not in multiprocessing.get_all_start_methods():
+        yield None
+        return
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"),
+                             initializer=signal.signal,
+                             initargs=(signal.SIGINT, signal.SIG_IGN)) as pool:
+        pool.submit(_import_matplotlib)       # forks the child now
+        yield pool

@@ -18,6 +18,7 @@ import os
 import shutil
 import tempfile
 import time
+from concurrent.futures import wait
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,7 @@ from sinsalign.errors import InputError
 from sinsalign.strapdown import NavSolution
 from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.vibration import BAND_HZ
-from testbed.commands.flight_picture import plot_flight
+from testbed.commands.flight_picture import picture_series, picture_worker, plot_flight
 from testbed.manifest import provenance
 from testbed.synth.imu import STREAMS, imu_to_frame
 from testbed.synth.master_ins import nav_errors
@@ -115,7 +116,12 @@ def _check_out_dir(out_dir, overwrite):
     return out
 
 
-def write_run(tables, manifest, out_dir, overwrite=False):
+def _draw(series, png_path):
+    # The child's entry point: looks plot_flight up in this module, where tests replace it.
+    plot_flight(series, png_path)
+
+
+def write_run(tables, manifest, out_dir, overwrite=False, *, pictures=None):
     """Write a run directory atomically: a temporary sibling directory, then a rename.
 
     Parameters
@@ -128,6 +134,9 @@ def write_run(tables, manifest, out_dir, overwrite=False):
         Must not exist or be empty, unless ``overwrite``.
     overwrite : bool
         Replace an existing run directory.
+    pictures : concurrent.futures.Executor, optional
+        Draws ``flight.png`` while the tables are written
+        (:func:`testbed.commands.flight_picture.picture_worker`); default: in this process.
 
     Returns
     -------
@@ -136,11 +145,18 @@ def write_run(tables, manifest, out_dir, overwrite=False):
     out = _check_out_dir(out_dir, overwrite)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    picture = None
     try:
+        series = picture_series(tables, manifest["inputs"]["scenario"]["name"])
+        if pictures is not None:
+            picture = pictures.submit(_draw, series, tmp / "flight.png")
         for name, df in tables.items():
             df.to_parquet(tmp / f"{name}.parquet", index=False)
         (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
-        plot_flight(tmp, tmp / "flight.png")
+        if picture is None:
+            plot_flight(series, tmp / "flight.png")
+        else:
+            picture.result()
         if out.is_dir():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
             os.replace(out, old / "run")
@@ -149,6 +165,8 @@ def write_run(tables, manifest, out_dir, overwrite=False):
         else:
             os.replace(tmp, out)
     except BaseException:
+        if picture is not None:
+            wait([picture])          # the child must not write into a removed directory
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out
@@ -200,12 +218,14 @@ def run_fly(spec, out_dir, *, overwrite=False, progress=None):
     _check_out_dir(out_dir, overwrite)
     check_master_vibration(spec)          # before flying, not after
     w0 = time.perf_counter()
-    flight = fly_truth(spec, progress=progress)
-    w1 = time.perf_counter()
-    p = synthesize_run(spec, flight)
-    w2 = time.perf_counter()
-    out = write_run(run_tables(p), _manifest(spec, p, flight.attrs), out_dir, overwrite)
-    w3 = time.perf_counter()
+    with picture_worker() as pictures:    # imports matplotlib while JSBSim flies
+        flight = fly_truth(spec, progress=progress)
+        w1 = time.perf_counter()
+        p = synthesize_run(spec, flight)
+        w2 = time.perf_counter()
+        out = write_run(run_tables(p), _manifest(spec, p, flight.attrs), out_dir, overwrite,
+                        pictures=pictures)
+        w3 = time.perf_counter()
     walls = {"flight": w1 - w0, "synthesis": w2 - w1, "write": w3 - w2, "total": w3 - w0}
     return _summary(spec, p, out, walls)
 
