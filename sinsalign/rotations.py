@@ -24,12 +24,13 @@ is the rotation vector of ``C_bn @ C_bn_est.T``, i.e.
 ``C_bn_est = exp(-[phi x]) @ C_bn`` (to first order ``(I - [phi x]) C_bn``): an
 estimated yaw larger than the truth by ``d`` gives ``phi_U = -d``.
 All angles in radians; functions broadcast over leading axes.
+scipy's Rotation is imported by the functions that use it: it loads all of
+scipy.spatial (0.2 s), which the JSBSim flight (:func:`dcm_to_euler`) does not need.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 
 def skew(v):
@@ -48,6 +49,8 @@ def skew(v):
 
 def euler_to_dcm(pitch, roll, yaw):
     """C_bn from pitch (about x), roll (about y), yaw (about z) [rad], shape (..., 3, 3)."""
+    from scipy.spatial.transform import Rotation
+
     angles = np.stack(np.broadcast_arrays(yaw, pitch, roll), axis=-1)
     shape = angles.shape[:-1]
     C = Rotation.from_euler("ZXY", angles.reshape(-1, 3)).as_matrix()
@@ -69,6 +72,8 @@ def dcm_to_euler(C_bn):
 
 def rotvec_to_dcm(rotvec):
     """exp([rotvec x]), shape (..., 3, 3)."""
+    from scipy.spatial.transform import Rotation
+
     rotvec = np.asarray(rotvec, dtype=float)
     shape = rotvec.shape[:-1]
     return Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_matrix().reshape(shape + (3, 3))
@@ -76,6 +81,8 @@ def rotvec_to_dcm(rotvec):
 
 def dcm_to_rotvec(C):
     """log of a DCM as a rotation vector, shape (..., 3)."""
+    from scipy.spatial.transform import Rotation
+
     C = np.asarray(C, dtype=float)
     shape = C.shape[:-2]
     return Rotation.from_matrix(C.reshape(-1, 3, 3)).as_rotvec().reshape(shape + (3,))

@@ -27,7 +27,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg.lapack import dtbtrs
 
 
 def _zero3():
@@ -87,6 +86,10 @@ class ImuErrors:
 
 def _gauss_markov(rng, n, dt, sigma, tau):
     """First-order Gauss-Markov sequences (n, 3) with stationary sigma, started stationary."""
+    # Imported here: scipy.linalg costs 0.1 s, and a scenario (which imports this module
+    # for its grades) is loaded before fly forks its JSBSim child, which does not need it.
+    from scipy.linalg.lapack import dtbtrs
+
     if sigma == 0.0:
         return np.zeros((n, 3))
     a = np.exp(-dt / tau)

@@ -3,16 +3,11 @@ flexure, master INS errors.
 
 :func:`picture_series` decimates a run's tables to the few points a curve needs (cheap, in
 the caller's process); :func:`plot_flight` draws them (matplotlib: its import and the
-drawing are most of the cost, so ``fly`` runs it in a child process, see
-:func:`picture_worker`, while it writes the tables).
+drawing are most of the cost, so ``fly`` runs it in a child process while it writes the
+tables, :mod:`testbed.commands.fly`).
 """
 
 from __future__ import annotations
-
-import multiprocessing
-import signal
-from concurrent.futures import ProcessPoolExecutor
-from contextlib import contextmanager
 
 import numpy as np
 
@@ -21,7 +16,7 @@ from sinsalign.strapdown import NavSolution
 from sinsalign.units import ARCMIN, ARCSEC
 from testbed.synth.master_ins import nav_errors
 
-__all__ = ["PICTURE_POINTS", "picture_series", "plot_flight", "picture_worker"]
+__all__ = ["PICTURE_POINTS", "picture_series", "plot_flight"]
 
 #: Points per curve of the picture (the records are decimated to about this many).
 PICTURE_POINTS = 1000
@@ -122,33 +117,3 @@ def plot_flight(series, png_path):
     # Fast zlib level: the default spends a fifth of the picture's time compressing.
     fig.savefig(png_path, dpi=90, pil_kwargs={"compress_level": 1})
 
-
-# --- the child process -------------------------------------------------------------------
-
-def _import_matplotlib():
-    from matplotlib.backends import backend_agg  # noqa: F401  (the import is the point)
-    from matplotlib import figure  # noqa: F401
-
-
-@contextmanager
-def picture_worker():
-    """A child process for :func:`plot_flight`, or None where ``fork`` is not available.
-
-    The child is forked at once (sharing the parent's imports) and imports matplotlib
-    straight away, while the parent flies and synthesises. It ignores Ctrl-C: the parent
-    gets it, and leaving the ``with`` block waits for the child's current picture (under a
-    second) and then ends the child. An exception in the child is raised again by the
-    future's ``result()`` in the parent, its traceback attached.
-
-    Yields
-    ------
-    concurrent.futures.ProcessPoolExecutor or None
-    """
-    if "fork" not in multiprocessing.get_all_start_methods():
-        yield None
-        return
-    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"),
-                             initializer=signal.signal,
-                             initargs=(signal.SIGINT, signal.SIG_IGN)) as pool:
-        pool.submit(_import_matplotlib)       # forks the child now
-        yield pool

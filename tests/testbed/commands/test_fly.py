@@ -11,7 +11,7 @@ from sinsalign.errors import InputError
 from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.rotations import dcm_to_rotvec
 from sinsalign.strapdown import NAV_COLUMNS, NavSolution
-from testbed.commands import fly
+from testbed.commands import flight_picture, fly
 from testbed.synth.imu import IMU_COLUMNS
 from testbed.synth.run import synthetic_flight
 
@@ -77,13 +77,16 @@ def test_same_seed_same_bytes_other_seed_other_imu(tmp_path, monkeypatch, flight
         (tmp_path / "c" / "imu_slave.parquet").read_bytes()
 
 
+def _disk_full(*args, **kwargs):
+    # At module level: the picture is drawn in a child process, which unpickles it by name.
+    raise RuntimeError("disk full")
+
+
 def test_writing_is_atomic(tmp_path, monkeypatch, flight):
     _fake_fly(monkeypatch, flight)
     spec = load_scenario("wing-rock")
 
-    def boom(*args, **kwargs):
-        raise RuntimeError("disk full")
-    monkeypatch.setattr(fly, "plot_flight", boom)
+    monkeypatch.setattr(flight_picture, "plot_flight", _disk_full)
     with pytest.raises(RuntimeError, match="disk full"):
         fly.run_fly(spec, tmp_path / "run")
     assert list(tmp_path.iterdir()) == []                 # no half run, no temp dir

@@ -24,7 +24,7 @@ from aircraft_scenarios import apply_overrides, load_scenario
 from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.rotations import dcm_to_rotvec, euler_to_dcm
 from testbed.commands.align import run_align
-from testbed.commands.fly import run_tables
+from testbed.commands.run_dir import run_tables
 from testbed.synth.run import synthesize_run
 
 pytestmark = pytest.mark.slow
