@@ -70,13 +70,17 @@ def plot_flight(series, png_path):
     png_path : str or Path
         The PNG to write.
     """
+    from matplotlib import rc_context
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     t, east, north = series["t"], series["east"], series["north"]
     fig = Figure(figsize=(13, 12))
     FigureCanvasAgg(fig)
-    ax = fig.subplots(4, 2)
+    # Titles at a fixed height: placing them automatically measures every axis's ticks a
+    # second time (a third of the drawing), for panels that have nothing above them.
+    with rc_context({"axes.titley": 1.0}):
+        ax = fig.subplots(4, 2)
     ax[0, 0].plot(east, north)
     ax[0, 0].plot(east[:1], north[:1], "o", label="start")
     ax[0, 0].set(xlabel="east [km]", ylabel="north [km]", title="ground track (master IMU)")
