@@ -4,9 +4,12 @@ Reports, as medians of ``--repeat`` runs (default 5):
 
 * the whole process ``sins-testbed fly`` (start-up imports, JSBSim flight, truths, IMUs,
   master INS, writing and picture) as a multiple of real time (target >= 60x), wall and
-  CPU (user + system) time -- the CPU time is steadier on a shared machine;
-* the parts of ``run_fly`` in this process: JSBSim flight (``fly_truth``, pilots
-  included), synthesis, writing;
+  CPU (user + system) time of the process and its child (``fly`` flies JSBSim and draws
+  the picture in a forked child, :mod:`testbed.commands.fly`), so the CPU time is the
+  work of both cores, steadier on a shared machine but no bound on the wall time;
+* the parts of ``run_fly`` in this process: JSBSim flight (``fly_truth`` in the child,
+  pilots included; the first repeat includes the parent's imports made meanwhile),
+  synthesis, writing (with the wait for the picture);
 * JSBSim's bare stepping time (trimmed FDM, ``run()`` only, no pilots, no logging) and
   ``run_fly`` as a multiple of it.
 
