@@ -46,14 +46,16 @@ def check_out_dir(out_dir, overwrite):
 
 @contextmanager
 def _child():
-    """A forked child process (an executor of one), or None where ``fork`` is not available.
+    """A forked child process (an executor of one), or None where ``fork`` is not available
+    or this process may not have children (a daemonic multiprocessing worker).
 
     The child ignores Ctrl-C (the parent gets it, not an idle child printing a traceback)
     and is killed when the block ends by an exception, so neither an interrupted nor a
     failed run waits for a flight or a picture nobody will use. An exception raised in the
     child is raised again, its traceback attached, by the future's ``result()``.
     """
-    if "fork" not in multiprocessing.get_all_start_methods():
+    if ("fork" not in multiprocessing.get_all_start_methods()
+            or multiprocessing.current_process().daemon):
         yield None
         return
     pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"),
