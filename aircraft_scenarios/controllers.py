@@ -19,7 +19,7 @@ from aircraft_scenarios.spec import ScenarioSpec
 from sinsalign.units import G0
 
 __all__ = ["PilotInput", "Surfaces", "Controls", "Trim", "PID", "ParkedPilot", "TaxiPilot",
-           "AirPilot", "make_pilot"]
+           "AirGains", "AIR_GAINS", "AirPilot", "make_pilot"]
 
 
 def _clamp(x: float, lo: float, hi: float) -> float:
@@ -150,8 +150,52 @@ class TaxiPilot:
         return c
 
 
+@dataclass(frozen=True)
+class AirGains:
+    """Gains of :class:`AirPilot` for one aircraft (what differs between airframes).
+
+    Attributes
+    ----------
+    roll_gain_dps : float
+        Measured steady roll rate per unit ``fcs/aileron-cmd-norm`` in the linear range,
+        deg/s; the roll feed-forward inverts it.
+    roll_tau_s : float
+        Measured time constant of the roll-rate response to an aileron step, s.
+    k_phi, ki_phi, i_phi : float
+        Bank-angle PI: aileron per rad of bank error, per rad s, and the integral's clamp
+        (aileron units).
+    k_p : float
+        Aileron per rad/s of roll-rate error.
+    k_theta, k_q : float
+        Elevator per rad of pitch-attitude error and per rad/s of pitch-rate error.
+    """
+
+    roll_gain_dps: float
+    roll_tau_s: float
+    k_phi: float
+    ki_phi: float
+    i_phi: float
+    k_p: float
+    k_theta: float
+    k_q: float
+
+
+#: Pilot gains per aircraft (a key of ``aircraft_scenarios.envelope.ENVELOPES`` flown in the
+#: air), from the roll response to an aileron step after trim, p = G/(tau s + 1) aileron.
+#: 737 at 200 m/s: G = 49 deg/s, tau = 0.45 s (linear up to 0.5 aileron). A-4 at 150-215 m/s,
+#: 1.5-4.5 km: G = 134-193 deg/s, tau = 0.20-0.22 s (linear to full aileron); its bank gains
+#: are the 737's scaled by the ratio of the roll gains (same loop crossover), its pitch
+#: gains the 737's (they hold altitude within 2 m on the A-4).
+AIR_GAINS: dict[str, AirGains] = {
+    "737": AirGains(roll_gain_dps=49.0, roll_tau_s=0.45, k_phi=6.0, ki_phi=1.0, i_phi=0.2,
+                    k_p=2.5, k_theta=4.0, k_q=3.0),
+    "A4": AirGains(roll_gain_dps=185.0, roll_tau_s=0.21, k_phi=3.0, ki_phi=0.3, i_phi=0.06,
+                   k_p=1.0, k_theta=4.0, k_q=3.0),
+}
+
+
 class AirPilot:
-    """Altitude, speed and heading hold with a bank-angle tracker (737 gains).
+    """Altitude, speed and heading hold with a bank-angle tracker (gains: :data:`AIR_GAINS`).
 
     Roll: ``aileron = ff phidot_c + k_phi (phi_c - phi) + k_p (phidot_c - p) + k_i int``;
     heading hold (level, accel-decel) commands bank from the heading error. Yaw: sideslip
@@ -169,17 +213,17 @@ class AirPilot:
         self.heading = HeadingSchedule(spec)
         self.h_c = spec.alt_m
         self.kind = spec.manoeuvre
-        # 737 at 200 m/s: roll rate p = G/(tau s + 1) aileron, G = 49 deg/s, tau = 0.45 s
-        # (measured, linear up to 0.5 aileron); feed-forward inverts it.
-        self.roll_ff = 1.0 / math.radians(49.0)
-        self.roll_tau = 0.45
-        self.roll_pid = PID(kp=6.0, ki=1.0, i_limit=0.2)
-        self.k_p = 2.5
+        g = AIR_GAINS[spec.aircraft]
+        # roll rate p = G/(tau s + 1) aileron: the feed-forward inverts it
+        self.roll_ff = 1.0 / math.radians(g.roll_gain_dps)
+        self.roll_tau = g.roll_tau_s
+        self.roll_pid = PID(kp=g.k_phi, ki=g.ki_phi, i_limit=g.i_phi)
+        self.k_p = g.k_p
         self.beta_pid = PID(kp=4.0, ki=2.0, i_limit=0.3)
         self.k_r = 2.0
         self.vs_pid = PID(kp=0.8, ki=0.25, i_limit=0.1)    # rad of pitch per (m/s / V)
-        self.k_theta = 4.0
-        self.k_q = 3.0
+        self.k_theta = g.k_theta
+        self.k_q = g.k_q
         self.k_bank_theta = 0.05
         self.v_pid = PID(kp=0.05, ki=0.01, i_limit=0.4)
         self.thr_ff = 0.35   # throttle per m/s^2 of commanded acceleration

@@ -7,6 +7,27 @@ tests check (bank within 10 %, altitude within 30 m, taxi speed within 2 m/s).
 Measured on jsbsim 1.3.3 (full-aileron step after trim):
 737 at 200 m/s, 3000 m: steady roll rate 53 deg/s, so 30 deg/s is allowed for a commanded
 schedule (about 55 % of full authority, leaving the rest to the feedback loop).
+
+The fighter is the A-4 (Skyhawk), chosen among the bundled fighters (f16, f15, T38, A4, F4N;
+all trim at 150-215 m/s, 1.5-4.5 km) because it flies the bank schedules cleanly:
+
+- A4: full-aileron steady roll rate 138 deg/s at 150 m/s, 1.5 km (the slowest corner; 186 at
+  200 m/s, 3 km, 193 at 215 m/s, 4.5 km), linear in the aileron, time constant 0.21 s; with
+  its own bank gains it tracks a 30 deg, 0.4 Hz wing rock within 3 % and 60 deg banks
+  rolled at 45 deg/s within 4.3 %, holding height within 12 m and speed within 2.3 m/s over
+  the corners of its speed and height range.
+- f16: its fly-by-wire takes the lateral stick as a roll-rate command (about 150 deg/s per
+  unit, 0.12 s), but the bundled model's flaperon mixer (``fcs/flaperon-summer`` adds
+  ``-fcs/aileron-speed-compensated`` of both wings) turns every roll command into a symmetric
+  flap deflection that changes lift (``CLDflaps``): a 30 deg/s roll-in drops the load factor
+  from 1 g to -1.3 g within 0.1 s, and a 0.3 Hz wing rock swings it between -0.3 and 2.4 g. A
+  wing rock on it measures the model's artefact, not a manoeuvre.
+- f15: full-aileron roll rate only 39 deg/s at 150 m/s (no margin for a fighter wing rock).
+- T38, F4N: slower roll response (0.33-0.38 s), 5-8 % amplitude error with the same loops.
+
+Its load-factor limit is 3 g (the A-4 is stressed for +8 g): the pitch loop holds altitude
+in banks up to 60 deg (2 g steady); the flight tests check the whole record against it.
+Accelerations along track are not measured on it (``accel-decel`` is refused).
 """
 
 from __future__ import annotations
@@ -38,6 +59,9 @@ class AircraftEnvelope:
         Largest roll rate a commanded bank schedule may ask for, deg/s.
     max_bank_deg : float
         Largest commanded bank angle, deg.
+    max_load_factor_g : float
+        Largest load factor a flown record may show, g (0: not stated). The largest bank
+        ``max_bank_deg`` needs ``1 / cos(max_bank_deg)`` steady.
     roll_bandwidth_hz : float
         Highest wing-rock frequency, Hz (the closed roll loop tracks to 10 % below it).
     max_accel_mps2 : float
@@ -57,6 +81,7 @@ class AircraftEnvelope:
     alt_air_max_m: float = 0.0
     max_roll_rate_dps: float = 0.0
     max_bank_deg: float = 0.0
+    max_load_factor_g: float = 0.0
     roll_bandwidth_hz: float = 0.0
     max_accel_mps2: float = 0.0
     v_taxi_min_mps: float = 0.0
@@ -69,6 +94,15 @@ ENVELOPES: dict[str, AircraftEnvelope] = {
         name="737", airborne=True, ground=False,
         v_air_min_mps=130.0, v_air_max_mps=240.0, alt_air_min_m=500.0, alt_air_max_m=10000.0,
         max_roll_rate_dps=30.0, max_bank_deg=45.0, roll_bandwidth_hz=0.4, max_accel_mps2=1.0,
+    ),
+    "A4": AircraftEnvelope(
+        # roll rate: 70 deg/s = 51 % of the full-aileron 138 deg/s at the slowest corner (an
+        # S-turn's roll-in overshoots the commanded rate by up to 15 %; a wing rock by 1 %);
+        # bandwidth: 25 deg at 0.5 Hz flown within 1 % at 150 m/s, 1.5 km
+        name="A4", airborne=True, ground=False,
+        v_air_min_mps=150.0, v_air_max_mps=215.0, alt_air_min_m=1500.0, alt_air_max_m=4500.0,
+        max_roll_rate_dps=70.0, max_bank_deg=60.0, max_load_factor_g=3.0,
+        roll_bandwidth_hz=0.5, max_accel_mps2=0.0,
     ),
     "c172p": AircraftEnvelope(
         name="c172p", airborne=False, ground=True,

@@ -6,7 +6,8 @@ import pytest
 from aircraft_scenarios import (MANOEUVRES, ScenarioError, apply_overrides, list_builtin,
                                 load_scenario)
 
-BUILTIN = ["parked", "parked-gusty", "taxi", "level", "s-turn", "wing-rock", "accel-decel"]
+BUILTIN = ["parked", "parked-gusty", "taxi", "level", "s-turn", "wing-rock", "accel-decel",
+           "fighter-wing-rock", "fighter-s-turn"]
 
 
 def test_list_builtin_has_every_manoeuvre():
