@@ -180,12 +180,12 @@ class AirGains:
     k_q: float
 
 
-#: Pilot gains per aircraft (a key of ``aircraft_scenarios.envelope.ENVELOPES`` flown in the
-#: air), from the roll response to an aileron step after trim, p = G/(tau s + 1) aileron.
+#: Pilot gains per aircraft (every key of ``aircraft_scenarios.envelope.ENVELOPES`` flown in
+#: the air), from the roll response to an aileron step after trim, p = G/(tau s + 1) aileron.
 #: 737 at 200 m/s: G = 49 deg/s, tau = 0.45 s (linear up to 0.5 aileron). A-4 at 150-215 m/s,
-#: 1.5-4.5 km: G = 134-193 deg/s, tau = 0.20-0.22 s (linear to full aileron); its bank gains
-#: are the 737's scaled by the ratio of the roll gains (same loop crossover), its pitch
-#: gains the 737's (they hold altitude within 2 m on the A-4).
+#: 1.5-4.5 km: G = 134-193 deg/s, tau = 0.20-0.22 s (linear to full aileron); the bank loop
+#: gain k_phi G is 9.7 /s against the 737's 5.1 /s, the same fraction of 1/tau; the 737's
+#: pitch gains hold the A-4's height within 12 m in 60 deg banks over its range.
 AIR_GAINS: dict[str, AirGains] = {
     "737": AirGains(roll_gain_dps=49.0, roll_tau_s=0.45, k_phi=6.0, ki_phi=1.0, i_phi=0.2,
                     k_p=2.5, k_theta=4.0, k_q=3.0),

@@ -17,32 +17,16 @@ from testbed.cli import main
 from testbed.commands import fly
 from testbed.flight.session import TrimError
 from testbed.flight.simulate import fly_truth
+from test_flight import amplitude_at, flown   # same directory: one flight cache
 
 #: Seeds of the gusts flown on top of the calm built-in (the flight depends on no other seed).
 GUST_SEEDS = (1, 2, 3)
 #: Height tolerance of the airborne flight tests (as for the 737), m.
 ALT_TOL_M = 30.0
 
-_CACHE = {}
-
-
-def flown(name, *overrides):
-    key = (name,) + overrides
-    if key not in _CACHE:
-        _CACHE[key] = fly_truth(apply_overrides(load_scenario(name), list(overrides)))
-    return _CACHE[key]
-
-
-def amplitude_at(t, y, f_hz):
-    """Least-squares amplitude of the f_hz sinusoid in y (with offset)."""
-    w = 2 * np.pi * f_hz
-    X = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t)])
-    c, *_ = np.linalg.lstsq(X, y, rcond=None)
-    return math.hypot(c[0], c[1])
-
 
 def assert_inside_envelope(df):
-    """Load factor, roll rate and height over the whole record inside the A-4's limits."""
+    """Load factor, roll rate and height over the whole record inside the aircraft's limits."""
     env = ENVELOPES[df.attrs["scenario"]["aircraft"]]
     n = df.load_factor_g.values
     assert 0.0 < n.min() and n.max() < env.max_load_factor_g
