@@ -13,17 +13,22 @@ all trim at 150-215 m/s, 1.5-4.5 km) because it flies the bank schedules cleanly
 
 - A4: full-aileron steady roll rate 138 deg/s at 150 m/s, 1.5 km (the slowest corner; 186 at
   200 m/s, 3 km, 193 at 215 m/s, 4.5 km), linear in the aileron, time constant 0.21 s; with
-  its own bank gains it tracks a 30 deg, 0.4 Hz wing rock within 3 % and 60 deg banks
-  rolled at 45 deg/s within 4.3 %, holding height within 12 m and speed within 2.3 m/s over
-  the corners of its speed and height range.
-- f16: its fly-by-wire takes the lateral stick as a roll-rate command (about 150 deg/s per
-  unit, 0.12 s), but the bundled model's flaperon mixer (``fcs/flaperon-summer`` adds
-  ``-fcs/aileron-speed-compensated`` of both wings) turns every roll command into a symmetric
-  flap deflection that changes lift (``CLDflaps``): a 30 deg/s roll-in drops the load factor
-  from 1 g to -1.3 g within 0.1 s, and a 0.3 Hz wing rock swings it between -0.3 and 2.4 g. A
-  wing rock on it measures the model's artefact, not a manoeuvre.
+  its own bank gains it tracks a 30 deg, 0.4 Hz wing rock (75 deg/s, beyond the 70 allowed)
+  within 3 % and 60 deg banks rolled at 45 deg/s within 4.3 %, holding height within 12 m
+  and speed within 2.3 m/s over the corners of its speed and height range.
+- f16: it trims wherever the others do (engines started or not); its full trim fails from
+  its own initialisation file ``reset00`` (at rest on the runway: JSBSim's F-16 scripts
+  start there and take off) and where lift runs out (80 m/s at 6 km, 100 m/s at 9 km:
+  "wdot doesn't appear to be trimmable"). Its fly-by-wire takes the lateral stick as a
+  roll-rate command (about 150 deg/s per unit, 0.12 s), but the bundled model's flaperon
+  mixer (``fcs/flaperon-summer`` adds ``-fcs/aileron-speed-compensated`` of both wings)
+  turns every roll command into a symmetric flap deflection that changes lift
+  (``CLDflaps``): a 30 deg/s roll-in drops the load factor from 1 g to -1.3 g within 0.1 s,
+  and a 0.3 Hz wing rock swings it between -0.3 and 2.4 g. A wing rock on it measures the
+  model's artefact, not a manoeuvre.
 - f15: full-aileron roll rate only 39 deg/s at 150 m/s (no margin for a fighter wing rock).
-- T38, F4N: slower roll response (0.33-0.38 s), 5-8 % amplitude error with the same loops.
+- T38, F4N: slower roll response (0.32-0.38 s); 5-8 % wing-rock amplitude error with the
+  737's loops (the A-4 flew 3 % with them before its own gains).
 
 Its load-factor limit is 3 g (the A-4 is stressed for +8 g): the pitch loop holds altitude
 in banks up to 60 deg (2 g steady); the flight tests check the whole record against it.
