@@ -6,19 +6,13 @@ Right-Forward-Up (RFU) master-body axes (conventions: docs/conventions.md).
 
 from __future__ import annotations
 
-from typing import Literal
-
 from pydantic import Field, model_validator
 
-from aircraft_scenarios.base import Model, Vec3
+from aircraft_scenarios.base import GradeName, Model, Vec3
 from sinsalign import vibration as si_vibration
-from sinsalign.sensors import GRADES
 from sinsalign.units import ARCSEC, DEG
 
-__all__ = ["Flexure", "VibrationMode", "Vibration", "EngineVibration", "Sensors", "GradeName"]
-
-#: An IMU grade name: a key of :data:`sinsalign.sensors.GRADES`.
-GradeName = Literal[tuple(GRADES)]
+__all__ = ["Flexure", "VibrationMode", "Vibration", "EngineVibration", "Sensors"]
 
 
 class Flexure(Model):

@@ -198,4 +198,5 @@ def get_grade(name):
     try:
         return GRADES[name]
     except (KeyError, TypeError):
-        raise InputError(f"unknown IMU grade {name!r}; use one of {', '.join(GRADES)}") from None
+        raise InputError(f"unknown IMU grade {name!r}; use one of "
+                         f"{', '.join(map(repr, GRADES))}") from None

@@ -350,4 +350,5 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     _, _, P, hist = run_segments(flow, bounds, spans, state, np.zeros(layout.n), P)
     fields = _result(hist, flow, P, sigma0, priors)
     return TransferResult(scheme=scheme, model=model, measurement=measurement,
-                          filter_period_s=T_filter, truth=truth, **fields)
+                          filter_period_s=T_filter, t0=float(slave_imu.t0), truth=truth,
+                          **fields)

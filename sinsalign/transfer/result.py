@@ -43,7 +43,11 @@ class TransferResult:
     scheme, model, measurement : str
     filter_period_s : float
         Filter period actually used (a whole number of IMU intervals) [s].
+    t0 : float
+        Start of the aligned record: the start of its first IMU interval, one IMU
+        interval before its first stamp [s].
     t : ndarray, shape (m,)
+        Filter epochs [s]; the first is one filter period after ``t0``.
     mu, sigma_mu : ndarray, shape (m, 3)
         Mounting misalignment estimate and its sigma [rad], master-body axes.
     phi, sigma_phi : ndarray, shape (m, 3)
@@ -75,6 +79,7 @@ class TransferResult:
     model: str
     measurement: str
     filter_period_s: float
+    t0: float
     t: np.ndarray
     mu: np.ndarray
     sigma_mu: np.ndarray
@@ -160,6 +165,7 @@ class TransferResult:
         """The summary keys (conventions: docs/conventions.md): arc-minutes, deg/h, micro-g,
         lists for JSON.
 
+        ``duration_s``: the aligned record's length, from ``t0`` to the last epoch.
         ``mu_arcmin`` / ``sigma_mu_arcmin``: the constant mounting misalignment
         at the last epoch, master-body [x, y, z]; ``phi_arcmin`` /
         ``sigma_phi_arcmin``: the slave's misalignment [E, N, U] estimated at the
@@ -174,7 +180,7 @@ class TransferResult:
         """
         out = {
             "scheme": self.scheme, "model": self.model, "measurement": self.measurement,
-            "filter_period_s": self.filter_period_s, "duration_s": float(self.t[-1] - self.t[0]),
+            "filter_period_s": self.filter_period_s, "duration_s": float(self.t[-1] - self.t0),
             "mu_arcmin": _list(self.mu[-1] / ARCMIN),
             "sigma_mu_arcmin": _list(self.sigma_mu[-1] / ARCMIN),
             "phi_arcmin": _list(self.phi[-1] / ARCMIN),

@@ -284,23 +284,15 @@ def history_frame(result):
     return pd.DataFrame(data)
 
 
-def record_duration_s(imu):
-    """Length of an IMU record [s]: from the start of its first interval to its last stamp."""
-    return float(imu.t[-1] - imu.t0)
-
-
 def write_transfer(result, inputs, out_dir, options, notes=None):
     """Write ``summary.json``, ``transfer_history.parquet`` and ``manifest.json``.
 
-    ``duration_s`` is the aligned record's length (:func:`record_duration_s`), not the
-    span of the filter epochs (which starts one filter period late). ``notes`` (dict)
-    are added to the summary as they are.
+    ``notes`` (dict) are added to the summary as they are.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary = {"scheme": result.scheme, "model": result.model,
                **result.summary(),
-               "duration_s": record_duration_s(inputs.slave_imu),
                # A whole number of IMU intervals; drop the rounding noise of the sum.
                "filter_period_s": round(result.filter_period_s, 9),
                **(notes or {})}

@@ -1,12 +1,10 @@
-"""What every run kind shares: the output type, the parameter base, grade names, TOML literals."""
+"""What every run kind shares: the output type, the parameter base, TOML literals."""
 
 from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from typing import Annotated
-
-from pydantic import AfterValidator, BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict
 
 
 @dataclass
@@ -32,18 +30,6 @@ class KindParams(BaseModel):
     """Base of the run kinds' parameter models: a misspelt field is an error naming it."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-def _known_grade(name):
-    # sinsalign.sensors loads scipy.signal: imported when a grade is checked, not at start-up.
-    from sinsalign.sensors import get_grade
-
-    get_grade(name)  # raises, listing the grades
-    return name
-
-
-#: The name of an IMU grade of :data:`sinsalign.sensors.GRADES`.
-GradeName = Annotated[str, AfterValidator(_known_grade)]
 
 
 def toml_literal(value):

@@ -12,7 +12,8 @@ import numpy as np
 import pandas as pd
 from pydantic import Field, model_validator
 
-from testbed.campaigns.kinds.base import GradeName, KindParams, RunOutput
+from aircraft_scenarios.base import GradeName
+from testbed.campaigns.kinds.base import KindParams, RunOutput
 from testbed.campaigns.kinds.static import TURN_S
 
 

@@ -16,7 +16,8 @@ import pandas as pd
 from pydantic import Field, model_validator
 
 from sinsalign.convergence import time_within
-from testbed.campaigns.kinds.base import GradeName, KindParams, RunOutput
+from aircraft_scenarios.base import GradeName
+from testbed.campaigns.kinds.base import KindParams, RunOutput
 from testbed.campaigns.storage import PHI_AXES
 
 #: Sway of a parked vehicle in wind: pitch, roll, yaw amplitude [deg] and period [s].

@@ -16,9 +16,10 @@ import numpy as np
 import pandas as pd
 from pydantic import Field, field_validator, model_validator
 
+from aircraft_scenarios.base import GradeName
 from aircraft_scenarios.sensors import Flexure, Vibration, VibrationMode
 from sinsalign.units import ARCMIN, MRAD
-from testbed.campaigns.kinds.base import GradeName, KindParams, RunOutput, toml_literal
+from testbed.campaigns.kinds.base import KindParams, RunOutput, toml_literal
 from testbed.campaigns.storage import MU_AXES, PHI_AXES
 
 #: Flexure presets, as the scenario's ``sensors.flexure``: quasi-static bending [rad/g],

@@ -105,5 +105,5 @@ def test_bad_grade_values_are_rejected_by_name():
     with pytest.raises(ValueError, match="arw_deg_rth"):
         sensors.GRADES["navigation"].scaled(arw_deg_rth=-1.0)
     with pytest.raises(InputError, match="unknown IMU grade 'consumer'; use one of "
-                                         "navigation, tactical, mems"):
+                                         "'navigation', 'tactical', 'mems'"):
         sensors.get_grade("consumer")

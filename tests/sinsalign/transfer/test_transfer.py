@@ -235,3 +235,12 @@ def test_summary_has_the_design_keys_and_is_json(weave_run):
     assert len(s["mu_arcmin"]) == 3
     np.testing.assert_allclose(s["mu_arcmin"], MU / ARCMIN, atol=3.0)
     json.dumps(s)
+
+
+def test_summary_duration_is_the_record_length():
+    """A 24.0 s record at 100 Hz: its first interval starts 10 ms before the first stamp,
+    so the summary's duration is 24.0 s, not the span of the filter epochs (23.9 s)."""
+    slave, master, nav, truth = make_run(0, duration_s=24.0)
+    res = align((slave, master, nav, truth), filter_period_s=0.1)
+    assert res.t0 == pytest.approx(slave.t0)
+    assert res.summary()["duration_s"] == pytest.approx(24.0, abs=1e-9)
