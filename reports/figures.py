@@ -9,6 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
 
+from testbed.campaigns.storage import MU_AXES  # noqa: E402
+
 COLORS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
 #: Size of one figure [inch]: fits an A4 page with margins.
 FIGSIZE = (8.0, 6.0)
@@ -244,7 +246,7 @@ def flight(title, table):
     ax[1, 1].set(ylabel="heading [deg]", title="heading (clockwise from north)")
     ax[2, 0].plot(t, table["load_factor_g"])
     ax[2, 0].set(ylabel="load factor [g]", title="load factor")
-    for axis in "xyz":
+    for axis in MU_AXES:
         ax[2, 1].plot(t, table[f"theta_flex_{axis}_arcmin"], lw=0.7, label=axis)
     ax[2, 1].set(ylabel="θ flex [arcmin]", title="flexure angle (truth, one seed)")
     ax[2, 1].legend(fontsize=7, ncol=3)

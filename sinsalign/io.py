@@ -1,4 +1,6 @@
-"""Reading and writing the DESIGN.md tables (IMU increments, trajectories) as CSV or Parquet.
+"""Reading and writing the data tables (IMU increments, trajectories) as CSV or Parquet.
+
+The file formats and columns: docs/conventions.md.
 
 Every problem with a file is reported as an :class:`InputError` whose message
 is one line naming the file and the problem, so a command line can print it
@@ -137,7 +139,7 @@ def _numeric(df, columns, path, what):
 
 
 def read_imu(path, min_rows=2):
-    """An IMU file of DESIGN.md §4 as an :class:`ImuRecord` (validated)."""
+    """An IMU file (file formats: docs/conventions.md) as an :class:`ImuRecord` (validated)."""
     df = read_table(path, "IMU")
     a = _numeric(df, IMU_COLUMNS, path, "IMU")
     if len(df) < min_rows:

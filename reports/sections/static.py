@@ -15,10 +15,9 @@ from reports import figures
 from reports.document import Figure, Section, Table
 from reports.tables import fmt, formatted, rms, stats_table
 from sinsalign.units import ARCMIN, ARCSEC, DEG
+from testbed.campaigns.storage import PHI_AXES
 
 METHOD_NAMES = {"coarse": "coarse (i0)", "pi": "PI", "kf": "Kalman"}
-#: The axes of the attitude error φ (navigation frame east, north, up).
-PHI_AXES = ("E", "N", "U")
 #: Level errors are shown in arcsec, heading in arcmin (their sizes differ ~100 x).
 UNIT = {"E": "arcsec", "N": "arcsec", "U": "arcmin"}
 #: Factor from arcmin (the stored unit) to the shown unit.

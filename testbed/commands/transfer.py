@@ -30,6 +30,7 @@ from sinsalign.strapdown import NavSolution
 from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
 
 from aircraft_scenarios.sensors import Vibration as SpecVibration
+from testbed.campaigns.storage import MU_AXES, PHI_AXES
 from testbed.manifest import write_manifest
 
 #: How flexure enters the filter: ignored, as correlated measurement noise, or as states.
@@ -265,13 +266,13 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
 def history_frame(result):
     """The filter's time histories as a table (arc-minutes, deg/h, micro-g)."""
     data = {"t_s": result.t, "nis": result.nis}
-    series = {"mu": (result.mu, result.sigma_mu, ARCMIN, "arcmin", "xyz"),
-              "phi": (result.phi, result.sigma_phi, ARCMIN, "arcmin", "ENU"),
+    series = {"mu": (result.mu, result.sigma_mu, ARCMIN, "arcmin", MU_AXES),
+              "phi": (result.phi, result.sigma_phi, ARCMIN, "arcmin", PHI_AXES),
               "gyro_bias": (result.gyro_bias, result.sigma_gyro_bias, DPH,
-                            "dph", "xyz"),
-              "accel_bias": (result.accel_bias, result.sigma_accel_bias, UG, "ug", "xyz")}
+                            "dph", MU_AXES),
+              "accel_bias": (result.accel_bias, result.sigma_accel_bias, UG, "ug", MU_AXES)}
     if result.theta is not None:
-        series["theta_flex"] = (result.theta, result.sigma_theta, ARCMIN, "arcmin", "xyz")
+        series["theta_flex"] = (result.theta, result.sigma_theta, ARCMIN, "arcmin", MU_AXES)
     for name, (x, s, unit, suffix, axes) in series.items():
         for i, a in enumerate(axes):
             data[f"{name}_{a}_{suffix}"] = x[:, i] / unit
@@ -279,7 +280,7 @@ def history_frame(result):
     errors = {"mu_error": result.mu_error, "phi_error": result.phi_error}
     for name, e in errors.items():
         if e is not None:
-            for i, a in enumerate("xyz" if name == "mu_error" else "ENU"):
+            for i, a in enumerate(MU_AXES if name == "mu_error" else PHI_AXES):
                 data[f"{name}_{a}_arcmin"] = e[:, i] / ARCMIN
     return pd.DataFrame(data)
 

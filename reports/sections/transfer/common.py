@@ -2,7 +2,8 @@
 
 A transfer campaign's index holds one row per run; the *factors* (:data:`FACTORS`) are the
 run parameters a campaign may vary. Errors and sigmas of the mounting misalignment μ are per
-slave-body axis x, y, z (:data:`MU_AXES`) in arcmin (conventions: docs/conventions.md).
+master-body axis x, y, z (:data:`testbed.campaigns.storage.MU_AXES`) in arcmin (conventions:
+docs/conventions.md).
 """
 
 from __future__ import annotations
@@ -11,9 +12,10 @@ import numpy as np
 import pandas as pd
 
 from sinsalign.convergence import time_within
+from testbed.campaigns.storage import MU_AXES
 from testbed.campaigns.kinds import TransferParams
 
-__all__ = ["FACTORS", "MU_AXES", "SETTLE_FACTOR", "value_text", "varying", "reference",
+__all__ = ["FACTORS", "SETTLE_FACTOR", "value_text", "varying", "reference",
            "label_runs", "reference_slice", "inf_nan", "within3", "run_info", "list_text",
            "history", "common_time", "stack", "settling_time", "settle_text"]
 
@@ -22,8 +24,6 @@ __all__ = ["FACTORS", "MU_AXES", "SETTLE_FACTOR", "value_text", "varying", "refe
 FACTORS = {name: TransferParams.model_fields[name].default for name in (
     "scheme", "scenario", "vibration", "flexure", "flexure_handling", "filter_period_s",
     "measurement", "slave_grade", "wing_rock_hz")}
-#: The axes of the mounting misalignment μ (slave body x, y, z).
-MU_AXES = ("x", "y", "z")
 #: The settling time: the RMS |μ error| stays below this times its final level.
 SETTLE_FACTOR = 1.5
 

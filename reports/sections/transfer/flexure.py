@@ -6,9 +6,10 @@ import numpy as np
 import pandas as pd
 
 from reports.document import Section, Table
-from reports.sections.transfer.common import MU_AXES, run_info, value_text, varying, within3
+from reports.sections.transfer.common import run_info, value_text, varying, within3
 from reports.tables import formatted, rms
 from sinsalign.gauss_markov import BETA_PER_TAU
+from testbed.campaigns.storage import MU_AXES
 
 __all__ = ["flexure_floor", "flexure_sentences", "flexure_section"]
 

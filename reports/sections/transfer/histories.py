@@ -7,9 +7,10 @@ import pandas as pd
 
 from reports import figures
 from reports.document import Figure, Section
-from reports.sections.transfer.common import (MU_AXES, common_time, reference_slice, stack,
+from reports.sections.transfer.common import (common_time, reference_slice, stack,
                                               value_text, varying)
 from sinsalign.units import ARCMIN, MRAD
+from testbed.campaigns.storage import MU_AXES
 
 __all__ = ["envelope_figure", "history_section"]
 

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from reports.sections.transfer.common import MU_AXES, reference_slice, varying
+from reports.sections.transfer.common import reference_slice, varying
 from reports.tables import rms
+from testbed.campaigns.storage import MU_AXES
 
 __all__ = ["motion_sentences"]
 

@@ -6,10 +6,11 @@ import numpy as np
 import pandas as pd
 
 from reports.document import Section, Table
-from reports.sections.transfer.common import (MU_AXES, SETTLE_FACTOR, inf_nan, label_runs,
+from reports.sections.transfer.common import (SETTLE_FACTOR, inf_nan, label_runs,
                                               settle_text, settling_time, value_text, varying,
                                               within3)
 from reports.tables import fmt, formatted, rms, stats_table
+from testbed.campaigns.storage import MU_AXES
 
 __all__ = ["summary", "results_section", "honesty_sentence", "ERROR_HEADERS",
            "HONESTY_HEADERS"]

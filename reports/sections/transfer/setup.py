@@ -8,8 +8,9 @@ import pandas as pd
 
 from reports import figures
 from reports.document import Figure, Section, Table
-from reports.sections.transfer.common import MU_AXES, list_text, run_info, value_text
+from reports.sections.transfer.common import list_text, run_info, value_text
 from sinsalign.units import MRAD
+from testbed.campaigns.storage import MU_AXES
 
 __all__ = ["setup_section"]
 
