@@ -141,11 +141,10 @@ def _cmd_transfer(args):
 
 
 def _cmd_campaign(args):
-    from testbed.campaigns.spec import load_campaign
-    from testbed.campaigns.runner import run_campaign
+    from testbed.campaigns.runner import run_campaign_file
 
-    result = run_campaign(load_campaign(args.campaign), args.out, workers=args.workers,
-                          cluster=args.cluster)
+    result = run_campaign_file(args.campaign, args.out, workers=args.workers,
+                               cluster=args.cluster)
     print(f"{result.total} runs: {result.skipped} already done, {result.ok} ok, "
           f"{result.failed} failed")
     print(f"wrote {args.out}")

@@ -52,7 +52,7 @@ import pandas as pd
 from sinsalign.errors import InputError
 from sinsalign.io import write_json
 from testbed.campaigns.kinds import RunOutput, get_kind
-from testbed.campaigns.spec import CampaignError, expand
+from testbed.campaigns.spec import CampaignError, expand, load_campaign
 from testbed.campaigns.storage import (CAMPAIGN_FILE, RUNS_DIR, build_index, clean_leftovers,
                                        json_default, read_result, write_run)
 from testbed.manifest import provenance
@@ -295,3 +295,18 @@ def run_campaign(campaign, out_dir, workers=None, cluster=None, progress=True):
         index = build_index(out, specs)
     return CampaignResult(out, len(specs), len(specs) - len(todo), counts["ok"], counts["failed"],
                           index)
+
+
+def run_campaign_file(path, out_dir, workers=None, cluster=None, progress=True):
+    """Load the campaign TOML file ``path`` and run it into ``out_dir``.
+
+    What ``sins-testbed campaign`` does; the other parameters and the result are those of
+    :func:`run_campaign`.
+
+    Raises
+    ------
+    CampaignError
+        A campaign file that cannot be read or is invalid (one line naming the field).
+    """
+    return run_campaign(load_campaign(path), out_dir, workers=workers, cluster=cluster,
+                        progress=progress)

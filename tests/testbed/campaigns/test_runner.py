@@ -12,7 +12,7 @@ import pytest
 
 from sinsalign import io
 from sinsalign.errors import InputError
-from testbed.campaigns.runner import run_campaign
+from testbed.campaigns.runner import run_campaign, run_campaign_file
 from testbed.campaigns.spec import expand, parse_campaign
 from testbed.campaigns.storage import build_index
 
@@ -150,3 +150,14 @@ def test_directory_of_another_campaign_is_refused(tmp_path):
     other = parse_campaign({"name": "other", "kind": "probe"})
     with pytest.raises(ValueError, match="holds campaign 'probe'"):
         run_campaign(other, tmp_path, workers=1, progress=False)
+
+
+def test_campaign_file_runs_as_its_parsed_campaign(tmp_path):
+    """run_campaign_file (the `campaign` command) gives the index of run_campaign on the file's
+    campaign: same runs, same results."""
+    path = tmp_path / "c.toml"
+    path.write_text('name = "probe"\nkind = "probe"\nseed = 5\nseeds = 2\n[grid]\nn = [1, 100]\n')
+    a = run_campaign_file(path, tmp_path / "a", workers=1, progress=False).index
+    b = run_campaign(_probe_campaign(seeds=2), tmp_path / "b", workers=1, progress=False).index
+    cols = ["run_id", "mean", "first"]
+    pd.testing.assert_frame_equal(a[cols], b[cols], check_exact=True)
