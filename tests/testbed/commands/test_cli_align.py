@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.stats import chi2
 
 from sinsalign import sensors
 from sinsalign.io import ImuRecord, write_table
@@ -27,6 +28,16 @@ def imu_frame():
     dth, dv = sensors.corrupt(t, dth, dv, errors, sensors.GRADES["navigation"],
                               np.random.default_rng(5))
     return ImuRecord(t, dth, dv).to_frame()
+
+
+def _nis_band(out_dir):
+    """The chi-square 95 % band of the mean NIS of ``out_dir``'s Kalman run.
+
+    An honest filter's innovations are white: the NIS of its m epochs (3 velocity
+    components each) sum to a chi-square of 3m degrees of freedom.
+    """
+    m = len(pd.read_parquet(out_dir / "kf_history.parquet"))
+    return chi2.ppf([0.025, 0.975], 3 * m) / m
 
 
 def _run(capsys, *argv):
@@ -122,7 +133,8 @@ def test_base_motion_is_estimated_only_where_there_is_some(tmp_path, capsys, imu
     args = ["--lat-deg", str(LAT_DEG), "--lon-deg", "108", "--h-m", "400", "--method", "kf"]
     assert main(["align", str(path), *args, "--out", str(tmp_path / "q")]) == 0
     quiet = json.loads((tmp_path / "q" / "summary.json").read_text())
-    assert quiet["base_motion_mps"] < 1e-5 and 2.0 < quiet["mean_nis"] < 4.0
+    lo, hi = _nis_band(tmp_path / "q")
+    assert quiet["base_motion_mps"] < 1e-5 and lo <= quiet["mean_nis"] <= hi, (quiet, lo, hi)
     shaken = imu_frame.copy()
     t = shaken["t_s"].to_numpy()
     for axis, f_hz in zip("xyz", (23.0, 17.0, 29.0)):
@@ -133,5 +145,6 @@ def test_base_motion_is_estimated_only_where_there_is_some(tmp_path, capsys, imu
     loud = json.loads((tmp_path / "s" / "summary.json").read_text())
     # The 0.2 s moving average keeps only a few per cent of these tones.
     assert loud["base_motion_mps"] == pytest.approx(1e-3, rel=0.05)
-    assert 2.0 < loud["mean_nis"] < 4.0
+    lo, hi = _nis_band(tmp_path / "s")
+    assert lo <= loud["mean_nis"] <= hi, (loud["mean_nis"], lo, hi)
     capsys.readouterr()

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.stats import chi2
 
 from aircraft_scenarios import apply_overrides, load_scenario
 from sinsalign.units import ARCMIN, ARCSEC
@@ -30,7 +31,8 @@ from testbed.synth.run import synthesize_run
 pytestmark = pytest.mark.slow
 
 DURATION = ["duration_s=300"]
-SEEDS = range(1, 6)
+#: The scenario's own seed (0, what `fly` uses) and five more.
+SEEDS = range(0, 6)
 
 
 def _phi_arcmin(summary, truth_row):
@@ -47,10 +49,14 @@ def _align(run_dir, spec, truth):
                      lon_deg=spec.lon_deg, h_m=float(truth["h_m"].iloc[0]))
 
 
-def _inside_3sigma(phi, summary):
-    sigma = np.asarray(summary["sigma_phi_arcmin"])
-    assert np.all(np.abs(phi) <= 3.0 * sigma), (phi, sigma)
-    # The estimated base motion makes the innovations consistent (3 dof: 2 to 4).
+def _consistent(summary):
+    """The estimated base motion makes the innovations consistent (3 dof: 2 to 4).
+
+    Not the chi-square band of the m epochs: the engine tones alias at the 10 Hz filter
+    rate (12.8 Hz -> 2.8 Hz), so the innovations are coloured (NIS autocorrelation -0.34
+    at lag 2) and the white-noise band (2.91 to 3.09 for 3000 epochs) does not apply; the
+    mean NIS is 3.24 with the estimated 0.65 mm/s, 2.80 with 0.70 mm/s.
+    """
     assert 0.3e-3 < summary["base_motion_mps"] < 1.5e-3
     assert 2.0 < summary["mean_nis"] < 4.0
 
@@ -62,7 +68,25 @@ def parked():
     return spec, fly_truth(spec)
 
 
-def test_kf_alignment_of_the_fly_run_directory_is_honest(tmp_path):
+@pytest.fixture(scope="module")
+def aligned(tmp_path_factory, parked):
+    """Per sensor seed: (run directory, summary, phi [arcmin]) of the same flight."""
+    spec0, flight = parked
+    out = {}
+    for seed in SEEDS:
+        spec = apply_overrides(spec0, [f"sensors.seed={seed}"])
+        tables = run_tables(synthesize_run(spec, flight))
+        run_dir = tmp_path_factory.mktemp(f"seed{seed}")
+        tables["imu_master"].to_parquet(run_dir / "imu_master.parquet", index=False)
+        truth = tables["truth_master"]
+        summary = _align(run_dir, spec, truth)
+        out[seed] = (run_dir, summary, _phi_arcmin(summary, truth.iloc[-1]))
+    return out
+
+
+def test_kf_alignment_of_the_fly_run_directory_is_the_seed_run(tmp_path, aligned):
+    """`fly` then `align` on its run directory gives what the seed runs below give for the
+    scenario's own seed (0), to rounding: their statistics cover it."""
     from testbed.commands.fly import run_fly
     spec = apply_overrides(load_scenario("parked"), DURATION)
     run_fly(spec, tmp_path / "run")
@@ -70,18 +94,18 @@ def test_kf_alignment_of_the_fly_run_directory_is_honest(tmp_path):
     alpha = truth[["alpha_vib_x_rad", "alpha_vib_y_rad", "alpha_vib_z_rad"]].to_numpy()
     assert 2.5 * ARCSEC < np.abs(alpha).max() <= 3.0 * ARCSEC   # the idle modes: 1" + 2"
     summary = _align(tmp_path / "run", spec, truth)
-    _inside_3sigma(_phi_arcmin(summary, truth.iloc[-1]), summary)
+    _, seed_summary, _ = aligned[spec.sensors.seed]
+    for key in ("pitch_deg", "roll_deg", "yaw_deg", "mean_nis", "base_motion_mps"):
+        assert summary[key] == pytest.approx(seed_summary[key], rel=1e-9, abs=1e-12), key
+    _consistent(summary)
 
 
-def test_kf_alignment_is_honest_over_sensor_seeds(tmp_path, parked):
-    """Same flight, other IMU errors and vibration phases: every axis inside 3 sigma."""
-    spec0, flight = parked
-    for seed in SEEDS:
-        spec = apply_overrides(spec0, [f"sensors.seed={seed}"])
-        tables = run_tables(synthesize_run(spec, flight))
-        run_dir = tmp_path / f"seed{seed}"
-        run_dir.mkdir()
-        tables["imu_master"].to_parquet(run_dir / "imu_master.parquet", index=False)
-        truth = tables["truth_master"]
-        summary = _align(run_dir, spec, truth)
-        _inside_3sigma(_phi_arcmin(summary, truth.iloc[-1]), summary)
+def test_kf_alignment_is_honest_over_sensor_seeds(aligned):
+    """Same flight, other IMU errors and vibration phases: the normalised attitude errors
+    z = phi / sigma of each axis sum (z^2 over the seeds) to a value inside the chi-square
+    95 % band of that many degrees of freedom; every seed's innovations are consistent."""
+    z = np.array([phi / np.asarray(s["sigma_phi_arcmin"]) for _, s, phi in aligned.values()])
+    lo, hi = chi2.ppf([0.025, 0.975], len(z))
+    assert np.all((lo <= np.sum(z**2, axis=0)) & (np.sum(z**2, axis=0) <= hi)), (z, lo, hi)
+    for _, summary, _ in aligned.values():
+        _consistent(summary)

@@ -45,7 +45,8 @@ import pytest
 from scipy.stats import chi2
 
 from aircraft_scenarios import apply_overrides, load_scenario
-from sinsalign.units import ARCMIN
+from sinsalign.sensors import GRADES
+from sinsalign.units import ARCMIN, G0, UG
 from sinsalign.transfer.states import MU, NABLA
 from testbed.flight.simulate import fly_truth
 from testbed.synth.run import synthesize_run
@@ -66,6 +67,9 @@ HEAVY = ["sensors.flexure.bending_rad_per_g=[0,0,0]", "sensors.flexure.sigma_arc
 N_SEEDS_HEAVY = 40
 #: Fraction of seeds whose error must lie inside the filter's 3 sigma, per axis.
 INSIDE_3SIGMA = 0.95
+#: The tactical slave's accelerometer bias over g: the tilt the bias imitates [arcmin]
+#: (1000 ug: 3.44').
+TILT_AMBIGUITY_ARCMIN = GRADES["tactical"].accel_bias_ug * UG / G0 / ARCMIN
 
 _FLIGHTS = {}
 
@@ -127,6 +131,16 @@ def _assert_honest(mc, t):
     assert np.all(mc.inside(t) >= INSIDE_3SIGMA), mc.table()
 
 
+def _assert_not_overconfident(mc):
+    """Few seeds (5-8): the normalised errors z = err / sigma of each axis, at each time,
+    sum (z^2 over the seeds) to at most the top of the chi-square 95 % band of that many
+    degrees of freedom. Only the top: the true mu is fixed, not drawn from the filter's
+    prior, so an axis still converging is below the band's bottom (module docstring)."""
+    z = mc.err / mc.sig                                  # (seeds, times, 3)
+    top = chi2.ppf(0.975, len(z))
+    assert np.all(np.sum(z**2, axis=0) <= top), (np.sum(z**2, axis=0), top, mc.table())
+
+
 # --- flights (one JSBSim run each per module) -------------------------------------------
 
 @pytest.fixture(scope="module")
@@ -159,9 +173,14 @@ def test_rigid_wing_rock_half_arcmin_at_20s_holds_for_pitch_and_yaw_axes_only(ri
     assert np.all(s20[[0, 2]] < 0.5) and np.all(e20[[0, 2]] < 0.5), rigid_mc.table()
     # ... and floored there (gyro non-orthogonality, 20" = 0.33'): no gain by 60 s
     assert np.all(s60[[0, 2]] > 0.25) and np.all(s60[[0, 2]] > 0.8 * s20[[0, 2]])
-    # mu_y (roll axis): NOT 0.5' at 20 s -- sigma ~1.9', error ~1.2'; ~1.2' sigma at 60 s
-    assert 1.2 < s20[1] < 2.6 and 0.5 < e20[1] < s20[1], rigid_mc.table()
-    assert s60[1] < 0.8 * s20[1] and s60[1] > 0.8, rigid_mc.table()
+    # mu_y (roll axis): NOT 0.5' at 20 s -- sigma ~1.9', error ~1.2'; ~1.2' sigma at 60 s.
+    # Neither the sigma nor the error (20 seeds) is within the claim, the error stays
+    # inside the sigma (the fixed mu, see the module docstring), and the sigma is bounded
+    # by the tilt ambiguity: mu_y is known at least as well as the lateral accelerometer
+    # bias, sigma_nabla / g (1000 ug = 3.44').
+    assert 2 * 0.5 < s20[1] < TILT_AMBIGUITY_ARCMIN and 0.5 < e20[1] < s20[1], rigid_mc.table()
+    # still converging, slowly, by 60 s: still above the claim
+    assert 0.5 < s60[1] < 0.8 * s20[1], rigid_mc.table()
 
 
 def test_rigid_roll_axis_mu_is_tied_to_lateral_accelerometer_bias(rigid_mc):
@@ -177,11 +196,11 @@ def test_rigid_roll_axis_mu_is_tied_to_lateral_accelerometer_bias(rigid_mc):
 def test_larger_manoeuvres_in_the_envelope_observe_the_roll_axis_better(
         name, overrides, sigma_y_20s, sigma_max_60s):
     """Baseline sigma_y at 20 s is 1.9': a 45 deg wing rock gets 0.9', a 45 deg s-turn 0.7'
-    (and every axis below 0.5' 1-sigma at 60 s); honest on each of 5 seeds."""
+    (and every axis below 0.5' 1-sigma at 60 s); not overconfident over 5 seeds."""
     mc = MonteCarlo(_flight(name, "duration_s=60", *overrides), RIGID, range(5), (20, 60))
     assert mc.sigma(20)[1] < sigma_y_20s, mc.table()
     assert np.all(mc.sigma(60) < sigma_max_60s), mc.table()
-    assert np.all(np.abs(mc.err) <= 3.0 * mc.sig), mc.table()
+    _assert_not_overconfident(mc)
 
 
 # --- (b) light random flexure -----------------------------------------------------------
@@ -224,10 +243,11 @@ def test_level_flight_leaves_the_yaw_axis_unobservable_and_says_so():
     mc = MonteCarlo(_flight("level", "duration_s=60"), RIGID, range(8), (20, 60))
     # mu_z (yaw): sigma stays near its 60' prior, error tens of arc-minutes, covered
     assert np.all(mc.sig[:, :, 2] > 30.0), mc.table()
-    assert np.all(np.abs(mc.err[:, :, 2]) <= 3.0 * mc.sig[:, :, 2]), mc.table()
-    # the tilt axes are known to the accelerometer-bias level (1000 ug = 3.4'), no better
-    assert np.all((mc.sigma(60)[:2] > 2.5) & (mc.sigma(60)[:2] < 4.5)), mc.table()
-    assert np.all(np.abs(mc.err) <= 3.0 * mc.sig), mc.table()
+    # the tilt axes are known to the accelerometer-bias level (1000 ug = 3.4'), no better:
+    # without a manoeuvre a bias looks exactly like a tilt (tolerance: 25 % of it)
+    np.testing.assert_allclose(mc.sigma(60)[:2], TILT_AMBIGUITY_ARCMIN, rtol=0.25,
+                               err_msg=mc.table())
+    _assert_not_overconfident(mc)
     # ... while the wing rock pins the yaw axis below 0.5' (see the rigid case)
 
 
@@ -247,7 +267,7 @@ def test_filter_period_beating_with_the_wing_rock_is_visible_in_sigma(rock_025):
     beat = MonteCarlo(rock_025, RIGID, seeds, (20, 60), period=2.0, measurement="sample")
     clean = MonteCarlo(rock_025, RIGID, seeds, (20, 60), period=1.5, measurement="sample")
     for mc in (beat, clean):
-        assert np.all(np.abs(mc.err) <= 3.0 * mc.sig), mc.table()
+        _assert_not_overconfident(mc)
     assert np.all(beat.sigma(60)[[0, 2]] > 2.0), beat.table()
     assert np.all(clean.sigma(60)[[0, 2]] < 0.7), clean.table()
     assert np.all(beat.rms(60)[[0, 2]] > 3.0 * clean.rms(60)[[0, 2]]), (beat.table(),
@@ -261,7 +281,7 @@ def test_averaging_over_a_half_cycle_washes_out_the_roll_axis(rock_025):
     slow = MonteCarlo(rock_025, RIGID, seeds, (60,), period=2.0, measurement="average")
     fast = MonteCarlo(rock_025, RIGID, seeds, (60,), period=0.1, measurement="average")
     for mc in (slow, fast):
-        assert np.all(np.abs(mc.err) <= 3.0 * mc.sig), mc.table()
+        _assert_not_overconfident(mc)
     assert slow.sigma(60)[1] > 2.0 * fast.sigma(60)[1], (slow.table(), fast.table())
     assert np.all(slow.sigma(60)[[0, 2]] < 0.7), slow.table()
 
