@@ -82,9 +82,12 @@ def test_interrupted_campaign_resumes_skipping_finished_runs(tmp_path):
     spec.write_text('name = "slow"\nkind = "probe"\nseeds = 12\n'
                     '[grid]\nsleep_s = [1.0]\nlabel = ["a", "b"]\n')
     out = tmp_path / "out"
+    # Default Ctrl-C handling in the child even when this test runs as a background job
+    # (a non-interactive shell starts those with SIGINT ignored, and the child inherits it).
     proc = subprocess.Popen([sys.executable, "-m", "testbed.cli", "campaign", str(spec),
                              "--out", str(out), "--workers", "2"], cwd=ROOT,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     runs = out / "runs"
     deadline = time.monotonic() + 120  # the driver and its workers start (imports) first
     while not list(runs.glob("*/result.json")):  # synchronise on the first stored run
