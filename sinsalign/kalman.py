@@ -246,3 +246,16 @@ class KalmanFilter:
         """Process one measurement (see :func:`update`); returns its :class:`Innovation`."""
         self.x, self.P, innovation = update(self.x, self.P, z, H, R)
         return innovation
+
+
+def per_axis(value):
+    """A per-axis prior as a float array of shape (3,); a scalar applies to every axis."""
+    return np.broadcast_to(np.asarray(value, dtype=float), (3,)).copy()
+
+
+def check_priors(what, *values):
+    """Raise ValueError unless every prior sigma and noise density in ``values`` (scalars or
+    arrays) is finite and >= 0; ``what`` names the priors in the message."""
+    flat = np.concatenate([np.ravel(np.asarray(v, dtype=float)) for v in values])
+    if not np.all(np.isfinite(flat)) or np.any(flat < 0):
+        raise ValueError(f"{what} must be finite and >= 0")

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sinsalign import earth
+from sinsalign.kalman import check_priors, per_axis
 from sinsalign.units import ARCMIN
 
 #: The static filter's default period [s]: ten IMU samples at 100 Hz.
@@ -71,13 +72,10 @@ class AlignmentPriors:
     sigma_z: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "sigma_phi0", np.broadcast_to(
-            np.asarray(self.sigma_phi0, dtype=float), (3,)).copy())
-        values = np.concatenate([self.sigma_phi0, [
-            self.sigma_dv0, self.sigma_eps0, self.sigma_nabla0, self.arw, self.vrw,
-            self.eps_rw, self.nabla_rw, self.sigma_z]])
-        if not np.all(np.isfinite(values)) or np.any(values < 0):
-            raise ValueError("alignment priors must be finite and >= 0")
+        object.__setattr__(self, "sigma_phi0", per_axis(self.sigma_phi0))
+        check_priors("alignment priors", self.sigma_phi0, self.sigma_dv0, self.sigma_eps0,
+                     self.sigma_nabla0, self.arw, self.vrw, self.eps_rw, self.nabla_rw,
+                     self.sigma_z)
         if np.any(self.sigma_phi0 == 0):
             raise ValueError("sigma_phi0 must be > 0 on every axis")
 

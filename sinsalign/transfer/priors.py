@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sinsalign.gauss_markov import BETA_PER_TAU
+from sinsalign.kalman import check_priors, per_axis
 from sinsalign.units import ARCMIN, ARCSEC
 
 
@@ -110,14 +111,12 @@ class TransferPriors:
     sigma_accel_misalign: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "sigma_mu0", np.broadcast_to(
-            np.asarray(self.sigma_mu0, dtype=float), (3,)).copy())
-        values = np.concatenate([self.sigma_mu0, [
-            self.sigma_eps0, self.sigma_nabla0, self.arw, self.vrw, self.eps_rw, self.nabla_rw,
-            self.master_arw, self.master_vrw, self.sigma_att_master, self.sigma_v_master,
-            self.sigma_pos_master_m, self.sigma_rate, self.sigma_f, *self._scale_sigmas]])
-        if not np.all(np.isfinite(values)) or np.any(values < 0):
-            raise ValueError("transfer priors must be finite and >= 0")
+        object.__setattr__(self, "sigma_mu0", per_axis(self.sigma_mu0))
+        check_priors("transfer priors", self.sigma_mu0, self.sigma_eps0, self.sigma_nabla0,
+                     self.arw, self.vrw, self.eps_rw, self.nabla_rw, self.master_arw,
+                     self.master_vrw, self.sigma_att_master, self.sigma_v_master,
+                     self.sigma_pos_master_m, self.sigma_rate, self.sigma_f,
+                     self._scale_sigmas)
         if np.any(self.sigma_mu0 == 0) or self.sigma_v_master == 0 or self.sigma_pos_master_m == 0:
             raise ValueError("sigma_mu0, sigma_v_master and sigma_pos_master_m must be > 0")
 
