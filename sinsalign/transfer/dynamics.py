@@ -91,7 +91,7 @@ def initial_covariance(priors, layout, flexure, C, lat_h, geometry):
     if flexure is not None:
         _displacement_P0(P, layout, flexure, C, geometry)
     if layout.scale:
-        k = np.arange(layout.n_base, layout.n)
+        k = np.arange(layout.n_base, layout.n_scale_end)
         P[k, k] = priors.scale_variances()
     return P
 

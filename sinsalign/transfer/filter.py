@@ -138,7 +138,7 @@ def _result(hist, model, P, sigma0, priors):
                 accel_bias=nabla + xs[:, NABLA], sigma_accel_bias=sig[:, NABLA],
                 theta=xs[:, THETA] if flex else None, sigma_theta=sig[:, THETA] if flex else None,
                 C_sn=C_fb, nis=nis, sigma0=sigma0, P=P,
-                sensor_errors="bias+scale" if layout.scale else "bias",
+                sensor_errors="bias+scale" if layout.scale else "bias", extras=layout.extras,
                 **_scale_result(xs, sig, K_g, K_a, layout))
 
 

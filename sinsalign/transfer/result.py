@@ -73,6 +73,8 @@ class TransferResult:
         Slave ``K = S + M`` estimates (scale factors on the diagonal), ``"bias+scale"`` only.
     sigma_gyro_matrix, sigma_accel_matrix : ndarray, shape (m, 3, 3) or None
         Their sigmas.
+    extras : tuple
+        The optional state groups carried (:attr:`sinsalign.transfer.states.Layout.extras`).
     """
 
     scheme: str
@@ -101,11 +103,12 @@ class TransferResult:
     sigma_gyro_matrix: np.ndarray | None = None
     accel_matrix: np.ndarray | None = None
     sigma_accel_matrix: np.ndarray | None = None
+    extras: tuple = ()
 
     @property
     def state_names(self):
         """Name of every state carried."""
-        return Layout(self.model, self.sensor_errors == "bias+scale").names
+        return Layout(self.model, self.sensor_errors == "bias+scale", self.extras).names
 
     def _truth_at_epochs(self, values):
         k = np.clip(np.searchsorted(self.truth.t, self.t - 1e-9), 0, len(self.truth.t) - 1)

@@ -13,7 +13,8 @@ The state models (notes of :func:`sinsalign.transfer.transfer_align`):
 
 Each model optionally carries 18 more constant states: the slave gyros' and
 accelerometers' scale-factor / non-orthogonality matrices ``K = S + M`` (row-major,
-slave-body axes).
+slave-body axes), and after them any optional state groups (``Layout.extras``, e.g. the
+master's errors or the master data's latency), each a name and its state names.
 """
 
 from __future__ import annotations
@@ -37,10 +38,16 @@ N_SCALE = len(SCALE_STATE_NAMES)
 
 
 class Layout(NamedTuple):
-    """Which states a run carries: the model's, plus the scale states if ``scale``."""
+    """Which states a run carries: the model's, the scale states if ``scale``, then ``extras``.
+
+    ``extras`` is a tuple of ``(group, state_names)`` pairs appended in order; a
+    measurement block or dynamics term of that group name addresses
+    :meth:`extra` of it.
+    """
 
     model: str
     scale: bool
+    extras: tuple = ()
 
     @property
     def n_base(self):
@@ -48,9 +55,23 @@ class Layout(NamedTuple):
         return N_STATES[self.model]
 
     @property
+    def n_scale_end(self):
+        """End index of the model's and scale states (where the extras start)."""
+        return self.n_base + N_SCALE * self.scale
+
+    @property
     def n(self):
         """Number of states carried."""
-        return self.n_base + N_SCALE * self.scale
+        return self.n_scale_end + sum(len(names) for _, names in self.extras)
+
+    def extra(self, group):
+        """Slice of the optional state group ``group``, or None when not carried."""
+        start = self.n_scale_end
+        for name, names in self.extras:
+            if name == group:
+                return slice(start, start + len(names))
+            start += len(names)
+        return None
 
     @property
     def has_mu(self):
@@ -73,11 +94,11 @@ class Layout(NamedTuple):
     @property
     def names(self):
         """Name of every state carried."""
-        names = STATE_NAMES[:self.n_base]
-        return names + SCALE_STATE_NAMES if self.scale else names
+        names = STATE_NAMES[:self.n_base] + (SCALE_STATE_NAMES if self.scale else ())
+        return names + tuple(n for _, group in self.extras for n in group)
 
 
-def make_layout(model, sensor_errors, has_scale_priors):
+def make_layout(model, sensor_errors, has_scale_priors, extras=()):
     """The layout of ``model`` with the slave sensor-error states ``sensor_errors`` asks for.
 
     Parameters
@@ -87,13 +108,15 @@ def make_layout(model, sensor_errors, has_scale_priors):
         ``"auto"``: the scale states when ``has_scale_priors``.
     has_scale_priors : bool
         Whether any scale-factor / non-orthogonality prior is non-zero.
+    extras : tuple of (str, tuple of str)
+        Optional state groups appended last: group name and its state names.
     """
     if sensor_errors not in SENSOR_ERRORS:
         raise ValueError(f"sensor_errors must be one of {', '.join(SENSOR_ERRORS)}, "
                          f"got {sensor_errors!r}")
     if sensor_errors == "auto":
-        return Layout(model, bool(has_scale_priors))
-    return Layout(model, sensor_errors == "bias+scale")
+        return Layout(model, bool(has_scale_priors), tuple(extras))
+    return Layout(model, sensor_errors == "bias+scale", tuple(extras))
 
 
 def group_columns(layout):
@@ -106,4 +129,6 @@ def group_columns(layout):
         cols["theta_epoch"], cols["theta_dot_epoch"] = [THETA], [THETA_DOT]
     if layout.scale:
         cols["kg"], cols["ka"] = [layout.KG], [layout.KA]
+    for group, _ in layout.extras:
+        cols[group] = [layout.extra(group)]
     return cols
