@@ -212,7 +212,6 @@ class AirPilot:
         self.speed = SpeedSchedule(spec)
         self.heading = HeadingSchedule(spec)
         self.h_c = spec.alt_m
-        self.kind = spec.manoeuvre
         g = AIR_GAINS[spec.aircraft]
         # roll rate p = G/(tau s + 1) aileron: the feed-forward inverts it
         self.roll_ff = 1.0 / math.radians(g.roll_gain_dps)
@@ -235,10 +234,10 @@ class AirPilot:
         v = max(s.vt, 1.0)
         # --- roll
         phidd_c = 0.0
-        if self.bank.active:
+        if self.bank.active_at(s.t):
             phi_c, phid_c = self.bank(s.t)
             phidd_c = self.bank.accel(s.t)
-            if self.kind == "wing-rock":
+            if self.bank.kind_at(s.t) == "wing-rock":
                 psi_c, _ = self.heading(s.t)
                 phi_c += _clamp(0.5 * wrap_pi(psi_c - s.psi), -0.035, 0.035)
         else:

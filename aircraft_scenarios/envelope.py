@@ -96,9 +96,12 @@ class AircraftEnvelope:
 
 ENVELOPES: dict[str, AircraftEnvelope] = {
     "737": AircraftEnvelope(
+        # load factor: 2 g, well inside the 737's +2.5 g limit load; its 45 deg bank limit
+        # needs 1.41 g steady
         name="737", airborne=True, ground=False,
         v_air_min_mps=130.0, v_air_max_mps=240.0, alt_air_min_m=500.0, alt_air_max_m=10000.0,
-        max_roll_rate_dps=30.0, max_bank_deg=45.0, roll_bandwidth_hz=0.4, max_accel_mps2=1.0,
+        max_roll_rate_dps=30.0, max_bank_deg=45.0, max_load_factor_g=2.0, roll_bandwidth_hz=0.4,
+        max_accel_mps2=1.0,
     ),
     "A4": AircraftEnvelope(
         # roll rate: 70 deg/s = 51 % of the full-aileron 138 deg/s at the slowest corner (an

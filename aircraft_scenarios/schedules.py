@@ -2,15 +2,30 @@
 
 t = 0 is the first logged row; the settle period before it has t < 0. Angles in rad, speeds in
 m/s, headings clockwise from North (JSBSim/pilot convention; the truth table converts).
+
+The airborne schedules run through the scenario's phases (:attr:`ScenarioSpec.phases`: one
+for a single manoeuvre, several for a sequence), each on its own clock tau = t - (phase
+start); the settle period belongs to the first phase, anything after the record's end to the
+last. How phases join (bank and speed continuous) is documented on
+:class:`~aircraft_scenarios.manoeuvres.Phase`.
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 
+import numpy as np
+from scipy.integrate import trapezoid
+
+from aircraft_scenarios.manoeuvres import Phase
 from aircraft_scenarios.spec import ScenarioSpec
+from sinsalign.units import G0
 
 __all__ = ["BankSchedule", "SpeedSchedule", "HeadingSchedule", "wrap_pi"]
+
+#: Manoeuvres that command bank (the others hold heading with it).
+_BANKING = ("wing-rock", "s-turn")
 
 
 def wrap_pi(a: float) -> float:
@@ -18,129 +33,232 @@ def wrap_pi(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def _hann(x: float) -> tuple[float, float]:
+    """Raised-cosine ramp 0 -> 1 over x in [0, 1] (0 below, 1 above) and its x-derivative."""
+    if x <= 0.0:
+        return 0.0, 0.0
+    if x >= 1.0:
+        return 1.0, 0.0
+    return 0.5 - 0.5 * math.cos(math.pi * x), 0.5 * math.pi * math.sin(math.pi * x)
+
+
+class _Timeline:
+    """The phases of a scenario on the logging clock: which phase a time t is in."""
+
+    def __init__(self, spec: ScenarioSpec) -> None:
+        self.phases: tuple[Phase, ...] = spec.phases
+        starts = np.concatenate([[0.0], np.cumsum([p.duration_s for p in self.phases])])
+        self.starts = [float(s) for s in starts[:-1]]
+        self.settle_s = spec.settle_time_s
+
+    def at(self, t: float) -> tuple[int, Phase, float]:
+        """(index, phase, tau) of logging time t; tau < 0 in the settle period."""
+        i = max(bisect.bisect_right(self.starts, t) - 1, 0)
+        return i, self.phases[i], t - self.starts[i]
+
+    def is_last(self, i: int) -> bool:
+        """True for the sequence's last phase (it does not hand over to another)."""
+        return i == len(self.phases) - 1
+
+
 class BankSchedule:
     """Commanded bank angle phi_c(t) and its rate (rad, rad/s); right wing down positive.
 
-    wing-rock: ``A sin(2 pi f t)`` for t >= 0; during the settle period the same sine with an
-    amplitude ramped up from zero over the first half of the settle time, so the logged record
-    starts in the steady oscillation. s-turn: 0 until t = 0, then +bank, -bank, ... each for
-    ``half_period_s``, reversals at ``roll_rate_dps``. Other manoeuvres: None (heading hold).
+    wing-rock: ``g(tau) A sin(2 pi f tau)``. The amplitude envelope g (raised cosine): the
+    first phase ramps up from zero over the first half of the settle time, so the logged
+    record starts in the steady oscillation; a later phase ramps up over its first period;
+    a phase followed by another ramps down over its last period (bank and roll rate reach 0
+    at its end). s-turn: 0 until tau = 0, then +bank, -bank, ... each for ``half_period_s``,
+    reversals at ``roll_rate_dps``; followed by another phase, the bank is limited to
+    ``roll_rate_dps (duration_s - tau)`` so that it rolls out to wings level by the phase's
+    end. Other manoeuvres: heading hold (:meth:`active_at` False).
     """
 
     def __init__(self, spec: ScenarioSpec) -> None:
-        self.kind = spec.manoeuvre
-        self.settle_s = spec.settle_time_s
-        if self.kind == "wing-rock":
-            self.A = math.radians(spec.wing_rock.amplitude_deg)
-            self.w = 2.0 * math.pi * spec.wing_rock.frequency_hz
-        elif self.kind == "s-turn":
-            self.B = math.radians(spec.s_turn.bank_deg)
-            self.T = spec.s_turn.half_period_s
-            self.rate = math.radians(spec.s_turn.roll_rate_dps)
+        self.line = _Timeline(spec) if spec.phases else None
 
-    @property
-    def active(self) -> bool:
-        """True when the manoeuvre commands bank (otherwise the pilot holds heading)."""
-        return self.kind in ("wing-rock", "s-turn")
+    def active_at(self, t: float) -> bool:
+        """True when the manoeuvre at t commands bank (otherwise the pilot holds heading)."""
+        return self.kind_at(t) in _BANKING
+
+    def kind_at(self, t: float) -> str | None:
+        """The manoeuvre flown at t (None on the ground)."""
+        return None if self.line is None else self.line.at(t)[1].manoeuvre
 
     def __call__(self, t: float) -> tuple[float, float]:
         """(phi_c, phidot_c) at logging time t."""
-        if self.kind == "wing-rock":
-            g, gdot = self._ramp(t)
-            sw, cw = math.sin(self.w * t), math.cos(self.w * t)
-            return g * self.A * sw, self.A * (g * self.w * cw + gdot * sw)
-        if self.kind == "s-turn":
-            if t <= 0.0:
-                return 0.0, 0.0
-            k = int(t // self.T)
-            target = self.B if k % 2 == 0 else -self.B
-            start = 0.0 if k == 0 else -target
-            tau = t - k * self.T
-            t_roll = abs(target - start) / self.rate
-            if tau < t_roll:
-                sgn = 1.0 if target > start else -1.0
-                return start + sgn * self.rate * tau, sgn * self.rate
-            return target, 0.0
+        if self.line is None:
+            return 0.0, 0.0
+        i, ph, tau = self.line.at(t)
+        last = self.line.is_last(i)
+        if ph.manoeuvre == "wing-rock":
+            A, w = _rock(ph)
+            g, gdot = self._envelope(i, ph, tau, last)
+            sw, cw = math.sin(w * tau), math.cos(w * tau)
+            return g * A * sw, A * (g * w * cw + gdot * sw)
+        if ph.manoeuvre == "s-turn":
+            phi, phid = _s_turn(ph, tau)
+            if last:
+                return phi, phid
+            cap = math.radians(ph.s_turn.roll_rate_dps) * max(ph.duration_s - tau, 0.0)
+            if abs(phi) <= cap:
+                return phi, phid
+            sgn = 1.0 if phi > 0.0 else -1.0
+            return sgn * cap, -sgn * math.radians(ph.s_turn.roll_rate_dps)
         return 0.0, 0.0
 
     def accel(self, t: float) -> float:
-        """Commanded roll acceleration, rad/s^2 (wing-rock once ramped up; 0 otherwise)."""
-        if self.kind == "wing-rock" and self._ramp(t)[0] >= 1.0:
-            return -self.A * self.w * self.w * math.sin(self.w * t)
-        return 0.0
+        """Commanded roll acceleration, rad/s^2 (a wing rock at full amplitude; 0 otherwise)."""
+        if self.line is None:
+            return 0.0
+        i, ph, tau = self.line.at(t)
+        if ph.manoeuvre != "wing-rock":
+            return 0.0
+        if self._envelope(i, ph, tau, self.line.is_last(i))[0] < 1.0:
+            return 0.0
+        A, w = _rock(ph)
+        return -A * w * w * math.sin(w * tau)
 
-    def _ramp(self, t: float) -> tuple[float, float]:
-        """Amplitude envelope (0..1) of the wing-rock during the settle period and its rate."""
-        ramp_s = 0.5 * self.settle_s
-        s = t + self.settle_s
-        if ramp_s <= 0.0 or s >= ramp_s:
-            return 1.0, 0.0
-        x = math.pi * max(s, 0.0) / ramp_s
-        return 0.5 - 0.5 * math.cos(x), 0.5 * math.pi / ramp_s * math.sin(x)
+    def _envelope(self, i: int, ph: Phase, tau: float, last: bool) -> tuple[float, float]:
+        """Wing-rock amplitude envelope g (0..1) at phase time tau and its rate, 1/s."""
+        if i == 0:
+            ramp_s = 0.5 * self.line.settle_s
+            if ramp_s <= 0.0:
+                g, gdot = 1.0, 0.0
+            else:
+                g, gdot = _hann((tau + self.line.settle_s) / ramp_s)
+                gdot /= ramp_s
+        else:
+            period = 1.0 / ph.wing_rock.frequency_hz
+            g, gdot = _hann(tau / period)
+            gdot /= period
+        if not last:
+            period = 1.0 / ph.wing_rock.frequency_hz
+            h, hdot = _hann((ph.duration_s - tau) / period)
+            g, gdot = g * h, gdot * h - g * hdot / period
+        return g, gdot
+
+
+def _rock(ph: Phase) -> tuple[float, float]:
+    """Wing-rock amplitude [rad] and angular frequency [rad/s] of a phase."""
+    return math.radians(ph.wing_rock.amplitude_deg), 2.0 * math.pi * ph.wing_rock.frequency_hz
+
+
+def _s_turn(ph: Phase, tau: float) -> tuple[float, float]:
+    """The S-turn's bank and bank rate at phase time tau (rad, rad/s), wings level before 0."""
+    if tau <= 0.0:
+        return 0.0, 0.0
+    B, T = math.radians(ph.s_turn.bank_deg), ph.s_turn.half_period_s
+    rate = math.radians(ph.s_turn.roll_rate_dps)
+    k = int(tau // T)
+    target = B if k % 2 == 0 else -B
+    start = 0.0 if k == 0 else -target
+    tau_k = tau - k * T
+    t_roll = abs(target - start) / rate
+    if tau_k < t_roll:
+        sgn = 1.0 if target > start else -1.0
+        return start + sgn * rate * tau_k, sgn * rate
+    return target, 0.0
 
 
 class SpeedSchedule:
     """Commanded speed v_c(t) and acceleration (m/s, m/s^2).
 
     accel-decel: hold ``hold_s`` at ``speed_mps``, accelerate at ``accel_mps2`` by
-    ``speed_change_mps``, hold, decelerate back, repeat. taxi: ramp from rest to ``speed_mps``
-    at ``taxi.accel_mps2`` starting at the beginning of the settle period. Otherwise constant.
+    ``speed_change_mps``, hold, decelerate back, repeat; followed by another phase, the
+    speed excess is limited to ``accel_mps2 (duration_s - tau)`` so that it is back at
+    ``speed_mps`` by the phase's end. taxi: ramp from rest to ``speed_mps`` at
+    ``taxi.accel_mps2`` starting at the beginning of the settle period. Otherwise constant.
     """
 
     def __init__(self, spec: ScenarioSpec) -> None:
-        self.kind = spec.manoeuvre
         self.v0 = spec.speed_mps
         self.settle_s = spec.settle_time_s
-        if self.kind == "accel-decel":
-            ad = spec.accel_decel
-            self.dv, self.a, self.hold = ad.speed_change_mps, ad.accel_mps2, ad.hold_s
-            self.t_ramp = self.dv / self.a
-            self.period = 2.0 * (self.hold + self.t_ramp)
-        elif self.kind == "taxi":
-            self.a = spec.taxi.accel_mps2
+        self.taxi_accel = spec.taxi.accel_mps2 if spec.manoeuvre == "taxi" else None
+        self.line = _Timeline(spec) if spec.phases else None
 
     def __call__(self, t: float) -> tuple[float, float]:
         """(v_c, vdot_c) at logging time t."""
-        if self.kind == "accel-decel":
-            if t <= 0.0:
-                return self.v0, 0.0
-            tau = t % self.period
-            if tau < self.hold:
-                return self.v0, 0.0
-            tau -= self.hold
-            if tau < self.t_ramp:
-                return self.v0 + self.a * tau, self.a
-            tau -= self.t_ramp
-            if tau < self.hold:
-                return self.v0 + self.dv, 0.0
-            tau -= self.hold
-            return self.v0 + self.dv - self.a * tau, -self.a
-        if self.kind == "taxi":
-            s = t + self.settle_s
-            v = self.a * max(s, 0.0)
+        if self.taxi_accel is not None:
+            v = self.taxi_accel * max(t + self.settle_s, 0.0)
             if v < self.v0:
-                return v, self.a
+                return v, self.taxi_accel
             return self.v0, 0.0
-        return self.v0, 0.0
+        if self.line is None:
+            return self.v0, 0.0
+        i, ph, tau = self.line.at(t)
+        if ph.manoeuvre != "accel-decel":
+            return self.v0, 0.0
+        dv, a = _accel_decel(ph, tau)
+        if not self.line.is_last(i):
+            cap = ph.accel_decel.accel_mps2 * max(ph.duration_s - tau, 0.0)
+            if dv > cap:
+                dv, a = cap, -ph.accel_decel.accel_mps2
+        return self.v0 + dv, a
+
+
+def _accel_decel(ph: Phase, tau: float) -> tuple[float, float]:
+    """Speed above ``speed_mps`` and acceleration of the accel-decel cycle at phase time tau."""
+    ad = ph.accel_decel
+    if tau <= 0.0:
+        return 0.0, 0.0
+    t_ramp = ad.speed_change_mps / ad.accel_mps2
+    tau = tau % (2.0 * (ad.hold_s + t_ramp))
+    if tau < ad.hold_s:
+        return 0.0, 0.0
+    tau -= ad.hold_s
+    if tau < t_ramp:
+        return ad.accel_mps2 * tau, ad.accel_mps2
+    tau -= t_ramp
+    if tau < ad.hold_s:
+        return ad.speed_change_mps, 0.0
+    tau -= ad.hold_s
+    return ad.speed_change_mps - ad.accel_mps2 * tau, -ad.accel_mps2
 
 
 class HeadingSchedule:
     """Commanded true heading (clockwise from North) and its rate (rad, rad/s).
 
     Taxi: the initial heading changed by each turn of ``taxi.turns`` at ``turn_rate_dps``.
-    Airborne: the initial heading (held on average by the bank command).
+    Airborne: constant through each phase (held on average by a wing rock, by the bank in
+    level and accel-decel phases; an S-turn does not hold it). The first phase's is the
+    initial heading; each later phase's adds the heading change the commanded bank of the
+    phases before it makes in coordinated turns at ``speed_mps`` (the integral of
+    ``g tan(phi_c) / v``), so a phase after S-turns holds the heading they left, not the
+    initial one.
     """
+
+    #: Sampling interval of the turn-rate integral, s (a tenth of the fastest roll reversal).
+    STEP_S = 0.05
 
     def __init__(self, spec: ScenarioSpec) -> None:
         self.psi0 = math.radians(spec.heading_deg)
         self.turns: list[tuple[float, float]] = []
         self.rate = 0.0
+        self.line = None
         if spec.manoeuvre == "taxi":
             self.turns = [(tn.at_s, math.radians(tn.delta_deg)) for tn in spec.taxi.turns]
             self.rate = math.radians(spec.taxi.turn_rate_dps)
+        elif len(spec.phases) > 1:
+            self.line = _Timeline(spec)
+            self.psi_phase = self._phase_headings(spec)
+
+    def _phase_headings(self, spec: ScenarioSpec) -> list[float]:
+        bank = BankSchedule(spec)
+        out, psi = [], self.psi0
+        for start, ph in zip(self.line.starts, self.line.phases):
+            out.append(psi)
+            if ph.manoeuvre in _BANKING:
+                n = max(int(math.ceil(ph.duration_s / self.STEP_S)), 1)
+                t = np.linspace(start, start + ph.duration_s, n + 1)
+                phi = np.array([bank(x)[0] for x in t[:-1]] + [bank(t[-1] - 1e-9)[0]])
+                psi += trapezoid(G0 * np.tan(phi) / spec.speed_mps, t)
+        return out
 
     def __call__(self, t: float) -> tuple[float, float]:
         """(psi_c, psidot_c) at logging time t."""
+        if self.line is not None:
+            return wrap_pi(self.psi_phase[self.line.at(t)[0]]), 0.0
         psi, rate = self.psi0, 0.0
         for at, delta in self.turns:
             if t <= at:

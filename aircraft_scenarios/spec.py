@@ -6,6 +6,13 @@ aircraft's tuned controllers can fly it (:mod:`aircraft_scenarios.envelope`); an
 raises :class:`ScenarioError` whose one-line message starts with the dotted name of the
 offending field (``wing_rock.frequency_hz: ...``).
 
+``manoeuvre = "sequence"`` flies the airborne manoeuvres of its ``[[sequence]]`` phases
+(:class:`~aircraft_scenarios.manoeuvres.Phase`) one after the other; each phase is checked
+against the envelope as a single manoeuvre would be (its fields named ``sequence.<i>.``).
+The phases must last at least ``duration_s`` in all: the record flies the first
+``duration_s`` of the sequence, so a shorter ``duration_s`` (``--set duration_s=60``, a
+campaign's record length) flies its beginning.
+
 SI units unless the name carries a unit suffix; body vectors in Right-Forward-Up (RFU) axes;
 headings clockwise from North in degrees (conventions: docs/conventions.md).
 """
@@ -20,8 +27,8 @@ from pydantic import Field, model_validator
 from aircraft_scenarios.base import Model
 from aircraft_scenarios.envelope import ENVELOPES, bundled_aircraft, envelope_for
 from aircraft_scenarios.environment import Gusts, Turbulence, Wind
-from aircraft_scenarios.manoeuvres import (GROUND_MANOEUVRES, MANOEUVRES, AccelDecel, STurn,
-                                           Taxi, WingRock)
+from aircraft_scenarios.manoeuvres import (GROUND_MANOEUVRES, MANOEUVRES, AccelDecel, Phase,
+                                           STurn, Taxi, WingRock)
 from aircraft_scenarios.sensors import Sensors
 from sinsalign.errors import InputError
 
@@ -56,7 +63,7 @@ class ScenarioSpec(Model):
     description : str
     aircraft : str
         JSBSim model bundled with the jsbsim package (``737``, ``c172p``, ...).
-    manoeuvre : {'parked', 'taxi', 'level', 's-turn', 'wing-rock', 'accel-decel'}
+    manoeuvre : {'parked', 'taxi', 'level', 's-turn', 'wing-rock', 'accel-decel', 'sequence'}
     lat_deg, lon_deg : float
         Geodetic latitude and longitude of the start, deg.
     alt_m : float
@@ -78,6 +85,9 @@ class ScenarioSpec(Model):
     wind, gusts, turbulence : environment
     wing_rock, s_turn, taxi, accel_decel : manoeuvre parameters (only the one named by
         ``manoeuvre`` is used)
+    sequence : tuple of Phase
+        The phases of ``manoeuvre = "sequence"`` (empty otherwise), lasting at least
+        ``duration_s`` in all.
     sensors : Sensors
     """
 
@@ -100,7 +110,20 @@ class ScenarioSpec(Model):
     s_turn: STurn = STurn()
     taxi: Taxi = Taxi()
     accel_decel: AccelDecel = AccelDecel()
+    sequence: tuple[Phase, ...] = ()
     sensors: Sensors = Sensors()
+
+    @property
+    def phases(self) -> tuple[Phase, ...]:
+        """The airborne phases flown: the sequence's, or the single airborne manoeuvre as one
+        phase of ``duration_s``; empty on the ground."""
+        if self.manoeuvre == "sequence":
+            return self.sequence
+        if self.on_ground:
+            return ()
+        return (Phase(manoeuvre=self.manoeuvre, duration_s=self.duration_s,
+                      wing_rock=self.wing_rock, s_turn=self.s_turn,
+                      accel_decel=self.accel_decel),)
 
     @property
     def on_ground(self) -> bool:
@@ -123,6 +146,7 @@ class ScenarioSpec(Model):
 
     @model_validator(mode="after")
     def _feasible(self) -> "ScenarioSpec":
+        self._check_sequence()
         known = bundled_aircraft()
         if self.aircraft not in known:
             raise ValueError(f"aircraft: {self.aircraft!r} is not an aircraft bundled with "
@@ -167,36 +191,65 @@ class ScenarioSpec(Model):
                 ac)
         _inside("alt_m", "", self.alt_m, env.alt_air_min_m, env.alt_air_max_m, "m",
                 f"airborne {ac}")
-        bank_limit = f"the {env.max_bank_deg:g} deg bank limit of {ac}"
-        if self.manoeuvre == "wing-rock":
-            wr = self.wing_rock
-            _at_most("wing_rock.amplitude_deg", wr.amplitude_deg, env.max_bank_deg, "deg",
-                     bank_limit)
-            rate = 2.0 * math.pi * wr.frequency_hz * wr.amplitude_deg
-            if rate > env.max_roll_rate_dps:
-                fmax = env.max_roll_rate_dps / (2.0 * math.pi * wr.amplitude_deg)
-                raise ValueError(f"wing_rock.frequency_hz: {wr.frequency_hz:g} Hz at "
-                                 f"{wr.amplitude_deg:g} deg needs a {rate:.1f} deg/s roll rate, "
-                                 f"more than {env.max_roll_rate_dps:g} deg/s for "
-                                 f"{ac} (max {fmax:.3f} Hz at this amplitude)")
-            if wr.frequency_hz > env.roll_bandwidth_hz:
-                raise ValueError(f"wing_rock.frequency_hz: {wr.frequency_hz:g} Hz is above the "
-                                 f"{env.roll_bandwidth_hz:g} Hz roll bandwidth of {ac}")
-        elif self.manoeuvre == "s-turn":
-            st = self.s_turn
-            _at_most("s_turn.bank_deg", st.bank_deg, env.max_bank_deg, "deg", bank_limit)
-            _at_most("s_turn.roll_rate_dps", st.roll_rate_dps, env.max_roll_rate_dps, "deg/s",
-                     f"{env.max_roll_rate_dps:g} deg/s for {ac}")
-            t_roll = 2.0 * st.bank_deg / st.roll_rate_dps
-            if st.half_period_s < t_roll + 5.0:
-                raise ValueError(f"s_turn.half_period_s: {st.half_period_s:g} s leaves less "
-                                 f"than 5 s at bank after the {t_roll:.1f} s roll reversal")
-        elif self.manoeuvre == "accel-decel":
-            ad = self.accel_decel
-            _at_most("accel_decel.accel_mps2", ad.accel_mps2, env.max_accel_mps2, "m/s^2",
-                     f"{env.max_accel_mps2:g} m/s^2 for {ac}")
-            v_hi = self.speed_mps + ad.speed_change_mps
-            if v_hi > env.v_air_max_mps:
-                raise ValueError(f"accel_decel.speed_change_mps: {self.speed_mps:g} + "
-                                 f"{ad.speed_change_mps:g} m/s exceeds {env.v_air_max_mps:g} "
-                                 f"m/s for {ac}")
+        if self.manoeuvre != "sequence":
+            _check_manoeuvre(env, self.aircraft, self.speed_mps, self, "")
+            return
+        for i, phase in enumerate(self.sequence):
+            _check_manoeuvre(env, ac, self.speed_mps, phase, f"sequence.{i}.")
+            shortest, why = phase.min_duration_s()
+            if phase.duration_s < shortest:
+                raise ValueError(f"sequence.{i}.duration_s: {phase.duration_s:g} s is shorter "
+                                 f"than the {shortest:g} s a {phase.manoeuvre} phase needs "
+                                 f"({why})")
+
+    def _check_sequence(self) -> None:
+        if self.manoeuvre != "sequence":
+            if self.sequence:
+                raise ValueError(f"sequence: phases are flown only with manoeuvre = "
+                                 f"'sequence' (manoeuvre is {self.manoeuvre!r})")
+            return
+        if not self.sequence:
+            raise ValueError("sequence: manoeuvre 'sequence' needs at least one "
+                             "[[sequence]] phase")
+        total = sum(p.duration_s for p in self.sequence)
+        if total < self.duration_s - 1e-6:
+            raise ValueError(f"sequence: the phases last {total:g} s in all, less than "
+                             f"duration_s = {self.duration_s:g} s")
+
+
+def _check_manoeuvre(env, ac: str, speed_mps: float, m, prefix: str) -> None:
+    """Envelope checks of one airborne manoeuvre ``m.manoeuvre`` with the parameter tables of
+    ``m`` (a scenario or a phase); field names get ``prefix`` (``sequence.<i>.``)."""
+    bank_limit = f"the {env.max_bank_deg:g} deg bank limit of {ac}"
+    if m.manoeuvre == "wing-rock":
+        wr = m.wing_rock
+        _at_most(f"{prefix}wing_rock.amplitude_deg", wr.amplitude_deg, env.max_bank_deg,
+                 "deg", bank_limit)
+        rate = 2.0 * math.pi * wr.frequency_hz * wr.amplitude_deg
+        if rate > env.max_roll_rate_dps:
+            fmax = env.max_roll_rate_dps / (2.0 * math.pi * wr.amplitude_deg)
+            raise ValueError(f"{prefix}wing_rock.frequency_hz: {wr.frequency_hz:g} Hz at "
+                             f"{wr.amplitude_deg:g} deg needs a {rate:.1f} deg/s roll rate, "
+                             f"more than {env.max_roll_rate_dps:g} deg/s for "
+                             f"{ac} (max {fmax:.3f} Hz at this amplitude)")
+        if wr.frequency_hz > env.roll_bandwidth_hz:
+            raise ValueError(f"{prefix}wing_rock.frequency_hz: {wr.frequency_hz:g} Hz is above "
+                             f"the {env.roll_bandwidth_hz:g} Hz roll bandwidth of {ac}")
+    elif m.manoeuvre == "s-turn":
+        st = m.s_turn
+        _at_most(f"{prefix}s_turn.bank_deg", st.bank_deg, env.max_bank_deg, "deg", bank_limit)
+        _at_most(f"{prefix}s_turn.roll_rate_dps", st.roll_rate_dps, env.max_roll_rate_dps,
+                 "deg/s", f"{env.max_roll_rate_dps:g} deg/s for {ac}")
+        t_roll = 2.0 * st.bank_deg / st.roll_rate_dps
+        if st.half_period_s < t_roll + 5.0:
+            raise ValueError(f"{prefix}s_turn.half_period_s: {st.half_period_s:g} s leaves "
+                             f"less than 5 s at bank after the {t_roll:.1f} s roll reversal")
+    elif m.manoeuvre == "accel-decel":
+        ad = m.accel_decel
+        _at_most(f"{prefix}accel_decel.accel_mps2", ad.accel_mps2, env.max_accel_mps2, "m/s^2",
+                 f"{env.max_accel_mps2:g} m/s^2 for {ac}")
+        v_hi = speed_mps + ad.speed_change_mps
+        if v_hi > env.v_air_max_mps:
+            raise ValueError(f"{prefix}accel_decel.speed_change_mps: {speed_mps:g} + "
+                             f"{ad.speed_change_mps:g} m/s exceeds {env.v_air_max_mps:g} "
+                             f"m/s for {ac}")

@@ -225,7 +225,7 @@ def fly_truth(spec: ScenarioSpec, *, progress=None) -> pd.DataFrame:
             row = [f() for f in read]
             if k >= 0:
                 buf[k] = row
-                cmd[k, 0] = bank(t)[0] if bank.active else math.nan
+                cmd[k, 0] = bank(t)[0] if bank.active_at(t) else math.nan
                 cmd[k, 1] = heading(t)[0]
                 cmd[k, 2] = speed(t)[0]
                 if progress is not None and k % every == 0:
