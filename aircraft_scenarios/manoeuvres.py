@@ -78,7 +78,7 @@ class Phase(Model):
 
     Its own ``wing_rock``, ``s_turn`` or ``accel_decel`` table (the one ``manoeuvre`` names)
     holds its parameters; its schedule runs on the phase's own clock, which starts at 0 when
-    the phase starts. How phases join (docs/conventions.md, "Manoeuvre sequences"): a
+    the phase starts. How phases join (docs/architecture.md, "Manoeuvre sequences"): a
     wing rock ramps its amplitude in over its first period (the first phase: during the
     settle period, as a single wing rock) and out over its last period (unless it is the
     last phase); an S-turn starts from wings level and, unless it is the last phase, rolls

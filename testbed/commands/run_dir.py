@@ -26,7 +26,7 @@ from testbed.commands import flight_picture
 from testbed.commands.fly import RUN_FILES, check_out_dir
 from testbed.manifest import provenance
 from testbed.synth.imu import STREAMS, imu_to_frame
-from testbed.synth.master_ins import nav_errors
+from testbed.synth.master_ins import BARO, nav_errors
 from testbed.synth.run import MASTER_SAMPLES_PER_CYCLE, OMEGA_COLUMNS
 from testbed.truth.flexure import SPAN_FACTOR
 from testbed.truth.vibration import BROADBAND_TONES
@@ -88,7 +88,7 @@ def run_manifest(spec, p, flight_attrs):
                                    "at": "master (rigid body), inherited by the slave",
                                    "master_samples_per_cycle_min": MASTER_SAMPLES_PER_CYCLE},
         "imu_errors": {"master": p.imu_master.errors_dict(), "slave": p.imu_slave.errors_dict()},
-        "master_ins": {"gravity": "j2", "vertical_channel": "free",
+        "master_ins": {"gravity": "j2", "vertical_channel": BARO.to_dict(),
                        "initial_errors": p.ins_errors.to_dict()},
         "jsbsim": jsb,
         "files": list(RUN_FILES),

@@ -40,8 +40,8 @@ from sinsalign.strapdown import NAV_COLUMNS, NavSolution
 from sinsalign.units import ARCMIN
 from sinsalign.vibration import BAND_HZ
 from testbed.synth.imu import SyntheticImu, sensor_rngs, synthesize_imu
-from testbed.synth.master_ins import (InitialErrors, InitialErrorSigmas, draw_initial_errors,
-    run_master_ins)
+from testbed.synth.master_ins import (InitialErrors, InitialErrorSigmas, baro_heights,
+    draw_initial_errors, run_master_ins)
 from testbed.truth.flexure import FlexureMotion, flexure_motion
 from testbed.truth.slave import (fine_times, offset_truth, omega_ib_from_attitude, slave_truth,
     vibrated_truth)
@@ -257,7 +257,9 @@ def synthesize_run(spec, flight, factor=None):
     sigmas = InitialErrorSigmas() if s.imu_errors else InitialErrorSigmas((0, 0, 0), (0, 0, 0),
                                                                           (0, 0, 0))
     ins_errors = draw_initial_errors(rngs["master_ins"], sigmas)
-    nav_m = run_master_ins(imu_m.t, imu_m.dtheta, imu_m.dv, truth_m.at(0), ins_errors)
+    baro = baro_heights(truth_m, rngs["master_ins"], errors=s.imu_errors)
+    nav_m = run_master_ins(imu_m.t, imu_m.dtheta, imu_m.dv, truth_m.at(0), ins_errors,
+                           baro=baro)
     return FlyProducts(truth_m, omega_m, n_g, truth_s, flex, int(factor), imu_m, imu_s, nav_m,
                        ins_errors, vib)
 

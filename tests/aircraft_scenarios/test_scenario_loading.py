@@ -7,7 +7,7 @@ from aircraft_scenarios import (MANOEUVRES, ScenarioError, apply_overrides, list
                                 load_scenario)
 
 BUILTIN = ["parked", "parked-gusty", "taxi", "level", "s-turn", "wing-rock", "accel-decel",
-           "fighter-wing-rock", "fighter-s-turn"]
+           "fighter-wing-rock", "fighter-s-turn", "wing-rock-s-turn"]
 
 
 def test_list_builtin_has_every_manoeuvre():

@@ -22,6 +22,7 @@ def _scenario_rows(data, ok):
         sc = info["scenario"]
         rock = (f", rock {info['wing_rock']['amplitude_deg']:g} deg at "
                 f"{info['wing_rock']['frequency_hz']:g} Hz" if sc["manoeuvre"] == "wing-rock"
+                else f" ({', then '.join(info['phases'])})" if sc["manoeuvre"] == "sequence"
                 else "")
         rows.append((f"scenario {name}", f"{sc['aircraft']}, {sc['manoeuvre']}{rock}, "
                      f"{sc['speed_mps']:g} m/s, {sc['alt_m']:g} m; {sc['description']}"))

@@ -53,8 +53,8 @@ class TransferParams(KindParams):
     """Parameters of a ``transfer`` run (angles in arcmin, lengths in m, times in s).
 
     ``scenario`` is a built-in scenario name; ``duration_s`` replaces its record
-    length; ``wing_rock_hz`` / ``wing_rock_deg`` (wing-rock scenarios only) its
-    rocking. ``flexure`` and ``vibration`` are presets (:data:`FLEXURE_PRESETS`,
+    length; ``wing_rock_hz`` / ``wing_rock_deg`` (scenarios with a wing rock: every
+    wing-rock phase of a sequence) its rocking. ``flexure`` and ``vibration`` are presets (:data:`FLEXURE_PRESETS`,
     :data:`VIBRATION_PRESETS`); ``history_step_s`` and ``flight_step_s`` thin
     the stored error history and flight picture.
     """
@@ -98,12 +98,20 @@ class TransferParams(KindParams):
         return self
 
 
-def _flight_overrides(p):
+def _rock_prefixes(spec):
+    """Override prefixes of the scenario's wing rocks (every wing-rock phase of a sequence)."""
+    if spec.manoeuvre == "sequence":
+        return [f"sequence.{i}." for i, ph in enumerate(spec.sequence)
+                if ph.manoeuvre == "wing-rock"]
+    return [""] if spec.manoeuvre == "wing-rock" else []
+
+
+def _flight_overrides(p, spec):
     """Scenario overrides that change the flight (not the sensors)."""
     out = [f"duration_s={toml_literal(p.duration_s)}"]
     for key, value in (("frequency_hz", p.wing_rock_hz), ("amplitude_deg", p.wing_rock_deg)):
         if value is not None:
-            out.append(f"wing_rock.{key}={toml_literal(value)}")
+            out += [f"{pre}wing_rock.{key}={toml_literal(value)}" for pre in _rock_prefixes(spec)]
     return out
 
 
@@ -115,10 +123,10 @@ def _base_spec(p):
         raise ScenarioError(f"scenario: unknown built-in {p.scenario!r}; use one of "
                             f"{', '.join(names)}")
     spec = load_scenario(p.scenario)
-    if spec.manoeuvre != "wing-rock" and (p.wing_rock_hz or p.wing_rock_deg):
+    if not _rock_prefixes(spec) and (p.wing_rock_hz or p.wing_rock_deg):
         raise ScenarioError(f"wing_rock_hz / wing_rock_deg: scenario {p.scenario!r} is "
-                            f"{spec.manoeuvre}, not wing-rock")
-    return apply_overrides(spec, _flight_overrides(p))
+                            f"{spec.manoeuvre}, with no wing rock")
+    return apply_overrides(spec, _flight_overrides(p, spec))
 
 
 def scenario_spec(p, seed=0):
@@ -214,7 +222,7 @@ def run_transfer_kind(p, rng):
 
     seed = int(rng.integers(0, 2**62))
     spec = scenario_spec(p, seed)
-    flight = _cached_flight(p.scenario, tuple(_flight_overrides(p))).copy()
+    flight = _cached_flight(p.scenario, tuple(_flight_overrides(p, spec))).copy()
     products = synthesize_run(spec, flight)
     res = run_transfer(inputs_from_products(products, spec), p.scheme, p.filter_period_s,
                        flexure_handling=p.flexure_handling, measurement=p.measurement,
@@ -234,7 +242,10 @@ def run_transfer_kind(p, rng):
     info = {"scenario": {k: getattr(spec, k) for k in
                          ("name", "description", "aircraft", "manoeuvre", "speed_mps", "alt_m",
                           "duration_s", "rate_hz")},
-            "wing_rock": spec.wing_rock.model_dump(mode="json"),
+            "wing_rock": next((ph.wing_rock for ph in spec.phases
+                               if ph.manoeuvre == "wing-rock"), spec.wing_rock
+                              ).model_dump(mode="json"),
+            "phases": [ph.text() for ph in spec.phases],
             "flexure": FLEXURE_PRESETS[p.flexure].model_dump(mode="json"),
             "vibration": VIBRATION_PRESETS[p.vibration].model_dump(mode="json"),
             "sensor_seed": seed, "slave_rate_hz": spec.rate_hz * products.factor,
