@@ -14,7 +14,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-from aircraft_scenarios.schedules import BankSchedule, HeadingSchedule, SpeedSchedule, wrap_pi
+from aircraft_scenarios.schedules import (BANKING, BankSchedule, HeadingSchedule, SpeedSchedule,
+                                          wrap_pi)
 from aircraft_scenarios.spec import ScenarioSpec
 from sinsalign.units import G0
 
@@ -233,17 +234,14 @@ class AirPilot:
         c, dt, tr = self.c, self.dt, self.trim
         v = max(s.vt, 1.0)
         # --- roll
-        phidd_c = 0.0
-        if self.bank.active_at(s.t):
-            phi_c, phid_c = self.bank(s.t)
-            phidd_c = self.bank.accel(s.t)
-            if self.bank.kind_at(s.t) == "wing-rock":
+        phi_c, phid_c, phidd_c, kind = self.bank.at(s.t)
+        if kind in BANKING:
+            if kind == "wing-rock":
                 psi_c, _ = self.heading(s.t)
                 phi_c += _clamp(0.5 * wrap_pi(psi_c - s.psi), -0.035, 0.035)
         else:
             psi_c, _ = self.heading(s.t)
             phi_c = _clamp(1.5 * wrap_pi(psi_c - s.psi), -0.17, 0.17)
-            phid_c = 0.0
         e_phi = phi_c - s.phi
         ail = tr.aileron + self.roll_ff * (phid_c + self.roll_tau * phidd_c)
         ail += self.k_p * (phid_c - s.p)

@@ -22,10 +22,10 @@ from aircraft_scenarios.manoeuvres import Phase
 from aircraft_scenarios.spec import ScenarioSpec
 from sinsalign.units import G0
 
-__all__ = ["BankSchedule", "SpeedSchedule", "HeadingSchedule", "wrap_pi"]
+__all__ = ["BANKING", "BankSchedule", "SpeedSchedule", "HeadingSchedule", "wrap_pi"]
 
 #: Manoeuvres that command bank (the others hold heading with it).
-_BANKING = ("wing-rock", "s-turn")
+BANKING = ("wing-rock", "s-turn")
 
 
 def wrap_pi(a: float) -> float:
@@ -50,15 +50,39 @@ class _Timeline:
         starts = np.concatenate([[0.0], np.cumsum([p.duration_s for p in self.phases])])
         self.starts = [float(s) for s in starts[:-1]]
         self.settle_s = spec.settle_time_s
+        self.consts = [_constants(p) for p in self.phases]
+        self.single = len(self.phases) == 1
 
     def at(self, t: float) -> tuple[int, Phase, float]:
         """(index, phase, tau) of logging time t; tau < 0 in the settle period."""
+        if self.single:
+            return 0, self.phases[0], t
         i = max(bisect.bisect_right(self.starts, t) - 1, 0)
         return i, self.phases[i], t - self.starts[i]
 
     def is_last(self, i: int) -> bool:
         """True for the sequence's last phase (it does not hand over to another)."""
         return i == len(self.phases) - 1
+
+
+def _constants(ph: Phase) -> tuple[float, ...]:
+    """A phase's schedule constants in SI (computed once: the pilot asks at every step).
+
+    wing-rock: (A [rad], w [rad/s], period [s]); s-turn: (bank [rad], half period [s],
+    roll rate [rad/s]); accel-decel: (speed change [m/s], acceleration [m/s^2], hold [s],
+    ramp time [s]); level: ().
+    """
+    if ph.manoeuvre == "wing-rock":
+        f = ph.wing_rock.frequency_hz
+        return math.radians(ph.wing_rock.amplitude_deg), 2.0 * math.pi * f, 1.0 / f
+    if ph.manoeuvre == "s-turn":
+        st = ph.s_turn
+        return math.radians(st.bank_deg), st.half_period_s, math.radians(st.roll_rate_dps)
+    if ph.manoeuvre == "accel-decel":
+        ad = ph.accel_decel
+        return (ad.speed_change_mps, ad.accel_mps2, ad.hold_s,
+                ad.speed_change_mps / ad.accel_mps2)
+    return ()
 
 
 class BankSchedule:
@@ -76,50 +100,59 @@ class BankSchedule:
 
     def __init__(self, spec: ScenarioSpec) -> None:
         self.line = _Timeline(spec) if spec.phases else None
+        # the pilot and the logger ask at each step's t: answered once
+        self._t, self._now = math.nan, (0.0, 0.0, 0.0, None)
 
     def active_at(self, t: float) -> bool:
         """True when the manoeuvre at t commands bank (otherwise the pilot holds heading)."""
-        return self.kind_at(t) in _BANKING
+        return self.at(t)[3] in BANKING
 
     def kind_at(self, t: float) -> str | None:
         """The manoeuvre flown at t (None on the ground)."""
-        return None if self.line is None else self.line.at(t)[1].manoeuvre
+        return self.at(t)[3]
 
     def __call__(self, t: float) -> tuple[float, float]:
         """(phi_c, phidot_c) at logging time t."""
-        if self.line is None:
-            return 0.0, 0.0
-        i, ph, tau = self.line.at(t)
-        last = self.line.is_last(i)
-        if ph.manoeuvre == "wing-rock":
-            A, w = _rock(ph)
-            g, gdot = self._envelope(i, ph, tau, last)
-            sw, cw = math.sin(w * tau), math.cos(w * tau)
-            return g * A * sw, A * (g * w * cw + gdot * sw)
-        if ph.manoeuvre == "s-turn":
-            phi, phid = _s_turn(ph, tau)
-            if last:
-                return phi, phid
-            cap = math.radians(ph.s_turn.roll_rate_dps) * max(ph.duration_s - tau, 0.0)
-            if abs(phi) <= cap:
-                return phi, phid
-            sgn = 1.0 if phi > 0.0 else -1.0
-            return sgn * cap, -sgn * math.radians(ph.s_turn.roll_rate_dps)
-        return 0.0, 0.0
+        now = self.at(t)
+        return now[0], now[1]
 
     def accel(self, t: float) -> float:
         """Commanded roll acceleration, rad/s^2 (a wing rock at full amplitude; 0 otherwise)."""
-        if self.line is None:
-            return 0.0
-        i, ph, tau = self.line.at(t)
-        if ph.manoeuvre != "wing-rock":
-            return 0.0
-        if self._envelope(i, ph, tau, self.line.is_last(i))[0] < 1.0:
-            return 0.0
-        A, w = _rock(ph)
-        return -A * w * w * math.sin(w * tau)
+        return self.at(t)[2]
 
-    def _envelope(self, i: int, ph: Phase, tau: float, last: bool) -> tuple[float, float]:
+    def at(self, t: float) -> tuple[float, float, float, str | None]:
+        """(phi_c [rad], phidot_c [rad/s], phiddot_c [rad/s^2], manoeuvre) at logging time t
+        (the manoeuvre commands bank when it is in :data:`BANKING`, None on the ground)."""
+        if t != self._t:
+            self._t, self._now = t, self._evaluate(t)
+        return self._now
+
+    def _evaluate(self, t: float) -> tuple[float, float, float, str | None]:
+        if self.line is None:
+            return 0.0, 0.0, 0.0, None
+        i, ph, tau = self.line.at(t)
+        kind, last = ph.manoeuvre, self.line.is_last(i)
+        c = self.line.consts[i]
+        if kind == "wing-rock":
+            A, w, period = c
+            g, gdot = self._envelope(i, ph.duration_s, period, tau, last)
+            sw, cw = math.sin(w * tau), math.cos(w * tau)
+            phidd = -A * w * w * sw if g >= 1.0 else 0.0
+            return g * A * sw, A * (g * w * cw + gdot * sw), phidd, kind
+        if kind == "s-turn":
+            phi, phid = _s_turn(c, tau)
+            if last:
+                return phi, phid, 0.0, kind
+            rate = c[2]
+            cap = rate * max(ph.duration_s - tau, 0.0)
+            if abs(phi) <= cap:
+                return phi, phid, 0.0, kind
+            sgn = 1.0 if phi > 0.0 else -1.0
+            return sgn * cap, -sgn * rate, 0.0, kind
+        return 0.0, 0.0, 0.0, kind
+
+    def _envelope(self, i: int, duration_s: float, period: float, tau: float, last: bool
+                  ) -> tuple[float, float]:
         """Wing-rock amplitude envelope g (0..1) at phase time tau and its rate, 1/s."""
         if i == 0:
             ramp_s = 0.5 * self.line.settle_s
@@ -129,27 +162,20 @@ class BankSchedule:
                 g, gdot = _hann((tau + self.line.settle_s) / ramp_s)
                 gdot /= ramp_s
         else:
-            period = 1.0 / ph.wing_rock.frequency_hz
             g, gdot = _hann(tau / period)
             gdot /= period
         if not last:
-            period = 1.0 / ph.wing_rock.frequency_hz
-            h, hdot = _hann((ph.duration_s - tau) / period)
+            h, hdot = _hann((duration_s - tau) / period)
             g, gdot = g * h, gdot * h - g * hdot / period
         return g, gdot
 
 
-def _rock(ph: Phase) -> tuple[float, float]:
-    """Wing-rock amplitude [rad] and angular frequency [rad/s] of a phase."""
-    return math.radians(ph.wing_rock.amplitude_deg), 2.0 * math.pi * ph.wing_rock.frequency_hz
-
-
-def _s_turn(ph: Phase, tau: float) -> tuple[float, float]:
-    """The S-turn's bank and bank rate at phase time tau (rad, rad/s), wings level before 0."""
+def _s_turn(c: tuple[float, ...], tau: float) -> tuple[float, float]:
+    """The S-turn's bank and bank rate at phase time tau (rad, rad/s), wings level before 0;
+    ``c`` its :func:`_constants`."""
     if tau <= 0.0:
         return 0.0, 0.0
-    B, T = math.radians(ph.s_turn.bank_deg), ph.s_turn.half_period_s
-    rate = math.radians(ph.s_turn.roll_rate_dps)
+    B, T, rate = c
     k = int(tau // T)
     target = B if k % 2 == 0 else -B
     start = 0.0 if k == 0 else -target
@@ -175,7 +201,8 @@ class SpeedSchedule:
         self.v0 = spec.speed_mps
         self.settle_s = spec.settle_time_s
         self.taxi_accel = spec.taxi.accel_mps2 if spec.manoeuvre == "taxi" else None
-        self.line = _Timeline(spec) if spec.phases else None
+        varies = any(p.manoeuvre == "accel-decel" for p in spec.phases)
+        self.line = _Timeline(spec) if varies else None
 
     def __call__(self, t: float) -> tuple[float, float]:
         """(v_c, vdot_c) at logging time t."""
@@ -189,31 +216,32 @@ class SpeedSchedule:
         i, ph, tau = self.line.at(t)
         if ph.manoeuvre != "accel-decel":
             return self.v0, 0.0
-        dv, a = _accel_decel(ph, tau)
+        c = self.line.consts[i]
+        dv, a = _accel_decel(c, tau)
         if not self.line.is_last(i):
-            cap = ph.accel_decel.accel_mps2 * max(ph.duration_s - tau, 0.0)
+            cap = c[1] * max(ph.duration_s - tau, 0.0)
             if dv > cap:
-                dv, a = cap, -ph.accel_decel.accel_mps2
+                dv, a = cap, -c[1]
         return self.v0 + dv, a
 
 
-def _accel_decel(ph: Phase, tau: float) -> tuple[float, float]:
-    """Speed above ``speed_mps`` and acceleration of the accel-decel cycle at phase time tau."""
-    ad = ph.accel_decel
+def _accel_decel(c: tuple[float, ...], tau: float) -> tuple[float, float]:
+    """Speed above ``speed_mps`` and acceleration of the accel-decel cycle at phase time tau;
+    ``c`` its :func:`_constants`."""
     if tau <= 0.0:
         return 0.0, 0.0
-    t_ramp = ad.speed_change_mps / ad.accel_mps2
-    tau = tau % (2.0 * (ad.hold_s + t_ramp))
-    if tau < ad.hold_s:
+    dv, a, hold, t_ramp = c
+    tau = tau % (2.0 * (hold + t_ramp))
+    if tau < hold:
         return 0.0, 0.0
-    tau -= ad.hold_s
+    tau -= hold
     if tau < t_ramp:
-        return ad.accel_mps2 * tau, ad.accel_mps2
+        return a * tau, a
     tau -= t_ramp
-    if tau < ad.hold_s:
-        return ad.speed_change_mps, 0.0
-    tau -= ad.hold_s
-    return ad.speed_change_mps - ad.accel_mps2 * tau, -ad.accel_mps2
+    if tau < hold:
+        return dv, 0.0
+    tau -= hold
+    return dv - a * tau, -a
 
 
 class HeadingSchedule:
@@ -248,7 +276,7 @@ class HeadingSchedule:
         out, psi = [], self.psi0
         for start, ph in zip(self.line.starts, self.line.phases):
             out.append(psi)
-            if ph.manoeuvre in _BANKING:
+            if ph.manoeuvre in BANKING:
                 n = max(int(math.ceil(ph.duration_s / self.STEP_S)), 1)
                 t = np.linspace(start, start + ph.duration_s, n + 1)
                 phi = np.array([bank(x)[0] for x in t[:-1]] + [bank(t[-1] - 1e-9)[0]])

@@ -44,7 +44,7 @@ import pandas as pd
 import jsbsim
 
 from aircraft_scenarios.controllers import PilotInput, Trim, make_pilot
-from aircraft_scenarios.schedules import BankSchedule, HeadingSchedule, SpeedSchedule
+from aircraft_scenarios.schedules import BANKING, BankSchedule, HeadingSchedule, SpeedSchedule
 from aircraft_scenarios.spec import ScenarioSpec
 from sinsalign.rotations import dcm_to_euler
 from sinsalign.units import G0
@@ -225,7 +225,8 @@ def fly_truth(spec: ScenarioSpec, *, progress=None) -> pd.DataFrame:
             row = [f() for f in read]
             if k >= 0:
                 buf[k] = row
-                cmd[k, 0] = bank(t)[0] if bank.active_at(t) else math.nan
+                phi_c, _, _, kind = bank.at(t)
+                cmd[k, 0] = phi_c if kind in BANKING else math.nan
                 cmd[k, 1] = heading(t)[0]
                 cmd[k, 2] = speed(t)[0]
                 if progress is not None and k % every == 0:
