@@ -7,11 +7,13 @@ centimetres per second of velocity), with a baro-inertial vertical channel as ai
 have (:func:`baro_aided`).
 
 Horizontally the INS is free-inertial: it oscillates with the Schuler period (84 min),
-bounded by the sensor errors (a 50 ug accelerometer bias gives at most about 0.1 m/s and
-a 3 arcsec tilt about 0.15 m/s). A free-inertial vertical channel is unstable (time constant
-sqrt(R / 2 g) of about 9.5 min): on the 600 s ``wing-rock-s-turn`` flight it reached up to
-0.6 m/s and 170 m (3 seeds). The vertical channel is therefore damped by a barometric
-altimeter through a third-order loop (:class:`BaroAiding`: gains, baro error model).
+bounded by the sensor errors (a 50 ug accelerometer bias gives up to b / omega_s = 0.4 m/s,
+a 3 arcsec tilt 0.12 m/s; on the 600 s ``wing-rock-s-turn`` flight, 12 seeds, 0.41 and
+0.32 m/s RMS east and north at 600 s). A free-inertial vertical channel is unstable (time
+constant sqrt(R / 2 g) of about 9.5 min): on the same flight it reached up to 0.6 m/s and
+170 m (3 seeds). The vertical channel is therefore damped by a barometric altimeter through
+a third-order loop (:class:`BaroAiding`: gains, baro error model; 0.027 m/s and 5.6 m RMS
+at worst over the 600 s, 12 seeds).
 """
 
 from __future__ import annotations
