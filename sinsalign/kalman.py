@@ -111,17 +111,41 @@ def discretize(F, GQG, T, rtol=1e-15, max_terms=40, max_norm=None):
     if max_norm is not None:
         norm = np.max(np.sum(np.abs(F), axis=-1), axis=-1) * T[..., 0, 0]
         s = int(max(0, np.ceil(np.log2(np.max(norm) / max_norm))))
-    Phi, Q = _series(F, GQG, T / 2**s, rtol, max_terms)
+    d, c = _split_constant(F, GQG)
+    A, G = F[..., d[:, None], d], GQG[..., d[:, None], d]
+    Phi_dd, Q_dd, S1 = _series(A, G, T / 2**s, rtol, max_terms)
+    # Constant states c (no dynamics, no noise): Phi = [[e^{AT}, S1(T) B T], [0, I]], Q = 0
+    # on their rows; the series runs on the dynamic block alone (the scale states of the
+    # transfer filter are 18 of its 41).
+    Phi_dc = S1 @ F[..., d[:, None], c] * (T / 2**s)
     for _ in range(s):
-        Q = Phi @ Q @ np.swapaxes(Phi, -1, -2) + Q
-        Phi = Phi @ Phi
+        Q_dd = Phi_dd @ Q_dd @ np.swapaxes(Phi_dd, -1, -2) + Q_dd
+        Phi_dc = Phi_dd @ Phi_dc + Phi_dc
+        Phi_dd = Phi_dd @ Phi_dd
+    n = F.shape[-1]
+    Phi = np.broadcast_to(np.eye(n), F.shape).copy()
+    Q = np.zeros(F.shape)
+    Phi[..., d[:, None], d] = Phi_dd
+    Phi[..., d[:, None], c] = Phi_dc
+    Q[..., d[:, None], d] = Q_dd
     return Phi, Q
 
 
+def _split_constant(F, GQG):
+    """Indices of the dynamic states and of the constant ones (F and G Qc G^T rows zero
+    over the whole stack; nothing drives them, so they only feed the others)."""
+    n = F.shape[-1]
+    driven = (np.abs(F).reshape(-1, n, n).max(axis=(0, 2))
+              + np.abs(GQG).reshape(-1, n, n).max(axis=(0, 2))) > 0
+    return np.flatnonzero(driven), np.flatnonzero(~driven)
+
+
 def _series(F, GQG, T, rtol, max_terms):
+    """Phi, Q and ``S1 = sum_j (F T)^j / (j + 1)!`` (so that ``int_0^T e^{F s} ds = S1 T``)."""
     FT = F * T
     Phi_term = np.broadcast_to(np.eye(F.shape[-1]), F.shape).copy()
     Phi = Phi_term.copy()
+    S1 = Phi_term.copy()
     M = GQG * T            # T^i / i! M_i, starting at i = 1
     Q = M.copy()
     for i in range(2, max_terms + 1):
@@ -129,10 +153,11 @@ def _series(F, GQG, T, rtol, max_terms):
         FM = FT @ M
         M = (FM + np.swapaxes(FM, -1, -2)) / i
         Phi += Phi_term
+        S1 += Phi_term / i
         Q += M
-        if (np.max(np.abs(Phi_term)) <= rtol * np.max(np.abs(Phi))
-                and np.max(np.abs(M)) <= rtol * max(np.max(np.abs(Q)), 1e-300)):
-            return Phi, Q
+        if (np.max(np.abs(Phi_term), initial=0.0) <= rtol * np.max(np.abs(Phi))
+                and np.max(np.abs(M), initial=0.0) <= rtol * max(np.max(np.abs(Q)), 1e-300)):
+            return Phi, Q, S1
     raise ValueError("series discretisation did not converge: |F T| too large, use van_loan")
 
 

@@ -165,3 +165,20 @@ def test_scaling_and_squaring_matches_van_loan_where_the_plain_series_cannot_con
     small = kalman.discretize(F * 1e-3, GQG, 0.1, max_norm=0.5)
     for a, b in zip(small, kalman.discretize(F * 1e-3, GQG, 0.1)):
         assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("max_norm", [None, 0.05])
+def test_constant_states_are_discretised_as_van_loan_does(max_norm):
+    # States 4..6 have no dynamics and no noise (like the transfer filter's scale and mu
+    # states) but drive the others: the series then runs on the dynamic block alone.
+    rng = np.random.default_rng(7)
+    F = rng.normal(0.0, 0.5, (4, 7, 7))
+    F[:, 4:, :] = 0.0
+    A = rng.normal(size=(4, 4))
+    GQG = np.zeros((7, 7))
+    GQG[:4, :4] = A @ A.T
+    Phi, Q = kalman.discretize(F, GQG, 0.3, max_norm=max_norm)
+    Phi_v, Q_v = kalman.van_loan(F, GQG, 0.3)
+    np.testing.assert_allclose(Phi, Phi_v, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(Q, Q_v, rtol=0, atol=1e-13 * np.max(np.abs(Q_v)))
+    assert np.array_equal(Phi[:, 4:, 4:], np.broadcast_to(np.eye(3), (4, 3, 3)))
