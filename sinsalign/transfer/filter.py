@@ -20,7 +20,9 @@ from sinsalign.strapdown import NavSolution
 from sinsalign.transfer.dynamics import initial_covariance, process_noise, state_F
 from sinsalign.transfer.noise import match_noise
 from sinsalign.transfer.priors import FlexureModel, TransferPriors
-from sinsalign.transfer.reference import nav_at, sample_rates, slave_reference
+from sinsalign.transfer import latency as lat_state
+from sinsalign.transfer.bus import bus_noise
+from sinsalign.transfer.reference import MasterSource
 from sinsalign.transfer.result import TransferResult
 from sinsalign.transfer.schemes import COMPONENT_MODELS, NEEDS_MU, assemble, parse_scheme
 from sinsalign.transfer.states import (DV, EPS, MODELS, MU, NABLA, PHI, THETA, THETA_DOT,
@@ -41,22 +43,24 @@ class _SlaveState(NamedTuple):
     C_sm_hat: np.ndarray       # mounting estimate, exp([mu_hat x])
     K_g: np.ndarray            # accumulated gyro S + M estimate (3, 3)
     K_a: np.ndarray            # accumulated accelerometer S + M estimate (3, 3)
+    latency: float = 0.0       # accumulated latency estimate beyond the given [s]
 
 
 class _Transfer:
     """The transfer filter as a :class:`sinsalign.closed_loop.SegmentModel`.
 
-    ``ts`` (n+1,) are the slave's sample times, ``ref`` the master's reference of the
-    slave at them (lat, lon, h, v_n, C_mn; :func:`slave_reference`) and ``omega_m``
-    (n+1, 3) the master's inertial rate there.
+    ``ts`` (n+1,) are the slave's sample times, ``source`` the master's data there
+    (:class:`sinsalign.transfer.reference.MasterSource`), ``ref`` its reference of the
+    slave at the given latency (lat, lon, h, v_n, C_mn).
     """
 
     phi = PHI
 
-    def __init__(self, ts, slave, master, ref, omega_m, layout, GQG, noise, components,
+    def __init__(self, ts, slave, source, layout, GQG, noise, components,
                  sample_mode, gravity, lever_arm, flexure):
         self.ts, self.dtheta, self.dv, self.gravity = ts, slave.dtheta, slave.dv, gravity
-        self.master, self.ref, self.omega_m = master, ref, omega_m
+        self.source, self.ref = source, source.ref
+        self.latency = layout.extra(lat_state.GROUP[0])
         self.layout, self.GQG, self.noise, self.components = layout, GQG, noise, components
         self.sample_mode, self.lever_arm, self.flexure = sample_mode, lever_arm, flexure
 
@@ -73,15 +77,15 @@ class _Transfer:
         Phi, Q = kalman.discretize(F, self.GQG, T, max_norm=_SERIES_NORM)
         w1 = local[1:]
         w0 = w1 - 1 if self.sample_mode else local[:-1]
-        s = slice(a, b + 1)
-        ref = self.ref
+        ref, omega_m, dth_m, dv_m = self.source.at(a, b, state.latency)
         seg = SegmentData(
-            nav.lat, nav.lon, nav.v_n, nav.C_bn, ref[0][s], ref[1][s], ref[2][s], ref[3][s],
-            ref[4][s], self.omega_m[s], dth, dvc, self.master.dtheta[a:b],
-            self.master.dv[a:b], np.diff(self.ts[s]), state.C_sm_hat, self.lever_arm,
+            nav.lat, nav.lon, nav.v_n, nav.C_bn, *ref, omega_m, dth, dvc, dth_m, dv_m,
+            np.diff(self.ts[a:b + 1]), state.C_sm_hat, self.lever_arm,
             0.0 if self.flexure is None else self.flexure.span_factor)
-        z, H, R = assemble([COMPONENT_MODELS[c](seg, w0, w1, self.noise)
-                            for c in self.components], self.layout, F, state.C_sm_hat)
+        measurements = [COMPONENT_MODELS[c](seg, w0, w1, self.noise) for c in self.components]
+        if self.latency is not None:
+            measurements = lat_state.with_latency(measurements, self.components, seg, w0, w1)
+        z, H, R = assemble(measurements, self.layout, F, state.C_sm_hat)
         return Phi, Q, z, H, R
 
     def feed_back(self, state, nav, epochs, x, steps):
@@ -99,7 +103,8 @@ class _Transfer:
             state.eps + x[EPS], state.nabla + x[NABLA],
             rotvec_to_dcm(x[MU]) @ state.C_sm_hat if layout.has_mu else state.C_sm_hat,
             state.K_g + x[layout.KG].reshape(3, 3) if scale else state.K_g,
-            state.K_a + x[layout.KA].reshape(3, 3) if scale else state.K_a)
+            state.K_a + x[layout.KA].reshape(3, 3) if scale else state.K_a,
+            state.latency + (x[self.latency][0] if self.latency is not None else 0.0))
         kept = np.zeros_like(x)
         if layout.has_flex:
             kept[THETA], kept[THETA_DOT] = x[THETA], x[THETA_DOT]
@@ -145,10 +150,11 @@ def _result(hist, model, P, sigma0, priors):
 def _check_inputs(slave_imu, master_imu, master_nav, lever_arm_m, scheme, model, flexure,
                   filter_period_s, measurement):
     for what, imu in (("slave_imu", slave_imu), ("master_imu", master_imu)):
-        if not isinstance(imu, ImuRecord):
-            raise ValueError(f"{what} must be an ImuRecord")
-    if len(master_imu) != len(slave_imu) or not np.allclose(
-            master_imu.t, slave_imu.t, rtol=0.0, atol=1e-6):
+        if not isinstance(imu, ImuRecord) and (imu is not None or what == "slave_imu"):
+            raise ValueError(f"{what} must be an ImuRecord"
+                             + (" or None" if what == "master_imu" else ""))
+    if master_imu is not None and (len(master_imu) != len(slave_imu) or not np.allclose(
+            master_imu.t, slave_imu.t, rtol=0.0, atol=1e-6)):
         raise InputError("master and slave IMU time stamps differ (resample one onto the other)")
     if not isinstance(master_nav, NavSolution):
         raise ValueError("master_nav must be a NavSolution")
@@ -181,16 +187,20 @@ def _check_inputs(slave_imu, master_imu, master_nav, lever_arm_m, scheme, model,
 def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, priors, *,
                    model="mu", flexure=None, filter_period_s=0.1, measurement="average",
                    segment_s=5.0, gravity="j2", truth=None, sensor_errors="auto",
-                   vibration=None, master_vibration=None):
+                   vibration=None, master_vibration=None, latency_s=0.0, latency=None):
     """Transfer alignment of a slave SINS to a master INS.
 
     Parameters
     ----------
-    slave_imu, master_imu : ImuRecord
-        Increments of both IMUs on the same time stamps (slave- and master-body axes).
+    slave_imu : ImuRecord
+        Slave increments (slave-body axes).
+    master_imu : ImuRecord or None
+        Master increments on the slave's stamps (master-body axes); None: the master as
+        a bus delivers it, its rates and specific force derived from ``master_nav``
+        (:mod:`sinsalign.transfer.bus`; its interpolation error goes into R).
     master_nav : NavSolution
         Master navigation solution (or truth) covering the record; interpolated
-        onto the IMU samples when sampled otherwise.
+        onto the IMU samples when sampled otherwise (splines, attitude on SO(3)).
     lever_arm_m : array_like, shape (3,)
         Master IMU to slave IMU [m], master-body axes.
     scheme : str
@@ -230,6 +240,12 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
         Airframe vibration shared by both IMUs (e.g. the engine's at the master): it
         cancels except through the sampled lever-arm term of specific-force matching,
         whose error goes into R.
+    latency_s : float
+        Bus latency of ``master_nav`` (stamped when received, valid that much earlier)
+        [s], 0 to 1 s; only without ``master_imu``.
+    latency : sinsalign.transfer.latency.LatencyModel, optional
+        Estimate the latency as one more state (prior about ``latency_s``; only without
+        ``master_imu``): :mod:`sinsalign.transfer.latency`.
 
     Returns
     -------
@@ -329,26 +345,42 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
             raise ValueError(f"{name} must be a sinsalign.vibration.Vibration or None")
     if not (np.isfinite(segment_s) and segment_s >= n_per * dt_imu):
         raise ValueError("segment_s must be >= the filter period")
+    latency_s = lat_state.check_latency(latency_s, "latency_s")
+    if master_imu is not None and (latency_s or latency is not None):
+        raise InputError("a bus latency (given or estimated) needs the master as the bus "
+                         "delivers it: leave the master IMU out")
     ts = np.concatenate([[slave_imu.t0], slave_imu.t])
-    nav_m = nav_at(master_nav, ts)
-    omega_m = sample_rates(master_imu.dtheta, np.diff(ts))
-    ref = slave_reference(nav_m, omega_m, r)
-    layout = make_layout(model, sensor_errors, priors.has_scale_errors)
+    source = MasterSource(master_imu, master_nav, ts, r, gravity, latency_s)
+    ref, omega_m = source.ref, source.omega
+    layout = make_layout(model, sensor_errors, priors.has_scale_errors,
+                         () if latency is None else (lat_state.GROUP,))
     T_filter = n_per * dt_imu
-    flow = _Transfer(ts, slave_imu, master_imu, ref, omega_m, layout,
-                     process_noise(priors, layout, flexure),
-                     match_noise(priors, flexure, model, T_filter, vibration, master_vibration),
-                     components, measurement == "sample", gravity, r, flexure)
+    noise = match_noise(priors, flexure, model, T_filter, vibration, master_vibration)
+    if master_imu is None:
+        noise = bus_noise(noise, priors, source.bus.interpolation_sigmas(ts + latency_s), r,
+                          T_filter)
+    GQG = process_noise(priors, layout, flexure)
+    flow = _Transfer(ts, slave_imu, source, layout, GQG, noise, components,
+                     measurement == "sample", gravity, r, flexure)
     P = initial_covariance(priors, layout, flexure, ref[4][0], (ref[0][0], ref[2][0]),
                            (omega_m[0], r))
+    if latency is not None:
+        lat_state.add_prior(P, GQG, layout, latency, ref, ts)
     sigma0 = np.sqrt(np.diag(P))
     state = _SlaveState(NavSolution(ts[0], ref[0][0], ref[1][0], ref[2][0], ref[3][0],
                                     ref[4][0]), np.zeros(3), np.zeros(3), np.eye(3),
                         np.zeros((3, 3)), np.zeros((3, 3)))
     bounds = epoch_bounds(len(slave_imu), n_per)
-    spans = segment_spans(len(bounds) - 1, max(1, int(round(segment_s / T_filter))))
-    _, _, P, hist = run_segments(flow, bounds, spans, state, np.zeros(layout.n), P)
+    # An estimated latency is fed back early (growing segments): its reference shift is
+    # linearised about the estimate, and 0.5 dL^2 omega_dot is arc-minutes for 20 ms.
+    spans = segment_spans(len(bounds) - 1, max(1, int(round(segment_s / T_filter))),
+                          grow=latency is not None)
+    state, _, P, hist = run_segments(flow, bounds, spans, state, np.zeros(layout.n), P)
     fields = _result(hist, flow, P, sigma0, priors)
+    k = layout.extra(lat_state.GROUP[0])
     return TransferResult(scheme=scheme, model=model, measurement=measurement,
                           filter_period_s=T_filter, t0=float(slave_imu.t0), truth=truth,
+                          master_latency_s=latency_s if master_imu is None else None,
+                          latency_s=None if k is None else latency_s + state.latency,
+                          sigma_latency_s=None if k is None else float(np.sqrt(P[k, k][0, 0])),
                           **fields)

@@ -66,7 +66,7 @@ def _displacement(seg, w0, w1):
 
 def position(seg, w0, w1, noise):
     """Horizontal position matching: ``z = [dL, dlambda] + D C_mn d`` [rad]."""
-    d = np.column_stack([seg.lat - seg.lat_ref, seg.lon - seg.lon_ref])
+    d = np.column_stack([seg.lat - seg.lat_ref, np.angle(np.exp(1j * (seg.lon - seg.lon_ref)))])
     z = mean_samples(d, w0, w1)
     lat = seg.lat_ref[w1]
     R_M, R_N = earth.radii(lat)

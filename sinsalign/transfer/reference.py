@@ -1,5 +1,6 @@
 """The slave's reference from the master INS: navigation at the IMU samples, the master's
-sample rates and the lever-arm-compensated position, velocity and attitude.
+sample rates and the lever-arm-compensated position, velocity and attitude
+(:class:`MasterSource`: from a master IMU or from the bus navigation alone).
 
 With the lever arm r (master-body axes):
 
@@ -16,25 +17,19 @@ import numpy as np
 
 from sinsalign import earth
 from sinsalign.errors import InputError
-from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
-from sinsalign.strapdown import NavSolution
+from sinsalign.rotations import rotvec_to_dcm
+from sinsalign.transfer.bus import BusMaster, wrap_pi
 
 
 def nav_at(nav, ts):
-    """Master navigation at times ts: positions and velocity linear, attitude geodesic."""
+    """Master navigation at times ts: the nav itself on the same stamps, else its splines
+    (:class:`sinsalign.transfer.bus.BusMaster`: attitude on SO(3), longitude unwrapped)."""
     t = np.asarray(nav.t, dtype=float)
     if len(t) == len(ts) and np.allclose(t, ts, rtol=0.0, atol=1e-9):
         return nav
-    if t[0] > ts[0] + 1e-9 or t[-1] < ts[-1] - 1e-9:
-        raise InputError(f"master navigation covers [{t[0]:g}, {t[-1]:g}] s, "
-                         f"not the slave record [{ts[0]:g}, {ts[-1]:g}] s")
-    k = np.clip(np.searchsorted(t, ts, side="right") - 1, 0, len(t) - 2)
-    w = np.clip((ts - t[k]) / (t[k + 1] - t[k]), 0.0, 1.0)
-    lin = [np.interp(ts, t, x) for x in (nav.lat, nav.lon, nav.h)]
-    v_n = np.column_stack([np.interp(ts, t, nav.v_n[:, i]) for i in range(3)])
-    rel = dcm_to_rotvec(np.swapaxes(nav.C_bn[k], -1, -2) @ nav.C_bn[k + 1])
-    C = nav.C_bn[k] @ rotvec_to_dcm(w[:, None] * rel)
-    return NavSolution(ts, *lin, v_n, C)
+    bus = BusMaster(nav)
+    bus.check_covers(ts)
+    return bus.nav_at(ts)
 
 
 def sample_rates(dtheta, dt):
@@ -73,10 +68,53 @@ def slave_reference(nav_m, omega_m, r):
     d_n = nav_m.C_bn @ r
     R_M, R_N = earth.radii(nav_m.lat)
     lat = nav_m.lat + d_n[:, 1] / (R_M + nav_m.h)
-    lon = nav_m.lon + d_n[:, 0] / ((R_N + nav_m.h) * np.cos(nav_m.lat))
+    lon = wrap_pi(nav_m.lon + d_n[:, 0] / ((R_N + nav_m.h) * np.cos(nav_m.lat)))
     h = nav_m.h + d_n[:, 2]
     C_nm = np.swapaxes(nav_m.C_bn, -1, -2)
     omega_em = omega_m - np.einsum("kij,kj->ki", C_nm, earth.omega_ie_n(nav_m.lat))
     v = nav_m.v_n + np.einsum("kij,kj->ki", nav_m.C_bn, np.cross(omega_em, r))
     C_ns_nm = rotvec_to_dcm(-earth.omega_en_n(nav_m.lat, nav_m.h, d_n))
     return lat, lon, h, np.einsum("kij,kj->ki", C_ns_nm, v), C_ns_nm @ nav_m.C_bn
+
+
+class MasterSource:
+    """The master's data on the slave's samples ts (n+1,), from its IMU or from the bus.
+
+    With ``master_imu`` (on the slave's stamps) the navigation is interpolated onto ts
+    and the rates come from the IMU (:func:`sinsalign.transfer.reference.sample_rates`);
+    without it everything comes from the bus navigation evaluated at ``ts + latency``
+    (:class:`BusMaster`), and :meth:`at` can shift it further by the filter's latency
+    estimate.
+    """
+
+    def __init__(self, master_imu, master_nav, ts, lever_arm_m, gravity="j2", latency_s=0.0):
+        self.ts, self.r, self.latency_s = ts, lever_arm_m, latency_s
+        if master_imu is None:
+            self.bus = BusMaster(master_nav, gravity)
+            self.bus.check_covers(ts + latency_s)
+            nav_m, inc = self.bus.nav_at(ts + latency_s), self.bus.increments(ts + latency_s)
+            omega, self.dtheta, self.dv = inc
+        else:
+            self.bus = None
+            nav_m = nav_at(master_nav, ts)
+            omega = sample_rates(master_imu.dtheta, np.diff(ts))
+            self.dtheta, self.dv = master_imu.dtheta, master_imu.dv
+        self.omega = omega
+        self.ref = slave_reference(nav_m, omega, lever_arm_m)
+
+    def at(self, a, b, shift_s=0.0):
+        """Reference (lat, lon, h, v_n, C_mn), rates (samples a..b), increments (a..b-1).
+
+        ``shift_s`` [s] moves the bus data by a further latency (the filter's estimate);
+        the coning / sculling inversion sees one interval before ``a`` as it did over the
+        whole record.
+        """
+        if shift_s == 0.0 or self.bus is None:
+            s = slice(a, b + 1)
+            return (tuple(q[s] for q in self.ref), self.omega[s], self.dtheta[a:b],
+                    self.dv[a:b])
+        lead = min(a, 1)
+        t = self.ts[a - lead:b + 1] + self.latency_s + shift_s
+        omega, dtheta, dv = self.bus.increments(t)
+        ref = slave_reference(self.bus.nav_at(t[lead:]), omega[lead:], self.r)
+        return ref, omega[lead:], dtheta[lead:], dv[lead:]

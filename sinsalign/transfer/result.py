@@ -75,6 +75,10 @@ class TransferResult:
         Their sigmas.
     extras : tuple
         The optional state groups carried (:attr:`sinsalign.transfer.states.Layout.extras`).
+    master_latency_s : float or None
+        The bus latency given for a master without IMU [s] (None: master IMU used).
+    latency_s, sigma_latency_s : float or None
+        The estimated bus latency and its sigma [s] (None: not estimated).
     """
 
     scheme: str
@@ -104,6 +108,9 @@ class TransferResult:
     accel_matrix: np.ndarray | None = None
     sigma_accel_matrix: np.ndarray | None = None
     extras: tuple = ()
+    master_latency_s: float | None = None
+    latency_s: float | None = None
+    sigma_latency_s: float | None = None
 
     @property
     def state_names(self):
@@ -180,6 +187,8 @@ class TransferResult:
         their ``sigma_``). With truth also the
         errors ``mu_error_arcmin``, ``phi_error_arcmin`` (corrected slave attitude),
         ``theta_flex_error_arcmin`` and the error-based times ``t_1*_error_s``.
+        Without a master IMU ``master_latency_s`` (the given bus latency) and, when
+        estimated, ``latency_s`` / ``sigma_latency_s``.
         """
         out = {
             "scheme": self.scheme, "model": self.model, "measurement": self.measurement,
@@ -201,6 +210,9 @@ class TransferResult:
             out.update(_scale_summary("gyro", self.gyro_matrix[-1], self.sigma_gyro_matrix[-1]))
             out.update(_scale_summary("accel", self.accel_matrix[-1],
                                       self.sigma_accel_matrix[-1]))
+        for key in ("master_latency_s", "latency_s", "sigma_latency_s"):
+            if getattr(self, key) is not None:
+                out[key] = float(getattr(self, key))
         if self.truth is not None:
             out["mu_error_arcmin"] = _list(self.mu_error[-1] / ARCMIN)
             out["t_1mrad_error_s"] = _list(self.time_to_reach(MRAD, "error"))
