@@ -35,7 +35,7 @@ from scipy.spatial.transform import Rotation, RotationSpline
 
 from sinsalign import earth
 from sinsalign.errors import InputError
-from sinsalign.rotations import dcm_to_rotvec
+from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution, increments_from_trajectory
 
 #: Largest bus interval the master's rates are interpolated over [s] (5 Hz).
@@ -59,6 +59,40 @@ def check_nav_stamps(t, what="master navigation"):
         k = bad[0] + 1
         raise InputError(f"{what}: time stamps do not increase at sample {k} "
                          f"({t[k - 1]:.9g} then {t[k]:.9g} s)")
+
+
+#: Samples added beyond each end of the bus record, and the end samples they are fitted to.
+_PAD, _FIT = 8, 5
+
+
+def _pad_times(t):
+    """The offsets [s] of the padding before t[0] and after t[-1]: whole end intervals."""
+    k = np.arange(1, _PAD + 1)
+    return -(t[1] - t[0]) * k[::-1], (t[-1] - t[-2]) * k
+
+
+def _padded(t, q):
+    """Samples q (n, k) extended at both ends by a quartic fitted to its 5 end samples.
+
+    A spline's end conditions spoil its derivative over the first and last few intervals
+    (1e-3 rad/s of a rotation spline's rate at 50 Hz); fitted padding moves that
+    spoiling out of the record (to 1e-7 rad/s, measured).
+    """
+    before, after = _pad_times(t)
+    fit = np.polynomial.polynomial
+    head = fit.polyval(before, fit.polyfit(t[:_FIT] - t[0], q[:_FIT], _FIT - 1)).T
+    tail = fit.polyval(after, fit.polyfit(t[-_FIT:] - t[-1], q[-_FIT:], _FIT - 1)).T
+    return np.concatenate([head, q, tail])
+
+
+def _padded_rotations(t, C):
+    """Stamps and rotations C (n, 3, 3) padded as :func:`_padded`, in rotation vectors
+    relative to each end sample."""
+    before, after = _pad_times(t)
+    head = C[0] @ rotvec_to_dcm(_padded(t[:_FIT], dcm_to_rotvec(C[0].T @ C[:_FIT]))[:_PAD])
+    tail = C[-1] @ rotvec_to_dcm(_padded(t[-_FIT:], dcm_to_rotvec(C[-1].T @ C[-_FIT:]))[-_PAD:])
+    return (np.concatenate([t[0] + before, t, t[-1] + after]),
+            np.concatenate([head, C, tail]))
 
 
 class MasterIncrements(NamedTuple):
@@ -111,12 +145,12 @@ class BusMaster:
         if len(t) < MIN_BUS_SAMPLES:
             raise InputError(f"master navigation has {len(t)} samples; at least "
                              f"{MIN_BUS_SAMPLES} are needed to interpolate it")
-        self.t, self.gravity = t, gravity
-        self.att = RotationSpline(t, Rotation.from_matrix(nav.C_bn))
+        self.t, self.gravity, self._nav = t, gravity, nav
         lon = np.unwrap(np.asarray(nav.lon, dtype=float))
-        self.pos = CubicSpline(t, np.column_stack([nav.lat, lon, nav.h]))
-        self.vel = CubicSpline(t, nav.v_n)
-        self._nav = nav
+        t_pad, C_bn = _padded_rotations(t, nav.C_bn)
+        self.att = RotationSpline(t_pad, Rotation.from_matrix(C_bn))
+        self.pos = CubicSpline(t_pad, _padded(t, np.column_stack([nav.lat, lon, nav.h])))
+        self.vel = CubicSpline(t_pad, _padded(t, nav.v_n))
 
     def check_covers(self, ts, what="the slave record"):
         """InputError unless the bus covers ts densely enough (no gap over 0.2 s)."""

@@ -350,37 +350,47 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
         raise InputError("a bus latency (given or estimated) needs the master as the bus "
                          "delivers it: leave the master IMU out")
     ts = np.concatenate([[slave_imu.t0], slave_imu.t])
-    source = MasterSource(master_imu, master_nav, ts, r, gravity, latency_s)
-    ref, omega_m = source.ref, source.omega
     layout = make_layout(model, sensor_errors, priors.has_scale_errors,
                          () if latency is None else (lat_state.GROUP,))
     T_filter = n_per * dt_imu
-    noise = match_noise(priors, flexure, model, T_filter, vibration, master_vibration)
-    if master_imu is None:
-        noise = bus_noise(noise, priors, source.bus.interpolation_sigmas(ts + latency_s), r,
-                          T_filter)
     GQG = process_noise(priors, layout, flexure)
-    flow = _Transfer(ts, slave_imu, source, layout, GQG, noise, components,
-                     measurement == "sample", gravity, r, flexure)
-    P = initial_covariance(priors, layout, flexure, ref[4][0], (ref[0][0], ref[2][0]),
-                           (omega_m[0], r))
-    if latency is not None:
-        lat_state.add_prior(P, GQG, layout, latency, ref, ts)
-    sigma0 = np.sqrt(np.diag(P))
-    state = _SlaveState(NavSolution(ts[0], ref[0][0], ref[1][0], ref[2][0], ref[3][0],
-                                    ref[4][0]), np.zeros(3), np.zeros(3), np.eye(3),
-                        np.zeros((3, 3)), np.zeros((3, 3)))
+
+    def run(start_s, spans):
+        """The filter over ``spans`` with the bus data shifted by ``start_s``."""
+        source = MasterSource(master_imu, master_nav, ts, r, gravity, start_s)
+        ref, omega_m = source.ref, source.omega
+        noise = match_noise(priors, flexure, model, T_filter, vibration, master_vibration)
+        if master_imu is None:
+            noise = bus_noise(noise, priors, source.bus.interpolation_sigmas(ts + start_s), r,
+                              T_filter)
+        flow = _Transfer(ts, slave_imu, source, layout, GQG, noise, components,
+                         measurement == "sample", gravity, r, flexure)
+        P = initial_covariance(priors, layout, flexure, ref[4][0], (ref[0][0], ref[2][0]),
+                               (omega_m[0], r))
+        if latency is not None:
+            lat_state.add_prior(P, GQG, layout, latency, ref, ts)
+        state = _SlaveState(NavSolution(ts[0], ref[0][0], ref[1][0], ref[2][0], ref[3][0],
+                                        ref[4][0]), np.zeros(3), np.zeros(3), np.eye(3),
+                            np.zeros((3, 3)), np.zeros((3, 3)))
+        return (flow, np.sqrt(np.diag(P)),
+                *run_segments(flow, bounds, spans, state, np.zeros(layout.n), P))
+
     bounds = epoch_bounds(len(slave_imu), n_per)
-    # An estimated latency is fed back early (growing segments): its reference shift is
-    # linearised about the estimate, and 0.5 dL^2 omega_dot is arc-minutes for 20 ms.
-    spans = segment_spans(len(bounds) - 1, max(1, int(round(segment_s / T_filter))),
-                          grow=latency is not None)
-    state, _, P, hist = run_segments(flow, bounds, spans, state, np.zeros(layout.n), P)
+    n_seg = max(1, int(round(segment_s / T_filter)))
+    # An estimated latency is fed back early (growing segments), and the filter is
+    # linearised about a first pass's estimate over the first segment: 0.5 dL^2 of the
+    # reference's second derivative (arc-minutes for 20 ms of wing rock) would bias mu.
+    spans = segment_spans(len(bounds) - 1, n_seg, grow=latency is not None)
+    start_s = latency_s
+    if latency is not None:
+        first = run(latency_s, [sp for sp in spans if sp[1] <= n_seg] or spans[:1])[2]
+        start_s = float(np.clip(latency_s + first.latency, 0.0, lat_state.MAX_LATENCY_S))
+    flow, sigma0, state, _, P, hist = run(start_s, spans)
     fields = _result(hist, flow, P, sigma0, priors)
     k = layout.extra(lat_state.GROUP[0])
     return TransferResult(scheme=scheme, model=model, measurement=measurement,
                           filter_period_s=T_filter, t0=float(slave_imu.t0), truth=truth,
                           master_latency_s=latency_s if master_imu is None else None,
-                          latency_s=None if k is None else latency_s + state.latency,
+                          latency_s=None if k is None else start_s + state.latency,
                           sigma_latency_s=None if k is None else float(np.sqrt(P[k, k][0, 0])),
                           **fields)
