@@ -12,7 +12,7 @@ from aircraft_scenarios.base import GradeName, Model, Vec3
 from sinsalign import vibration as si_vibration
 from sinsalign.units import ARCSEC, DEG
 
-__all__ = ["Flexure", "VibrationMode", "Vibration", "EngineVibration", "Sensors"]
+__all__ = ["Flexure", "VibrationMode", "Vibration", "EngineVibration", "Sensors", "MasterBus"]
 
 
 class Flexure(Model):
@@ -151,3 +151,21 @@ class Sensors(Model):
     slave_grade: GradeName = "tactical"
     imu_errors: bool = True
     seed: int = Field(0, ge=0)
+
+
+class MasterBus(Model):
+    """The master INS's navigation as the aircraft's data bus delivers it (``[master]``).
+
+    Attributes
+    ----------
+    bus_rate_hz : float or None
+        Rate the master navigation is sent at, Hz (1 to 1000, and the logging rate
+        ``rate_hz`` must be a whole multiple of it: the bus sends every k-th solution).
+        None: no bus; the run directory holds only the master INS at the logging rate.
+    latency_s : float
+        Transport delay, s (0 to 1): each bus sample is stamped with its receive time,
+        ``latency_s`` after the time it is valid at.
+    """
+
+    bus_rate_hz: float | None = Field(None, ge=1.0, le=1000.0)
+    latency_s: float = Field(0.0, ge=0.0, le=1.0)

@@ -22,7 +22,7 @@ from aircraft_scenarios.envelope import ENVELOPES, bundled_aircraft, envelope_fo
 from aircraft_scenarios.environment import Gusts, Turbulence, Wind
 from aircraft_scenarios.manoeuvres import (GROUND_MANOEUVRES, MANOEUVRES, AccelDecel, STurn,
                                            Taxi, WingRock)
-from aircraft_scenarios.sensors import Sensors
+from aircraft_scenarios.sensors import MasterBus, Sensors
 from sinsalign.errors import InputError
 
 __all__ = ["ScenarioError", "ScenarioSpec"]
@@ -79,6 +79,8 @@ class ScenarioSpec(Model):
     wing_rock, s_turn, taxi, accel_decel : manoeuvre parameters (only the one named by
         ``manoeuvre`` is used)
     sensors : Sensors
+    master : MasterBus
+        The master navigation's data bus (rate and latency), if any.
     """
 
     name: str = Field(min_length=1, max_length=100)
@@ -101,6 +103,17 @@ class ScenarioSpec(Model):
     taxi: Taxi = Taxi()
     accel_decel: AccelDecel = AccelDecel()
     sensors: Sensors = Sensors()
+    master: MasterBus = MasterBus()
+
+    @model_validator(mode="after")
+    def _bus_rate_divides(self) -> "ScenarioSpec":
+        bus = self.master.bus_rate_hz
+        if bus is not None:
+            k = self.rate_hz / bus
+            if k < 1.0 - 1e-9 or abs(k - round(k)) > 1e-9 * k:
+                raise ValueError(f"master.bus_rate_hz: {bus:g} Hz does not divide the "
+                                 f"{self.rate_hz:g} Hz logging rate (rate_hz) by a whole number")
+        return self
 
     @property
     def on_ground(self) -> bool:

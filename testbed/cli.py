@@ -131,8 +131,10 @@ def _cmd_transfer(args):
         flexure=args.flexure, flexure_sigma_arcmin=args.flexure_sigma_arcmin,
         flexure_tau_s=args.flexure_tau_s, measurement=args.measurement,
         vibration_accel_rms_mps2=args.vibration_accel_rms_mps2,
-        vibration_rate_rms_dps=args.vibration_rate_rms_dps)
-    keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "flexure")
+        vibration_rate_rms_dps=args.vibration_rate_rms_dps,
+        master_latency_s=args.master_latency_s, estimate_latency=args.estimate_latency)
+    keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "flexure", "master_data",
+            "latency_s", "sigma_latency_s")
     print(json.dumps({k: summary[k] for k in keys if k in summary}))
     if "flexure_note" in summary:
         print(summary["flexure_note"])
@@ -193,9 +195,10 @@ def _add_align(sub):
 def _add_transfer(sub):
     s = sub.add_parser("transfer", help="transfer alignment of a slave IMU to a master INS")
     s.add_argument("run_dir", nargs="?", default=None,
-                   help="a fly run directory (instead of the four file options)")
+                   help="a fly run directory (instead of the file options)")
     s.add_argument("--master-nav", help="master navigation solution (trajectory format)")
-    s.add_argument("--master-imu", help="master IMU increments")
+    s.add_argument("--master-imu", help="master IMU increments (leave out: the master as a "
+                                        "data bus delivers it, --master-nav alone)")
     s.add_argument("--slave-imu", help="slave IMU increments")
     s.add_argument("--lever-arm-m", type=_vec3, metavar="X,Y,Z",
                    help="master to slave lever arm, master-body axes [m]")
@@ -222,6 +225,12 @@ def _add_transfer(sub):
                         "(5-30 Hz; replaces the run's vibration)")
     s.add_argument("--vibration-rate-rms-dps", type=float, default=None,
                    help="the slave's broadband vibration, angular-rate RMS per axis [deg/s]")
+    s.add_argument("--master-latency-s", type=float, default=None,
+                   help="bus latency of the master navigation [s], 0-1 (its stamps are "
+                        "receive times; no --master-imu)")
+    s.add_argument("--estimate-latency", action="store_true",
+                   help="estimate the bus latency as a filter state (prior sigma 50 ms about "
+                        "--master-latency-s; no --master-imu)")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_transfer)
 

@@ -27,11 +27,14 @@ from pathlib import Path
 
 from sinsalign.errors import InputError
 
-__all__ = ["RUN_FILES", "check_out_dir", "fly_scenario", "run_fly"]
+__all__ = ["BUS_NAV_FILE", "RUN_FILES", "check_out_dir", "fly_scenario", "run_fly"]
 
 #: Files of a fly run directory.
 RUN_FILES = ("truth_master.parquet", "truth_slave.parquet", "imu_master.parquet",
              "imu_slave.parquet", "nav_master.parquet", "manifest.json", "flight.png")
+#: The master navigation as the bus delivers it (receive stamps), written when the scenario
+#: has ``[master] bus_rate_hz``.
+BUS_NAV_FILE = "nav_master_bus.parquet"
 
 
 def check_out_dir(out_dir, overwrite):

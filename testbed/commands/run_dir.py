@@ -2,7 +2,8 @@
 
 :func:`run_tables` turns the synthesis (:class:`testbed.synth.run.FlyProducts`) into the
 tables ``truth_master``, ``truth_slave`` (trajectory format at every JSBSim step, plus extra
-columns), ``imu_master`` (JSBSim rate), ``imu_slave`` (the slave rate) and ``nav_master``;
+columns), ``imu_master`` (JSBSim rate), ``imu_slave`` (the slave rate), ``nav_master`` and,
+with ``[master] bus_rate_hz``, ``nav_master_bus`` (the bus navigation, receive stamps);
 :func:`write_run` writes them with ``manifest.json`` (:func:`run_manifest`) and the picture
 ``flight.png`` (:mod:`testbed.commands.flight_picture`) into a temporary sibling directory
 renamed at the end. Formats: docs/conventions.md.
@@ -23,7 +24,7 @@ from sinsalign.strapdown import NavSolution
 from sinsalign.units import ARCMIN, ARCSEC
 from sinsalign.vibration import BAND_HZ
 from testbed.commands import flight_picture
-from testbed.commands.fly import RUN_FILES, check_out_dir
+from testbed.commands.fly import BUS_NAV_FILE, RUN_FILES, check_out_dir
 from testbed.manifest import provenance
 from testbed.synth.imu import STREAMS, imu_to_frame
 from testbed.synth.master_ins import nav_errors
@@ -53,9 +54,12 @@ def run_tables(p):
         slave[f"theta_flex_dot_{axis}_radps"] = p.flex.theta_dot[nodes, i]
         slave[f"d_flex_{axis}_m"] = p.flex.d[nodes, i]
     slave["load_factor_g"] = p.load_factor_g
-    return {"truth_master": master, "truth_slave": slave,
-            "imu_master": imu_to_frame(p.imu_master), "imu_slave": imu_to_frame(p.imu_slave),
-            "nav_master": p.nav_master.to_frame()}
+    tables = {"truth_master": master, "truth_slave": slave,
+              "imu_master": imu_to_frame(p.imu_master), "imu_slave": imu_to_frame(p.imu_slave),
+              "nav_master": p.nav_master.to_frame()}
+    if p.nav_bus is not None:
+        tables[BUS_NAV_FILE.removesuffix(".parquet")] = p.nav_bus.to_frame()
+    return tables
 
 
 # --- manifest ----------------------------------------------------------------------------
@@ -91,9 +95,27 @@ def run_manifest(spec, p, flight_attrs):
         "master_ins": {"gravity": "j2", "vertical_channel": "free",
                        "initial_errors": p.ins_errors.to_dict()},
         "jsbsim": jsb,
-        "files": list(RUN_FILES),
+        "master_bus": _bus_manifest(spec, p),
+        "files": _files(p),
         **provenance(),
     }
+
+
+def _bus_manifest(spec, p):
+    """What the bus navigation is: None without one."""
+    if p.nav_bus is None:
+        return None
+    return {"file": BUS_NAV_FILE, "bus_rate_hz": float(spec.master.bus_rate_hz),
+            "latency_s": float(spec.master.latency_s),
+            "stamps": "receive time: valid latency_s earlier"}
+
+
+def _files(p):
+    """The files of the run directory (the bus navigation before the manifest)."""
+    files = list(RUN_FILES)
+    if p.nav_bus is not None:
+        files.insert(files.index("manifest.json"), BUS_NAV_FILE)
+    return files
 
 
 # --- writing -----------------------------------------------------------------------------
@@ -169,5 +191,5 @@ def run_summary(spec, p, out, walls):
             "phi_arcsec": (err["phi_rad"][-1] / ARCSEC).tolist(),
         },
         "wall_time_s": walls,
-        "files": list(RUN_FILES),
+        "files": _files(p),
     }

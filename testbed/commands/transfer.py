@@ -9,6 +9,11 @@ A slave IMU sampled faster than the master (the fly pipeline raises the slave ra
 for wing vibration) is brought onto the master's stamps by summing its increments
 over each master interval: that is exactly what the same instrument would output at
 the lower rate (angle and velocity increments are integrals).
+
+Without a master IMU (``--master-nav`` and ``--slave-imu`` alone, or a fly run directory
+with a bus, ``nav_master_bus.parquet``) the master is taken as an aircraft's data bus
+delivers it (:mod:`sinsalign.transfer.bus`): the slave is aligned over the span the bus
+covers at the given latency, and the latency can be estimated (``--estimate-latency``).
 """
 
 from __future__ import annotations
@@ -28,9 +33,11 @@ from sinsalign.vibration import Vibration
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution
 from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
+from sinsalign.transfer.latency import LatencyModel, check_latency
 
 from aircraft_scenarios.sensors import Vibration as SpecVibration
 from testbed.campaigns.storage import MU_AXES, PHI_AXES
+from testbed.commands.fly import BUS_NAV_FILE
 from testbed.manifest import write_manifest
 
 #: How flexure enters the filter: ignored, as correlated measurement noise, or as states.
@@ -45,8 +52,11 @@ class TransferInputs:
 
     Attributes
     ----------
-    slave_imu, master_imu : ImuRecord
-        Increments on the same time stamps.
+    slave_imu : ImuRecord
+        Slave increments.
+    master_imu : ImuRecord or None
+        Master increments on the slave's stamps; None: the master as a bus delivers it
+        (``master_nav`` alone).
     master_nav : NavSolution
         Master INS solution (the reference).
     lever_arm_m : ndarray, shape (3,)
@@ -66,7 +76,7 @@ class TransferInputs:
     """
 
     slave_imu: ImuRecord
-    master_imu: ImuRecord
+    master_imu: ImuRecord | None
     master_nav: NavSolution
     lever_arm_m: np.ndarray
     slave_grade: str
@@ -183,12 +193,17 @@ def inputs_from_run_dir(run_dir):
         raise InputError(f"{manifest_path}: not a fly manifest ({exc})") from None
     slave, master = common_records(read_imu(run_dir / "imu_slave.parquet"),
                                    read_imu(run_dir / "imu_master.parquet"))
+    nav_path = run_dir / "nav_master.parquet"
+    if (run_dir / BUS_NAV_FILE).is_file():
+        # As an aircraft: the bus navigation alone, no master IMU (its stamps only set
+        # the slave's rate).
+        nav_path, master = run_dir / BUS_NAV_FILE, None
     truth_s = read_table(run_dir / "truth_slave.parquet", "slave truth")
     nav_s = NavSolution.from_frame(truth_s)
     theta = truth_s[[f"theta_flex_{a}_rad" for a in "xyz"]].to_numpy(dtype=float)
     truth = TransferTruth(mu=np.asarray(sensors["mu_arcmin"], dtype=float) * ARCMIN,
                           t=nav_s.t, theta=theta, C_sn=nav_s.C_bn)
-    return TransferInputs(slave, master, read_nav(run_dir / "nav_master.parquet"),
+    return TransferInputs(slave, master, read_nav(nav_path),
                           np.asarray(sensors["lever_arm_m"], dtype=float),
                           sensors["slave_grade"], sensors["master_grade"],
                           flexure_model(sensors["flexure"]["sigma_arcmin"],
@@ -200,16 +215,32 @@ def inputs_from_run_dir(run_dir):
 def inputs_from_files(master_nav, master_imu, slave_imu, lever_arm_m, slave_grade,
                       master_grade="navigation", flexure=None, vibration=None):
     """Inputs from user files (no truth); ``vibration`` the slave's, e.g.
-    :func:`broadband_vibration`."""
+    :func:`broadband_vibration`; ``master_imu`` None: the master as a bus delivers it."""
     r = np.asarray(lever_arm_m, dtype=float)
     if r.shape != (3,) or not np.all(np.isfinite(r)):
         raise InputError(f"--lever-arm-m must be three finite numbers X,Y,Z, got "
                          f"{_plain(lever_arm_m)}")
-    slave, master = common_records(read_imu(slave_imu), read_imu(master_imu))
+    if master_imu is None:
+        slave, master = read_imu(slave_imu, min_rows=4), None
+    else:
+        slave, master = common_records(read_imu(slave_imu), read_imu(master_imu))
     return TransferInputs(slave, master, read_nav(master_nav), r, slave_grade, master_grade,
                           flexure, None, {"master_nav": str(master_nav),
-                                          "master_imu": str(master_imu),
+                                          "master_imu": None if master_imu is None
+                                          else str(master_imu),
                                           "slave_imu": str(slave_imu)}, vibration)
+
+
+def bus_span(slave, nav, latency_s, margin_s=0.0):
+    """The slave increments whose intervals the bus ``nav`` covers at ``latency_s`` [s],
+    ``margin_s`` [s] inside each end (room for an estimated latency)."""
+    t0, t1 = nav.t[0] - latency_s + margin_s, nav.t[-1] - latency_s - margin_s
+    out = slave.slice_time(t0 + float(np.median(slave.dt)) - _STAMP_TOL_S, t1 + _STAMP_TOL_S)
+    if len(out) < 4 or out.t0 < t0 - _STAMP_TOL_S:
+        raise InputError(f"the master navigation [{nav.t[0]:g}, {nav.t[-1]:g}] s (less the "
+                         f"latency {latency_s:g} s) covers under 4 samples of the slave IMU "
+                         f"[{slave.t0:g}, {slave.t[-1]:g}] s")
+    return out
 
 
 def _check_period(inputs, filter_period_s):
@@ -220,7 +251,8 @@ def _check_period(inputs, filter_period_s):
 
 
 def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise",
-                 measurement="average", sigma_mu0_arcmin=60.0, use_vibration=True):
+                 measurement="average", sigma_mu0_arcmin=60.0, use_vibration=True,
+                 master_latency_s=0.0, estimate_latency=False):
     """Transfer-align the slave of ``inputs`` with one matching scheme.
 
     Parameters
@@ -240,6 +272,11 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
     use_vibration : bool
         Pass the inputs' vibration statistics to the filter (False: the filter ignores
         vibration, as before they were known).
+    master_latency_s : float
+        Bus latency of the master navigation [s] (0 to 1 s; no master IMU only).
+    estimate_latency : bool
+        Estimate the latency as a filter state (prior sigma 50 ms about
+        ``master_latency_s``; no master IMU only).
 
     Returns
     -------
@@ -255,12 +292,22 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
     priors = TransferPriors.from_grade(get_grade(inputs.slave_grade),
                                        get_grade(inputs.master_grade),
                                        sigma_mu0_arcmin=sigma_mu0_arcmin)
-    return transfer_align(inputs.slave_imu, inputs.master_imu, inputs.master_nav,
+    latency_s = check_latency(master_latency_s)
+    slave = inputs.slave_imu
+    if inputs.master_imu is None:
+        margin = 3.0 * LatencyModel().sigma0_s if estimate_latency else 0.0
+        slave = bus_span(slave, inputs.master_nav, latency_s, margin)
+    elif latency_s or estimate_latency:
+        raise InputError("--master-latency-s and --estimate-latency are for a master "
+                         "delivered by a bus: leave --master-imu out")
+    return transfer_align(slave, inputs.master_imu, inputs.master_nav,
                           inputs.lever_arm_m, scheme, priors, model=model, flexure=flexure,
                           filter_period_s=filter_period_s, measurement=measurement,
                           truth=inputs.truth,
                           vibration=inputs.vibration if use_vibration else None,
-                          master_vibration=inputs.master_vibration if use_vibration else None)
+                          master_vibration=inputs.master_vibration if use_vibration else None,
+                          latency_s=latency_s,
+                          latency=LatencyModel() if estimate_latency else None)
 
 
 def history_frame(result):
@@ -317,8 +364,8 @@ def _gather_inputs(run_dir, master_nav, master_imu, slave_imu, lever_arm_m, grad
         if grade is not None:
             inputs.slave_grade = grade
         return inputs
-    missing = [n for n, v in zip(("--master-nav", "--master-imu", "--slave-imu",
-                                  "--lever-arm-m"), (*files, lever_arm_m)) if v is None]
+    missing = [n for n, v in zip(("--master-nav", "--slave-imu", "--lever-arm-m"),
+                                 (master_nav, slave_imu, lever_arm_m)) if v is None]
     if missing:
         raise InputError(f"missing {', '.join(missing)} (or give a fly RUN_DIR)")
     return inputs_from_files(*files, lever_arm_m, grade or "tactical", master_grade)
@@ -328,7 +375,8 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
                      master_imu=None, slave_imu=None, lever_arm_m=None, grade=None,
                      master_grade="navigation", flexure=None, flexure_sigma_arcmin=None,
                      flexure_tau_s=None, measurement="average",
-                     vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None):
+                     vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None,
+                     master_latency_s=None, estimate_latency=False):
     """``sins-testbed transfer``: gather the inputs, align, write the run directory.
 
     The inputs come from a fly ``run_dir`` or from the three files and the lever arm.
@@ -336,6 +384,9 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
     known (the run's, or ``flexure_sigma_arcmin`` / ``flexure_tau_s``) and ``"none"``
     otherwise; the summary's ``flexure`` says which, and ``flexure_note`` why when the
     default fell back to none. The vibration options replace the inputs' slave vibration.
+    Without ``master_imu`` (or from a run directory with a bus) the summary's
+    ``master_data`` is ``"bus"`` and it holds the latency given and, with
+    ``estimate_latency``, the estimate (``latency_s``, ``sigma_latency_s``).
 
     Returns
     -------
@@ -363,9 +414,12 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
         inputs.vibration = broadband_vibration(vibration_accel_rms_mps2 or 0.0,
                                                vibration_rate_rms_dps or 0.0)
     result = run_transfer(inputs, scheme, filter_period_s, flexure_handling=flexure,
-                          measurement=measurement)
+                          measurement=measurement, master_latency_s=master_latency_s or 0.0,
+                          estimate_latency=estimate_latency)
+    notes["master_data"] = "imu" if inputs.master_imu is not None else "bus"
     options = {"scheme": scheme, "filter_period_s": filter_period_s, "flexure": flexure,
                "measurement": measurement,
                "vibration_accel_rms_mps2": vibration_accel_rms_mps2,
-               "vibration_rate_rms_dps": vibration_rate_rms_dps}
+               "vibration_rate_rms_dps": vibration_rate_rms_dps,
+               "master_latency_s": master_latency_s, "estimate_latency": estimate_latency}
     return write_transfer(result, inputs, out_dir, options, notes)

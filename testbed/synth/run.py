@@ -13,7 +13,8 @@ builds
   (at least :data:`SAMPLES_PER_CYCLE` samples per cycle of the highest wing or airframe
   vibration frequency);
 * both IMUs' increments (:mod:`testbed.synth.imu`) and the master INS
-  (:mod:`testbed.synth.master_ins`).
+  (:mod:`testbed.synth.master_ins`), and, with ``[master] bus_rate_hz``, the master INS as
+  its data bus delivers it (:mod:`testbed.synth.bus`).
 
 The master stays at the JSBSim rate (its truth is the JSBSim record's, every step): the
 airframe vibration must have at least :data:`MASTER_SAMPLES_PER_CYCLE` master samples per
@@ -39,6 +40,7 @@ from sinsalign.rotations import euler_to_dcm
 from sinsalign.strapdown import NAV_COLUMNS, NavSolution
 from sinsalign.units import ARCMIN
 from sinsalign.vibration import BAND_HZ
+from testbed.synth.bus import bus_nav
 from testbed.synth.imu import SyntheticImu, sensor_rngs, synthesize_imu
 from testbed.synth.master_ins import (InitialErrors, InitialErrorSigmas, draw_initial_errors,
     run_master_ins)
@@ -89,6 +91,9 @@ class FlyProducts:
     airframe : AirframeVibration or None
         Airframe (engine) vibration of the master at the slave rate; None when there is
         none (then the master truth is the rigid body's, bit for bit).
+    nav_bus : NavSolution or None
+        The master INS as the data bus delivers it, receive stamps
+        (:func:`testbed.synth.bus.bus_nav`); None without ``[master] bus_rate_hz``.
     """
 
     truth_master: NavSolution
@@ -102,6 +107,7 @@ class FlyProducts:
     nav_master: NavSolution
     ins_errors: InitialErrors
     airframe: AirframeVibration | None = None
+    nav_bus: NavSolution | None = None
 
 
 # --- inputs ------------------------------------------------------------------------------
@@ -259,5 +265,5 @@ def synthesize_run(spec, flight, factor=None):
     ins_errors = draw_initial_errors(rngs["master_ins"], sigmas)
     nav_m = run_master_ins(imu_m.t, imu_m.dtheta, imu_m.dv, truth_m.at(0), ins_errors)
     return FlyProducts(truth_m, omega_m, n_g, truth_s, flex, int(factor), imu_m, imu_s, nav_m,
-                       ins_errors, vib)
+                       ins_errors, vib, bus_nav(nav_m, spec.rate_hz, spec.master))
 

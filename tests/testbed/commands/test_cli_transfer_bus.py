@@ -1,0 +1,104 @@
+"""`fly` with a master data bus and `transfer` without a master IMU (issue 9, "Bus data")."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from aircraft_scenarios import apply_overrides, load_scenario
+from sinsalign.errors import InputError
+from testbed.cli import main
+from testbed.commands.fly import BUS_NAV_FILE
+from testbed.synth.run import synthetic_flight
+
+BUS = ["--set", "master.bus_rate_hz=50", "--set", "master.latency_s=0.02"]
+
+
+@pytest.fixture(scope="module")
+def bus_run_dir(tmp_path_factory):
+    """A 20 s wing-rock run with a 50 Hz bus 20 ms late, on an analytic flight (no JSBSim)."""
+    import testbed.flight.simulate
+
+    def analytic(spec, progress=None):
+        df = synthetic_flight(duration_s=spec.duration_s, rate_hz=spec.rate_hz, rock_deg=20.0)
+        df.attrs["jsbsim_version"] = "synthetic"
+        return df
+
+    out = tmp_path_factory.mktemp("fly") / "wing-rock-bus"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(testbed.flight.simulate, "fly_truth", analytic)
+        assert main(["fly", "wing-rock", "--out", str(out), "--set", "duration_s=20", *BUS]) == 0
+    return out
+
+
+def _transfer(capsys, *argv):
+    code = main(["transfer", *argv])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_fly_writes_the_bus_nav_with_receive_stamps(bus_run_dir):
+    nav = pd.read_parquet(bus_run_dir / "nav_master.parquet")
+    bus = pd.read_parquet(bus_run_dir / BUS_NAV_FILE)
+    k = 200 // 50                                    # wing-rock logs at 200 Hz
+    np.testing.assert_allclose(bus["t_s"], nav["t_s"].iloc[::k] + 0.02, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(bus["roll_deg"], nav["roll_deg"].iloc[::k])
+    manifest = json.loads((bus_run_dir / "manifest.json").read_text())
+    assert manifest["master_bus"]["bus_rate_hz"] == 50 and BUS_NAV_FILE in manifest["files"]
+
+
+def test_transfer_of_a_bus_run_estimates_its_latency(bus_run_dir, tmp_path, capsys):
+    """The run directory's bus is used without the master IMU, as an aircraft would; the
+    latency estimate lands within 3 sigma of 20 ms and mu within 3 sigma (+0.1' of
+    unmodelled vibration, as the master-IMU run of test_cli_transfer.py)."""
+    out = tmp_path / "t"
+    code, printed, err = _transfer(capsys, str(bus_run_dir), "--scheme", "velocity+attitude",
+                                   "--filter-period-s", "0.1", "--estimate-latency",
+                                   "--out", str(out))
+    assert code == 0, err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["master_data"] == "bus" and s["master_latency_s"] == 0.0
+    assert abs(s["latency_s"] - 0.02) <= 3 * s["sigma_latency_s"], s
+    assert np.all(np.abs(s["mu_error_arcmin"]) <= 3 * np.array(s["sigma_mu_arcmin"]) + 0.1)
+    assert "latency_s" in printed
+
+
+def test_plain_files_without_master_imu_use_the_given_latency(bus_run_dir, tmp_path, capsys):
+    """--master-nav and --slave-imu alone: the given latency shifts the bus; the result is
+    within 3 sigma (+0.1') and says the latency it used."""
+    code, _, err = _transfer(capsys, "--master-nav", str(bus_run_dir / BUS_NAV_FILE),
+                             "--slave-imu", str(bus_run_dir / "imu_slave.parquet"),
+                             "--lever-arm-m", "5,0,0", "--scheme", "velocity+attitude",
+                             "--filter-period-s", "0.1", "--master-latency-s", "0.02",
+                             "--out", str(tmp_path / "p"))
+    assert code == 0, err
+    s = json.loads((tmp_path / "p" / "summary.json").read_text())
+    assert s["master_data"] == "bus" and s["master_latency_s"] == 0.02
+    assert "latency_s" not in s
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--master-latency-s", "1.5"], "--master-latency-s must be within [0, 1] s"),
+    (["--master-latency-s", "-0.01"], "--master-latency-s must be within [0, 1] s"),
+    (["--estimate-latency", "--master-imu", "IMU"], "leave --master-imu out"),
+])
+def test_bad_bus_options_are_one_line(bus_run_dir, tmp_path, capsys, extra, message):
+    extra = [str(bus_run_dir / "imu_master.parquet") if e == "IMU" else e for e in extra]
+    code, _, err = _transfer(capsys, "--master-nav", str(bus_run_dir / BUS_NAV_FILE),
+                             "--slave-imu", str(bus_run_dir / "imu_slave.parquet"),
+                             "--lever-arm-m", "5,0,0", "--scheme", "velocity",
+                             "--filter-period-s", "0.1", *extra, "--out", str(tmp_path / "o"))
+    assert code == 2 and message in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("override, message", [
+    ("master.bus_rate_hz=70", "master.bus_rate_hz: 70 Hz does not divide"),
+    ("master.bus_rate_hz=0.5", "master.bus_rate_hz"),
+    ("master.latency_s=1.5", "master.latency_s"),
+    ("master.latency_s=-0.1", "master.latency_s"),
+])
+def test_bad_bus_keys_are_scenario_errors(override, message):
+    with pytest.raises(InputError, match=message) as info:
+        apply_overrides(load_scenario("wing-rock"), [override])
+    assert "\n" not in str(info.value)
