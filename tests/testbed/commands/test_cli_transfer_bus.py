@@ -102,3 +102,31 @@ def test_bad_bus_keys_are_scenario_errors(override, message):
     with pytest.raises(InputError, match=message) as info:
         apply_overrides(load_scenario("wing-rock"), [override])
     assert "\n" not in str(info.value)
+
+
+@pytest.mark.slow
+def test_jsbsim_bus_run_through_transfer_estimates_its_latency(tmp_path, capsys):
+    """A JSBSim wing rock (20 s) with a 50 Hz bus 20 ms late, aligned from its run directory
+    with --estimate-latency: the latency within 3 sigma of 20 ms, mu within 3 sigma (+0.1'
+    of unmodelled vibration); ignoring the latency leaves mu_y (roll axis) off by more.
+    Measured (seed 0): latency 20.16 +- 0.30 ms; mu error (-0.39, -1.41, 0.88)', sigma
+    (0.90, 2.34, 0.91)'; latency ignored: (5.37, -4.52, 0.65)'."""
+    run = tmp_path / "run"
+    assert main(["fly", "wing-rock", "--out", str(run), "--set", "duration_s=20", *BUS]) == 0
+    capsys.readouterr()
+    summaries = {}
+    for name, extra in (("estimated", ["--estimate-latency"]), ("ignored", [])):
+        code, _, err = _transfer(capsys, str(run), "--scheme", "velocity+attitude",
+                                 "--filter-period-s", "0.1", *extra,
+                                 "--out", str(tmp_path / name))
+        assert code == 0, err
+        summaries[name] = json.loads((tmp_path / name / "summary.json").read_text())
+    s = summaries["estimated"]
+    for c in summaries:
+        print(c, {k: summaries[c].get(k) for k in ("mu_error_arcmin", "sigma_mu_arcmin",
+                                                   "latency_s", "sigma_latency_s")})
+    assert s["master_data"] == "bus"
+    assert abs(s["latency_s"] - 0.02) <= 3 * s["sigma_latency_s"], s
+    assert np.all(np.abs(s["mu_error_arcmin"]) <= 3 * np.array(s["sigma_mu_arcmin"]) + 0.1)
+    ignored = np.abs(summaries["ignored"]["mu_error_arcmin"])
+    assert np.max(ignored - np.abs(s["mu_error_arcmin"])) > 3 * s["sigma_mu_arcmin"][0]
