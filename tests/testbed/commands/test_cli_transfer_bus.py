@@ -1,34 +1,38 @@
 """`fly` with a master data bus and `transfer` without a master IMU (issue 9, "Bus data")."""
 
 import json
+import shutil
 
 import numpy as np
-import pandas as pd
 import pytest
+from test_cli_transfer import run_dir  # noqa: F401  (the analytic run directory fixture)
 
 from aircraft_scenarios import apply_overrides, load_scenario
 from sinsalign.errors import InputError
+from sinsalign.io import read_nav
 from testbed.cli import main
 from testbed.commands.fly import BUS_NAV_FILE
-from testbed.synth.run import synthetic_flight
+from testbed.commands.run_dir import run_manifest, run_tables
+from testbed.synth.bus import bus_nav
+from testbed.synth.run import synthesize_run, synthetic_flight
 
 BUS = ["--set", "master.bus_rate_hz=50", "--set", "master.latency_s=0.02"]
 
 
 @pytest.fixture(scope="module")
-def bus_run_dir(tmp_path_factory):
-    """A 20 s wing-rock run with a 50 Hz bus 20 ms late, on an analytic flight (no JSBSim)."""
-    import testbed.flight.simulate
+def spec():
+    """The wing-rock scenario (200 Hz) with a 50 Hz bus 20 ms late, 20 s."""
+    return apply_overrides(load_scenario("wing-rock"), ["duration_s=20", *BUS[1::2]])
 
-    def analytic(spec, progress=None):
-        df = synthetic_flight(duration_s=spec.duration_s, rate_hz=spec.rate_hz, rock_deg=20.0)
-        df.attrs["jsbsim_version"] = "synthetic"
-        return df
 
-    out = tmp_path_factory.mktemp("fly") / "wing-rock-bus"
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(testbed.flight.simulate, "fly_truth", analytic)
-        assert main(["fly", "wing-rock", "--out", str(out), "--set", "duration_s=20", *BUS]) == 0
+@pytest.fixture(scope="module")
+def bus_run_dir(run_dir, spec, tmp_path_factory):
+    """test_cli_transfer.py's analytic 20 s wing-rock run (no JSBSim) with the bus added as
+    ``fly`` writes it (the JSBSim run of ``fly`` with the keys is the slow test below)."""
+    out = tmp_path_factory.mktemp("bus") / "run"
+    shutil.copytree(run_dir, out)
+    bus = bus_nav(read_nav(out / "nav_master.parquet"), spec.rate_hz, spec.master)
+    bus.to_frame().to_parquet(out / BUS_NAV_FILE, index=False)
     return out
 
 
@@ -38,13 +42,16 @@ def _transfer(capsys, *argv):
     return code, captured.out, captured.err
 
 
-def test_fly_writes_the_bus_nav_with_receive_stamps(bus_run_dir):
-    nav = pd.read_parquet(bus_run_dir / "nav_master.parquet")
-    bus = pd.read_parquet(bus_run_dir / BUS_NAV_FILE)
-    k = 200 // 50                                    # wing-rock logs at 200 Hz
-    np.testing.assert_allclose(bus["t_s"], nav["t_s"].iloc[::k] + 0.02, rtol=0, atol=1e-12)
-    np.testing.assert_array_equal(bus["roll_deg"], nav["roll_deg"].iloc[::k])
-    manifest = json.loads((bus_run_dir / "manifest.json").read_text())
+def test_a_bus_run_holds_the_bus_nav_with_receive_stamps(spec):
+    """The synthesis of a run with ``[master]`` sends every 4th master INS solution (200 Hz
+    logging, 50 Hz bus), stamped 20 ms late; the run directory's tables and manifest say so."""
+    flight = synthetic_flight(duration_s=5.0, rate_hz=spec.rate_hz, rock_deg=20.0)
+    flight.attrs["jsbsim_version"] = "synthetic"
+    p = synthesize_run(spec, flight)
+    np.testing.assert_allclose(p.nav_bus.t, p.nav_master.t[::4] + 0.02, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(p.nav_bus.C_bn, p.nav_master.C_bn[::4])
+    assert BUS_NAV_FILE.removesuffix(".parquet") in run_tables(p)
+    manifest = run_manifest(spec, p, flight.attrs)
     assert manifest["master_bus"]["bus_rate_hz"] == 50 and BUS_NAV_FILE in manifest["files"]
 
 
