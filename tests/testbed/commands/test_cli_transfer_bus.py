@@ -26,11 +26,11 @@ def spec():
 
 
 @pytest.fixture(scope="module")
-def bus_run_dir(run_dir, spec, tmp_path_factory):
+def bus_run_dir(request, spec, tmp_path_factory):
     """test_cli_transfer.py's analytic 20 s wing-rock run (no JSBSim) with the bus added as
     ``fly`` writes it (the JSBSim run of ``fly`` with the keys is the slow test below)."""
     out = tmp_path_factory.mktemp("bus") / "run"
-    shutil.copytree(run_dir, out)
+    shutil.copytree(request.getfixturevalue("run_dir"), out)
     bus = bus_nav(read_nav(out / "nav_master.parquet"), spec.rate_hz, spec.master)
     bus.to_frame().to_parquet(out / BUS_NAV_FILE, index=False)
     return out
