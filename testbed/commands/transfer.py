@@ -173,7 +173,10 @@ def inputs_from_products(p, spec):
                                    ImuRecord(p.imu_master.t, p.imu_master.dtheta, p.imu_master.dv))
     truth = TransferTruth(mu=np.asarray(s.mu_arcmin, dtype=float) * ARCMIN, t=p.truth_slave.t,
                           theta=p.flex.theta, C_sn=p.truth_slave.C_bn)
-    return TransferInputs(slave, master, p.nav_master, np.asarray(s.lever_arm_m, dtype=float),
+    nav = p.nav_master
+    if p.nav_bus is not None:           # as an aircraft: the bus alone (see inputs_from_run_dir)
+        nav, master = p.nav_bus, None
+    return TransferInputs(slave, master, nav, np.asarray(s.lever_arm_m, dtype=float),
                           s.slave_grade, s.master_grade,
                           flexure_model(s.flexure.sigma_arcmin, s.flexure.tau_s), truth,
                           {"scenario": spec.name}, vibration_model(s.vibration),

@@ -23,6 +23,7 @@ from sinsalign import earth
 from sinsalign.units import ARCSEC
 from sinsalign.rotations import apply_misalignment, misalignment
 from sinsalign.strapdown import NavSolution, strapdown
+from sinsalign.transfer.bus import wrap_pi
 
 __all__ = ["InitialErrorSigmas", "InitialErrors", "draw_initial_errors", "perturb",
            "run_master_ins", "nav_errors"]
@@ -119,7 +120,7 @@ def nav_errors(nav, truth):
     if len(nav) != len(truth) or np.max(np.abs(nav.t - truth.t)) > 1e-9:
         raise ValueError("nav: the solution and the truth must share their times")
     R_M, R_N = earth.radii(truth.lat)
-    dr = np.column_stack([(nav.lon - truth.lon) * (R_N + truth.h) * np.cos(truth.lat),
+    dr = np.column_stack([wrap_pi(nav.lon - truth.lon) * (R_N + truth.h) * np.cos(truth.lat),
                           (nav.lat - truth.lat) * (R_M + truth.h), nav.h - truth.h])
     return {"position_m": dr, "velocity_mps": nav.v_n - truth.v_n,
             "phi_rad": misalignment(truth.C_bn, nav.C_bn)}

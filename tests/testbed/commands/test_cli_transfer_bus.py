@@ -14,6 +14,8 @@ from testbed.cli import main
 from testbed.commands.fly import BUS_NAV_FILE
 from testbed.commands.run_dir import run_manifest, run_tables
 from testbed.synth.bus import bus_nav
+from testbed.synth.master_ins import nav_errors
+from sinsalign.strapdown import NavSolution
 from testbed.synth.run import synthesize_run, synthetic_flight
 
 BUS = ["--set", "master.bus_rate_hz=50", "--set", "master.latency_s=0.02"]
@@ -137,3 +139,15 @@ def test_jsbsim_bus_run_through_transfer_estimates_its_latency(tmp_path, capsys)
     assert np.all(np.abs(s["mu_error_arcmin"]) <= 3 * np.array(s["sigma_mu_arcmin"]) + 0.1)
     ignored = np.abs(summaries["ignored"]["mu_error_arcmin"])
     assert np.max(ignored - np.abs(s["mu_error_arcmin"])) > 3 * s["sigma_mu_arcmin"][0]
+
+
+def test_master_ins_errors_wrap_at_the_antimeridian():
+    """A solution 1e-7 rad east of a truth just west of 180 deg is 0.6 m east of it, not
+    40000 km."""
+    one = np.ones(1)
+    truth = NavSolution(one * 0, one * 0.5, one * (np.pi - 5e-8), one * 0, np.zeros((1, 3)),
+                        np.eye(3)[None])
+    nav = NavSolution(one * 0, one * 0.5, one * (5e-8 - np.pi), one * 0, np.zeros((1, 3)),
+                      np.eye(3)[None])
+    east = nav_errors(nav, truth)["position_m"][0, 0]
+    assert 0.5 < east < 0.6
