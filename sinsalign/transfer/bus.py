@@ -4,25 +4,31 @@ The master INS sends its navigation solution (attitude, velocity, position) at 1
 stamped when it is received, ``latency`` seconds after it was valid. :class:`BusMaster`
 interpolates it onto any times -- attitude on SO(3) by a C2 cubic rotation spline
 (:class:`scipy.spatial.transform.RotationSpline`, not per Euler angle), velocity and
-position (longitude unwrapped across +-180 deg) by not-a-knot cubic splines -- and
-derives what a master IMU would have given:
+position (longitude unwrapped across +-180 deg) by not-a-knot cubic splines, the ends
+padded by a quartic fitted to the last five samples -- and derives what a master IMU would
+have given:
 
 * the inertial body rate ``omega_ib^b = omega_nb^b + C_nb (omega_ie^n + omega_en^n)``,
   ``omega_nb^b`` the attitude spline's derivative;
-* the specific force, in effect ``f^b = C_nb (v_dot + (2 omega_ie^n + omega_en^n) x v - g^n)``
-  with ``v_dot`` the velocity spline's derivative (:mod:`sinsalign.earth`);
-* their increments over the slave's sample intervals: those that the slave's strapdown
-  integrates back into the interpolated navigation (the testbed's IMU convention).
+* their angle and velocity increments over the slave's sample intervals: those that the
+  slave's strapdown integrates back into the interpolated navigation
+  (:func:`sinsalign.strapdown.increments_from_trajectory`, the testbed's IMU convention,
+  coning and sculling included). The specific force so derived is the velocity's
+  derivative less gravity and the Coriolis and transport terms
+  (``f^b = C_nb (v_dot + (2 omega_ie^n + omega_en^n) x v - g^n)``, J2 or Somigliana
+  gravity of :mod:`sinsalign.earth`), differenced over each interval in the inertial frame.
 
 A cubic spline's values are in error by O(h^4), its derivative by O(h^3) (h the bus
 interval), so the derived rates and specific force are the weaker part: at 50 Hz under
-a 0.5 Hz, 20 deg wing rock ~1e-5 rad/s (tests/sinsalign/transfer/test_bus.py measures
-them). Their error is the interpolation's, not a master IMU's white noise:
+a 0.5 Hz, 20 deg wing rock 1.4e-6 rad/s and 3e-7 m/s^2 at most, 10 Hz 2.7e-4 rad/s and
+2e-4 m/s^2 (tests/sinsalign/transfer/test_bus.py). Their error is the interpolation's,
+not a master IMU's white noise:
 :meth:`BusMaster.interpolation_sigmas` estimates it from the data by comparing the splines
 of the whole record with those of every second sample (the error of an order-p
 interpolant grows by 2^p when h doubles), and :func:`bus_noise` puts it into the
-filter's R. :class:`MasterSource` hands the filter the master's data on the slave's
-samples, from a master IMU or from the bus, shifted by the latency.
+filter's R (:class:`sinsalign.transfer.reference.MasterSource` hands the filter the
+master's data on the slave's samples, from a master IMU or from the bus, shifted by the
+latency).
 """
 
 from __future__ import annotations
@@ -199,6 +205,9 @@ class BusMaster:
         and 100 Hz). Any noise on the bus data shows up in the difference too.
         """
         n = self._nav
+        if len(n.t) < 2 * MIN_BUS_SAMPLES:
+            raise InputError(f"master navigation has {len(n.t)} samples; at least "
+                             f"{2 * MIN_BUS_SAMPLES} are needed to check its interpolation")
         half = BusMaster(NavSolution(n.t[::2], n.lat[::2], n.lon[::2], n.h[::2],
                                      n.v_n[::2], n.C_bn[::2]), self.gravity)
         ts = np.asarray(ts, dtype=float)

@@ -257,7 +257,9 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
         For IMU records on different time stamps, a master navigation that does not
         cover the record, an IMU record of fewer than 4 samples, an unknown scheme or
         measurement forming, or a filter period outside 0.01 to 2 s or shorter than
-        the IMU interval.
+        the IMU interval; without a master IMU also for a navigation with stamps not
+        increasing, sampled below 5 Hz or with fewer than 16 samples, a latency outside
+        0 to 1 s, and for a latency given or estimated with a master IMU.
     ValueError
         For arguments of the wrong type, an unknown state model or sensor-error set, a
         scheme that needs mu with ``model="nav"``, ``model="flexure"`` without a
