@@ -29,7 +29,7 @@ from aircraft_scenarios.envelope import ENVELOPES, bundled_aircraft, envelope_fo
 from aircraft_scenarios.environment import Gusts, Turbulence, Wind
 from aircraft_scenarios.manoeuvres import (GROUND_MANOEUVRES, MANOEUVRES, AccelDecel, Phase,
                                            STurn, Taxi, WingRock)
-from aircraft_scenarios.sensors import Sensors
+from aircraft_scenarios.sensors import MasterBus, Sensors
 from sinsalign.errors import InputError
 
 __all__ = ["ScenarioError", "ScenarioSpec"]
@@ -89,6 +89,8 @@ class ScenarioSpec(Model):
         The phases of ``manoeuvre = "sequence"`` (empty otherwise), lasting at least
         ``duration_s`` in all.
     sensors : Sensors
+    master : MasterBus
+        The master navigation's data bus (rate and latency), if any.
     """
 
     name: str = Field(min_length=1, max_length=100)
@@ -112,6 +114,17 @@ class ScenarioSpec(Model):
     accel_decel: AccelDecel = AccelDecel()
     sequence: tuple[Phase, ...] = ()
     sensors: Sensors = Sensors()
+    master: MasterBus = MasterBus()
+
+    @model_validator(mode="after")
+    def _bus_rate_divides(self) -> "ScenarioSpec":
+        bus = self.master.bus_rate_hz
+        if bus is not None:
+            k = self.rate_hz / bus
+            if k < 1.0 - 1e-9 or abs(k - round(k)) > 1e-9 * k:
+                raise ValueError(f"master.bus_rate_hz: {bus:g} Hz does not divide the "
+                                 f"{self.rate_hz:g} Hz logging rate (rate_hz) by a whole number")
+        return self
 
     @property
     def phases(self) -> tuple[Phase, ...]:
