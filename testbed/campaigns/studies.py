@@ -8,9 +8,11 @@ campaign (``DIR/<campaign name>/``, see :mod:`testbed.campaigns.runner`) and the
 Studies are registered in :data:`STUDIES`: ``static`` (course notes 7.2) and the
 transfer-alignment studies of course notes 7.4 -- ``matching`` (7.4.2),
 ``motion`` (7.4.3), ``vibration`` (7.4.4), ``filter-period`` (7.4.5) and
-``flexure`` (7.4.6) -- each a campaign of the ``transfer`` run kind. Every
-transfer study has a quick size (60 s flights, a few seeds, about a minute on
-two cores) and a full size (120 s flights, 20-30 seeds).
+``flexure`` (7.4.6) -- each a campaign of the ``transfer`` run kind, on the 737's
+wing. The matching study also flies the fighter: the A-4 with the slave on its wing
+pylon, the scenario's own lever arm, flexure and vibration (:data:`FIGHTER_PYLON`). Every
+transfer study has a quick size (60 s flights, a few seeds -- the fighter's 2 and its
+wing rock only --, about a minute on two cores) and a full size (120 s flights, 20-30 seeds).
 """
 
 from __future__ import annotations
@@ -95,15 +97,40 @@ def _transfer_campaign(name, description, seed, quick, grid, fixed=None, seeds=(
                            "grid": grid}, f"study {name}")
 
 
+#: The fighter platform: the A-4's built-ins with the scenario's own pylon (lever arm,
+#: flexure and, as the reference level, vibration) instead of the 737-wing presets.
+FIGHTER_PYLON = {"lever_arm_m": "scenario", "flexure": "scenario"}
+#: Vibration levels on the fighter: its pylon's own (the reference), none, and the 737 wing's
+#: strong preset (about twice the pylon's).
+FIGHTER_VIBRATION = ["scenario", "none", "strong"]
+
+
+def _fighter_matching(quick, schemes):
+    """The fighter's matching campaign: every scheme x vibration on its wing rock; at full
+    size also every scheme on its S-turns, whose 2 g banks bend the pylon by several
+    arcmin (quick: wing rock only, 2 seeds, to keep ``study all --quick`` short)."""
+    grid = [{"scenario": ["fighter-wing-rock"], "scheme": schemes,
+             "vibration": FIGHTER_VIBRATION}]
+    if not quick:
+        grid.append({"scenario": ["fighter-s-turn"], "scheme": schemes,
+                     "vibration": ["scenario"]})
+    return _transfer_campaign(
+        "matching-fighter", "every matching scheme on the A-4 fighter's wing rock, slave on "
+        "its wing pylon, three vibration levels" + ("" if quick else "; and on its S-turns"),
+        7421, quick, grid, FIGHTER_PYLON, seeds=(2, 20))
+
+
 def matching_campaigns(quick):
     """7.4.2: every matching scheme on the wing-rock flight, without, with nominal and
-    with strong vibration (the notes' vibration-sensitivity claims)."""
+    with strong vibration (the notes' vibration-sensitivity claims): on the 737's wing and
+    on the fighter's pylon (:func:`_fighter_matching`)."""
     from sinsalign.transfer import SCHEMES
 
     return [_transfer_campaign(
         "matching", "every matching scheme, wing rock, three vibration levels", 7420, quick,
         {"scheme": list(SCHEMES), "vibration": ["none", "nominal", "strong"]},
-        {"scenario": "wing-rock"}, seeds=(4, 30))]
+        {"scenario": "wing-rock"}, seeds=(4, 30)),
+        _fighter_matching(quick, list(SCHEMES))]
 
 
 def motion_campaigns(quick):

@@ -14,6 +14,7 @@ import pandas as pd
 from sinsalign.convergence import time_within
 from testbed.campaigns.storage import MU_AXES
 from testbed.campaigns.kinds import TransferParams
+from testbed.campaigns.kinds.transfer import OWN
 
 __all__ = ["FACTORS", "SETTLE_FACTOR", "value_text", "varying", "reference",
            "label_runs", "reference_slice", "inf_nan", "within3", "run_info", "list_text",
@@ -32,6 +33,8 @@ def value_text(factor, value):
     """A factor's value as the reports print it (``T = 0.1 s``, ``light flexure``, ...)."""
     if factor == "filter_period_s":
         return f"T = {value:g} s"
+    if factor in ("vibration", "flexure") and value == OWN:
+        return f"the scenario's own {factor}"
     if factor == "vibration":
         return "no vibration" if value == "none" else f"{value} vibration"
     if factor == "flexure":

@@ -2,7 +2,8 @@
 
 Speed is the settling time (:func:`~reports.sections.transfer.common.settling_time`),
 accuracy the RMS over seeds of the final |μ error|, both under the reference conditions
-(course notes 7.4.2).
+(course notes 7.4.2). Each campaign is one platform (the 737's wing, the fighter's pylon),
+named in its sentences and tables.
 """
 
 from __future__ import annotations
@@ -11,18 +12,26 @@ import numpy as np
 import pandas as pd
 
 from reports.document import Section, Table
-from reports.sections.transfer.common import (SETTLE_FACTOR, inf_nan, reference,
-                                              reference_slice, settle_text, settling_time,
-                                              value_text, varying)
+from reports.sections.transfer.common import (SETTLE_FACTOR, inf_nan, list_text, reference,
+                                              reference_slice, run_info, settle_text,
+                                              settling_time, value_text, varying)
+from reports.sections.transfer.setup import lever_arm
 from reports.sections.transfer.vibration import (vibration_hurts, vibration_ratios,
                                                  vibration_sentences)
 from reports.tables import rms
 
 __all__ = ["CLAIMS", "MIN_CLAIM_SCHEMES", "claim_verdicts", "claims_section",
-           "scheme_sentences"]
+           "platform_text", "scheme_sentences"]
 
 #: Ranks among fewer schemes say nothing about the notes' claims.
 MIN_CLAIM_SCHEMES = 3
+
+
+def platform_text(data, ok):
+    """The platform of the reference runs: aircraft and slave station, as text."""
+    base = reference_slice(ok, ["scheme"])
+    return (f"the {run_info(data, base)['scenario']['aircraft']} (slave lever arm "
+            f"{list_text(lever_arm(data, base), ' m')})")
 
 
 def _scheme_stats(data, ok):
@@ -134,7 +143,8 @@ def scheme_sentences(data, ok):
     by_t = sorted(st, key=lambda s: float(inf_nan(st[s]["t"])))
     best, worst = by_err[0], by_err[-1]
     ref = ", ".join(value_text(f, reference(ok, f)) for f in varying(ok) if f != "scheme")
-    out = [f"Reference conditions ({ref or 'all runs'}): {best} is the most accurate scheme "
+    out = [f"On {platform_text(data, ok)}, reference conditions ({ref or 'all runs'}): "
+           f"{best} is the most accurate scheme "
            f"({st[best]['err']:.3g} arcmin RMS final |μ error|), {by_err[1]} next "
            f"({st[by_err[1]]['err']:.3g} arcmin); {worst} is the least accurate "
            f"({st[worst]['err']:.3g} arcmin, {st[worst]['err'] / st[best]['err']:.3g} times "
@@ -150,10 +160,11 @@ def claims_section(data, ok):
     if not len(table):
         return None
     n = int((table["verdict"] == "supported").sum())
-    return Section("The notes' claims on matching schemes", [
-        f"{n} of {len(table)} claims are supported by this campaign's data. Speed is the "
-        f"settling time: the first time after which the RMS over seeds of |μ error| stays below "
-        f"{SETTLE_FACTOR:g} times its level over the last tenth of the record; accuracy is the "
+    platform = platform_text(data, ok)
+    return Section(f"The notes' claims on matching schemes: {platform}", [
+        f"{n} of {len(table)} claims are supported by this campaign's data on {platform}. "
+        "Speed is the settling time: the first time after which the RMS over seeds of "
+        f"|μ error| stays below {SETTLE_FACTOR:g} times its level over the last tenth of the record; accuracy is the "
         "RMS over seeds of the final |μ error|; both under the reference conditions; ranks "
         "1 = best, ties share their mean rank. Vibration sensitivity compares strong with no "
-        "vibration."], [Table("Claims and verdicts", table)])
+        "vibration."], [Table(f"Claims and verdicts: {platform}", table)])

@@ -10,9 +10,24 @@ from reports import figures
 from reports.document import Figure, Section, Table
 from reports.sections.transfer.common import list_text, run_info, value_text
 from sinsalign.units import MRAD
+from testbed.campaigns.kinds.transfer import OWN
 from testbed.campaigns.storage import MU_AXES
 
-__all__ = ["setup_section"]
+__all__ = ["lever_arm", "setup_section"]
+
+
+def lever_arm(data, g):
+    """The master-to-slave lever arm [m] the runs of ``g`` flew (the scenario's own when the
+    parameter is ``"scenario"``); runs stored before it was recorded give the parameter."""
+    return run_info(data, g).get("lever_arm_m") or json.loads(g["lever_arm_m"].iloc[0])
+
+
+def _lever_arm_text(data, ok):
+    arms = {name: list_text(lever_arm(data, g), " m")
+            for name, g in ok.groupby("scenario", sort=False)}
+    if len(set(arms.values())) == 1:
+        return next(iter(arms.values()))
+    return "; ".join(f"{name}: {arm}" for name, arm in arms.items())
 
 
 def _scenario_rows(data, ok):
@@ -36,8 +51,7 @@ def _setup_table(data, ok):
         ("IMU rates", f"master {info['scenario']['rate_hz']:g} Hz, slave "
                       f"{info['slave_rate_hz']:g} Hz"),
         ("master / slave IMU grade", f"{uniq('master_grade')} / {uniq('slave_grade')}"),
-        ("lever arm master → slave (x right, y forward, z up)",
-         list_text(json.loads(first["lever_arm_m"]), " m")),
+        ("lever arm master → slave (x right, y forward, z up)", _lever_arm_text(data, ok)),
         ("true mounting misalignment μ [x, y, z]", list_text(json.loads(first["mu_arcmin"]),
                                                               " arcmin")),
         ("prior σ of μ", uniq("sigma_mu0_arcmin") + " arcmin"),
@@ -53,15 +67,25 @@ def _setup_table(data, ok):
     return Table("Setup", pd.DataFrame(rows, columns=["item", "value"]))
 
 
+def _levels(ok, factor):
+    """(label, runs) per level of a preset factor; the scenario's own level per scenario."""
+    for level, g in ok.groupby(factor, sort=False):
+        if level == OWN:
+            for name, h in g.groupby("scenario", sort=False):
+                yield f"{name}'s own", h
+        else:
+            yield level, g
+
+
 def _preset_tables(data, ok):
     flex, vib = [], []
-    for level, g in ok.groupby("flexure", sort=False):
+    for level, g in _levels(ok, "flexure"):
         f = run_info(data, g)["flexure"]
         rms = [g[f"theta_flex_rms_{a}_arcmin"].mean() for a in MU_AXES]
         flex.append((level, list_text(f["sigma_arcmin"]), list_text(f["tau_s"]),
                      list_text([b / MRAD for b in f["bending_rad_per_g"]]), list_text(
                          [float(f"{r:.3g}") for r in rms])))
-    for level, g in ok.groupby("vibration", sort=False):
+    for level, g in _levels(ok, "vibration"):
         v = run_info(data, g)["vibration"]
         modes = "; ".join(f"{m['freq_hz']:g} Hz: {m['accel_amplitude_mps2']:g} m/s², "
                           f"{m['angular_amplitude_arcsec']:g} arcsec" for m in v["modes"])

@@ -1,10 +1,10 @@
 """The ``transfer`` run kind: transfer alignment of a slave IMU on a JSBSim flight.
 
 Transfer alignment (course notes 7.4) of a slave IMU on a JSBSim flight of a built-in
-scenario: flexure and vibration presets, one matching scheme, filter period and flexure
-handling; mounting-misalignment errors against the truth, convergence times, filter
-honesty. The flight is flown inside the worker and cached per process (it does not depend
-on the seed).
+scenario: flexure and vibration presets (or the scenario's own pylon, :data:`OWN`), one
+matching scheme, filter period and flexure handling; mounting-misalignment errors against
+the truth, convergence times, filter honesty. The flight is flown inside the worker and
+cached per process (it does not depend on the seed).
 """
 
 from __future__ import annotations
@@ -45,6 +45,9 @@ VIBRATION_PRESETS = {
                                              angular_amplitude_arcsec=30.0)),
                         broadband_accel_rms_mps2=0.5, broadband_gyro_rms_dps=0.05),
 }
+#: The value of ``flexure``, ``vibration`` and ``lever_arm_m`` that keeps the scenario's own
+#: ``sensors`` value: a platform's pylon (the fighter's) instead of the 737-wing presets.
+OWN = "scenario"
 #: Thresholds of the convergence times: name -> [rad].
 THRESHOLDS = {"1mrad": 1.0 * MRAD, "1arcmin": 1.0 * ARCMIN}
 
@@ -55,8 +58,10 @@ class TransferParams(KindParams):
     ``scenario`` is a built-in scenario name; ``duration_s`` replaces its record
     length; ``wing_rock_hz`` / ``wing_rock_deg`` (wing-rock scenarios only) its
     rocking. ``flexure`` and ``vibration`` are presets (:data:`FLEXURE_PRESETS`,
-    :data:`VIBRATION_PRESETS`); ``history_step_s`` and ``flight_step_s`` thin
-    the stored error history and flight picture.
+    :data:`VIBRATION_PRESETS`, values of a 737 wing station) and ``lever_arm_m`` a
+    master-to-slave lever arm (RFU); each may instead be ``"scenario"`` (:data:`OWN`) to
+    keep the scenario's own ``sensors`` value, e.g. a fighter's pylon. ``history_step_s``
+    and ``flight_step_s`` thin the stored error history and flight picture.
     """
 
     scenario: str = "wing-rock"
@@ -66,12 +71,12 @@ class TransferParams(KindParams):
     scheme: str = "velocity+attitude"
     filter_period_s: float = Field(0.1, ge=0.01, le=2.0)
     measurement: Literal["average", "sample"] = "average"
-    flexure: Literal["rigid", "light", "heavy"] = "light"
-    vibration: Literal["none", "nominal", "strong"] = "nominal"
+    flexure: Literal["rigid", "light", "heavy", "scenario"] = "light"
+    vibration: Literal["none", "nominal", "strong", "scenario"] = "nominal"
     flexure_handling: Literal["none", "noise", "states"] = "noise"
     slave_grade: GradeName = "tactical"
     master_grade: GradeName = "navigation"
-    lever_arm_m: tuple[float, float, float] = (5.0, 0.0, 0.0)
+    lever_arm_m: tuple[float, float, float] | Literal["scenario"] = (5.0, 0.0, 0.0)
     mu_arcmin: tuple[float, float, float] = (10.0, 20.0, 30.0)
     sigma_mu0_arcmin: float = Field(60.0, gt=0.0, le=600.0)
     imu_errors: bool = True
@@ -125,10 +130,12 @@ def scenario_spec(p, seed=0):
     """The scenario of a :class:`TransferParams` with its sensors set (``seed``: sensors)."""
     from aircraft_scenarios import apply_overrides
 
-    sensors = {"lever_arm_m": list(p.lever_arm_m), "mu_arcmin": list(p.mu_arcmin),
+    sensors = {"lever_arm_m": p.lever_arm_m, "mu_arcmin": list(p.mu_arcmin),
                "slave_grade": p.slave_grade, "master_grade": p.master_grade,
                "imu_errors": p.imu_errors, "seed": int(seed),
-               "flexure": FLEXURE_PRESETS[p.flexure], "vibration": VIBRATION_PRESETS[p.vibration]}
+               "flexure": FLEXURE_PRESETS.get(p.flexure),
+               "vibration": VIBRATION_PRESETS.get(p.vibration)}
+    sensors = {k: v for k, v in sensors.items() if not (v is None or v == OWN)}
     return apply_overrides(_base_spec(p), [f"sensors.{k}={toml_literal(v)}"
                                            for k, v in sensors.items()])
 
@@ -235,8 +242,9 @@ def run_transfer_kind(p, rng):
                          ("name", "description", "aircraft", "manoeuvre", "speed_mps", "alt_m",
                           "duration_s", "rate_hz")},
             "wing_rock": spec.wing_rock.model_dump(mode="json"),
-            "flexure": FLEXURE_PRESETS[p.flexure].model_dump(mode="json"),
-            "vibration": VIBRATION_PRESETS[p.vibration].model_dump(mode="json"),
+            "flexure": spec.sensors.flexure.model_dump(mode="json"),
+            "vibration": spec.sensors.vibration.model_dump(mode="json"),
+            "lever_arm_m": list(spec.sensors.lever_arm_m),
             "sensor_seed": seed, "slave_rate_hz": spec.rate_hz * products.factor,
             "model": res.model, "sensor_errors": res.sensor_errors,
             "filter_period_used_s": round(res.filter_period_s, 9),
