@@ -54,9 +54,10 @@ def varying(ok):
 
 
 def reference(ok, factor):
-    """The reference value of a factor: its default when present, else its first value."""
+    """The reference value of a factor: its default when present, else the scenario's own
+    (:data:`~testbed.campaigns.kinds.transfer.OWN`), else its first value."""
     values = list(pd.unique(ok[factor]))
-    return FACTORS[factor] if FACTORS[factor] in values else values[0]
+    return next((v for v in (FACTORS[factor], OWN) if v in values), values[0])
 
 
 def label_runs(ok, factors):

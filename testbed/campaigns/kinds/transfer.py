@@ -92,6 +92,14 @@ class TransferParams(KindParams):
             raise ValueError(f"unknown matching scheme {value!r}; use one of {', '.join(SCHEMES)}")
         return value
 
+    @field_validator("lever_arm_m", mode="before")
+    @classmethod
+    def _lever_arm_or_own(cls, value):
+        if isinstance(value, str) and value != OWN:
+            raise ValueError(f"use [x, y, z] in m or {OWN!r} (the scenario's own), "
+                             f"not {value!r}")
+        return value
+
     @model_validator(mode="after")
     def _consistent(self):
         from aircraft_scenarios import ScenarioError

@@ -14,7 +14,11 @@ from reports import write_report
 from reports.data import CampaignData
 from reports.sections.transfer import claim_verdicts, flexure_floor, label_runs, varying
 from testbed.campaigns.kinds import KINDS, get_kind
-from testbed.campaigns.kinds.transfer import _cached_flight
+from aircraft_scenarios import load_scenario
+from sinsalign.transfer import SCHEMES
+from testbed.campaigns.kinds import TransferParams
+from testbed.campaigns.kinds.transfer import (FLEXURE_PRESETS, OWN, VIBRATION_PRESETS,
+                                              _cached_flight, scenario_spec)
 from testbed.campaigns.runner import run_campaign
 from testbed.campaigns.spec import CampaignError, expand, parse_campaign
 from testbed.campaigns.studies import BEAT_ROCK_HZ, STUDIES
@@ -99,6 +103,8 @@ def test_transfer_kind_mu_errors_are_honest_over_seeds():
     ({"scenario": "level", "wing_rock_hz": 0.3}, "wing_rock_hz"),
     ({"filter_period_s": 5.0}, "filter_period_s"),
     ({"vibration": "huge"}, "vibration"),
+    ({"flexure": "pylon"}, "flexure"),
+    ({"lever_arm_m": "wing"}, "lever_arm_m"),
 ])
 def test_bad_params_name_the_field(raw, field):
     with pytest.raises(CampaignError, match=field) as info:
@@ -109,13 +115,47 @@ def test_bad_params_name_the_field(raw, field):
 
 @pytest.mark.parametrize("name", TRANSFER_STUDIES)
 def test_studies_validate_and_expand(name):
-    for quick, seeds, duration in ((True, (3, 5), 60.0), (False, (20, 30), 120.0)):
+    # quick: 3-5 seeds, the fighter's 2 (matching-fighter, to keep study all --quick short)
+    for quick, seeds, duration in ((True, (2, 5), 60.0), (False, (20, 30), 120.0)):
         campaigns = STUDIES[name].campaigns(quick)
         for c in campaigns:
             specs = expand(c)
             assert c.kind == "transfer" and c.seeds in range(seeds[0], seeds[1] + 1)
             assert {s.params["duration_s"] for s in specs} == {duration}
             assert len({s.run_id for s in specs}) == len(specs)
+
+
+def test_own_sensors_keep_the_scenario_pylon():
+    # "scenario" keeps the built-in's own lever arm, flexure and vibration; the presets
+    # (and the default lever arm) replace them
+    own = {"lever_arm_m": OWN, "flexure": OWN, "vibration": OWN}
+    for name in ("fighter-wing-rock", "fighter-s-turn", "wing-rock"):
+        built = load_scenario(name).sensors
+        got = scenario_spec(TransferParams(scenario=name, **own), seed=3).sensors
+        assert (got.lever_arm_m, got.flexure, got.vibration) == (
+            built.lever_arm_m, built.flexure, built.vibration)
+        assert got.seed == 3
+        preset = scenario_spec(TransferParams(scenario=name, flexure="heavy",
+                                              vibration="none")).sensors
+        assert preset.flexure == FLEXURE_PRESETS["heavy"]
+        assert preset.vibration == VIBRATION_PRESETS["none"]
+        assert preset.lever_arm_m == (5.0, 0.0, 0.0)
+    # on the 737 the scenario's own lever arm and vibration are the defaults
+    assert load_scenario("wing-rock").sensors.vibration == VIBRATION_PRESETS["nominal"]
+    assert load_scenario("fighter-wing-rock").sensors.lever_arm_m == (3.2, -0.5, -0.9)
+
+
+def test_fighter_matching_campaign():
+    for quick in (True, False):
+        fighter = {c.name: c for c in STUDIES["matching"].campaigns(quick)}["matching-fighter"]
+        specs = expand(fighter)
+        assert {(s.params["lever_arm_m"], s.params["flexure"]) for s in specs} == {(OWN, OWN)}
+        rock = [s for s in specs if s.params["scenario"] == "fighter-wing-rock"]
+        assert {s.params["vibration"] for s in rock} == {OWN, "none", "strong"}
+        assert rock[0].params["vibration"] == OWN    # the reference level of the report
+        assert {s.params["scheme"] for s in rock} == set(SCHEMES)
+        turns = {s.params["scenario"] for s in specs} - {"fighter-wing-rock"}
+        assert turns == (set() if quick else {"fighter-s-turn"})
 
 
 def test_quick_sizes_fit_the_budget():

@@ -19,7 +19,8 @@ from testbed.flight.session import TrimError
 from testbed.flight.simulate import fly_truth
 from test_flight import amplitude_at, flown   # same directory: one flight cache
 
-#: Seeds of the gusts flown on top of the calm built-in (the flight depends on no other seed).
+#: Seeds of the gusts and of JSBSim's turbulence flown on top of the calm built-in (the flight
+#: depends on no other seed: a campaign's seed draws the sensors only).
 GUST_SEEDS = (1, 2, 3)
 #: Height tolerance of the airborne flight tests (as for the 737), m.
 ALT_TOL_M = 30.0
@@ -39,10 +40,21 @@ def gusty(seed):
     return ("gusts.enabled=true", f"gusts.seed={seed}")
 
 
+def turbulent(seed):
+    """Moderate MIL-F-8785C turbulence (severity 3), seeded by ``gusts.seed``."""
+    return ("turbulence.severity=3", f"gusts.seed={seed}")
+
+
+#: Calm, gusty and turbulent flights of every seed.
+WEATHER = [()] + [gusty(s) for s in GUST_SEEDS] + [turbulent(s) for s in GUST_SEEDS]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("overrides", [()] + [gusty(s) for s in GUST_SEEDS])
+@pytest.mark.parametrize("overrides", WEATHER)
 def test_fighter_wing_rock_amplitude_within_5_percent(overrides):
-    # measured (calm): amplitude +1.1 %, n 0.98..1.14 g, roll rate 57 deg/s, height 0.7 m
+    # measured (calm): amplitude +1.1 %, n 0.98..1.14 g, roll rate 57 deg/s, height 0.7 m;
+    # gusts / turbulence, seeds 1-3: amplitude +1.0..1.3 %, n 0.51..1.59 g, roll rate at most
+    # 59.8 deg/s, height within 7.9 m
     df = flown("fighter-wing-rock", *overrides)
     wr = df.attrs["scenario"]["wing_rock"]
     amp = amplitude_at(df.t_s.values, df.roll_deg.values, wr["frequency_hz"])
@@ -51,10 +63,11 @@ def test_fighter_wing_rock_amplitude_within_5_percent(overrides):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("overrides", [()] + [gusty(s) for s in GUST_SEEDS])
+@pytest.mark.parametrize("overrides", WEATHER)
 def test_fighter_s_turn_banks_within_5_percent(overrides):
     # measured (calm): bank within 3.0 % (the roll-in overshoot), n 0.79..2.16 g,
-    # roll rate 50 deg/s, height 2.9 m
+    # roll rate 50 deg/s, height 2.9 m; gusts / turbulence, seeds 1-3: bank within 3.95 %,
+    # n 0.55..2.65 g, roll rate at most 51.4 deg/s, height within 11.1 m
     df = flown("fighter-s-turn", *overrides)
     bank = df.attrs["scenario"]["s_turn"]["bank_deg"]
     cmd = df.cmd_roll_deg.values

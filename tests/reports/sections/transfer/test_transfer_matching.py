@@ -4,8 +4,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from reports.sections.transfer.matching import _rank, _slowest
+from reports.sections.transfer.common import value_text
+from reports.sections.transfer.matching import _rank, _slowest, platform_text
 from reports.sections.transfer.vibration import vibration_hurts, vibration_ratios
+from testbed.campaigns.kinds.transfer import OWN
 
 
 def test_ranks_share_ties_and_put_unsettled_last():
@@ -39,3 +41,28 @@ def test_vibration_ratio_is_strong_over_none_rms():
 def test_vibration_ratio_needs_none_and_strong():
     ok = _vib_frame({("velocity", "none"): [1.0], ("velocity", "nominal"): [2.0]})
     assert np.isnan(vibration_ratios(ok, ["velocity"])["velocity"])
+
+
+class Results:
+    """A stand-in for CampaignData: each run's stored ``info``."""
+
+    def __init__(self, infos):
+        self.infos = infos
+
+    def result(self, run_id):
+        return {"info": self.infos[run_id]}
+
+
+def test_platform_is_the_reference_runs_aircraft_and_pylon():
+    # the reference slice (the scenario's own vibration) names the platform; runs stored
+    # before the lever arm was recorded give the parameter's
+    ok = pd.DataFrame({"run_id": ["b", "a", "c"], "scheme": ["velocity"] * 3,
+                       "vibration": ["none", OWN, OWN], "lever_arm_m": [OWN, OWN, "[5, 0, 0]"],
+                       "scenario": ["fighter-wing-rock"] * 2 + ["wing-rock"]})
+    fighter = {"scenario": {"aircraft": "A4"}, "lever_arm_m": [3.2, -0.5, -0.9]}
+    data = Results({"a": fighter, "b": {"scenario": {"aircraft": "wrong"}},
+                    "c": {"scenario": {"aircraft": "737"}}})
+    assert platform_text(data, ok.iloc[:2]) == "the A4 (slave lever arm 3.2, -0.5, -0.9 m)"
+    assert platform_text(data, ok.iloc[2:]) == "the 737 (slave lever arm 5, 0, 0 m)"
+    assert value_text("vibration", OWN) == "the scenario's own vibration"
+    assert value_text("flexure", OWN) == "the scenario's own flexure"
