@@ -23,6 +23,7 @@ from typing import Callable
 
 from sinsalign.errors import InputError
 from sinsalign.io import write_json
+from testbed.campaigns.kinds.transfer import OWN
 from testbed.campaigns.runner import run_campaign
 from testbed.campaigns.spec import parse_campaign
 from testbed.campaigns.storage import STUDIES_FILE, STUDY_FILE
@@ -99,10 +100,10 @@ def _transfer_campaign(name, description, seed, quick, grid, fixed=None, seeds=(
 
 #: The fighter platform: the A-4's built-ins with the scenario's own pylon (lever arm,
 #: flexure and, as the reference level, vibration) instead of the 737-wing presets.
-FIGHTER_PYLON = {"lever_arm_m": "scenario", "flexure": "scenario"}
-#: Vibration levels on the fighter: its pylon's own (the reference), none, and the 737 wing's
-#: strong preset (about twice the pylon's).
-FIGHTER_VIBRATION = ["scenario", "none", "strong"]
+FIGHTER_PYLON = {"lever_arm_m": OWN, "flexure": OWN}
+#: Vibration levels on the fighter: its pylon's own (the reports' reference), none, and the
+#: 737 wing's strong preset (about twice the pylon's).
+FIGHTER_VIBRATION = [OWN, "none", "strong"]
 
 
 def _fighter_matching(quick, schemes):
@@ -113,7 +114,7 @@ def _fighter_matching(quick, schemes):
              "vibration": FIGHTER_VIBRATION}]
     if not quick:
         grid.append({"scenario": ["fighter-s-turn"], "scheme": schemes,
-                     "vibration": ["scenario"]})
+                     "vibration": [OWN]})
     return _transfer_campaign(
         "matching-fighter", "every matching scheme on the A-4 fighter's wing rock, slave on "
         "its wing pylon, three vibration levels" + ("" if quick else "; and on its S-turns"),

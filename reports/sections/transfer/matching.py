@@ -164,7 +164,8 @@ def claims_section(data, ok):
     return Section(f"The notes' claims on matching schemes: {platform}", [
         f"{n} of {len(table)} claims are supported by this campaign's data on {platform}. "
         "Speed is the settling time: the first time after which the RMS over seeds of "
-        f"|μ error| stays below {SETTLE_FACTOR:g} times its level over the last tenth of the record; accuracy is the "
-        "RMS over seeds of the final |μ error|; both under the reference conditions; ranks "
+        f"|μ error| stays below {SETTLE_FACTOR:g} times its level over the last tenth of the "
+        "record; accuracy is the RMS over seeds of the final |μ error|; both under the "
+        "reference conditions; ranks "
         "1 = best, ties share their mean rank. Vibration sensitivity compares strong with no "
         "vibration."], [Table(f"Claims and verdicts: {platform}", table)])

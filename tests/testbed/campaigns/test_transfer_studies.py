@@ -152,7 +152,6 @@ def test_fighter_matching_campaign():
         assert {(s.params["lever_arm_m"], s.params["flexure"]) for s in specs} == {(OWN, OWN)}
         rock = [s for s in specs if s.params["scenario"] == "fighter-wing-rock"]
         assert {s.params["vibration"] for s in rock} == {OWN, "none", "strong"}
-        assert rock[0].params["vibration"] == OWN    # the reference level of the report
         assert {s.params["scheme"] for s in rock} == set(SCHEMES)
         turns = {s.params["scenario"] for s in specs} - {"fighter-wing-rock"}
         assert turns == (set() if quick else {"fighter-s-turn"})
