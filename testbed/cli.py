@@ -132,7 +132,8 @@ def _cmd_transfer(args):
         flexure_tau_s=args.flexure_tau_s, measurement=args.measurement,
         vibration_accel_rms_mps2=args.vibration_accel_rms_mps2,
         vibration_rate_rms_dps=args.vibration_rate_rms_dps,
-        master_latency_s=args.master_latency_s, estimate_latency=args.estimate_latency)
+        master_latency_s=args.master_latency_s, estimate_latency=args.estimate_latency,
+        bending_sigma_mrad_per_g=args.flexure_bending_mrad_per_g)
     keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "flexure", "master_data",
             "latency_s", "sigma_latency_s")
     print(json.dumps({k: summary[k] for k in keys if k in summary}))
@@ -218,6 +219,10 @@ def _add_transfer(sub):
                    help="dynamic flexure sigma per master-body axis [arcmin] (default: the run's)")
     s.add_argument("--flexure-tau-s", type=_vec3, metavar="X,Y,Z",
                    help="flexure correlation time per axis [s]")
+    s.add_argument("--flexure-bending-mrad-per-g", type=_vec3, metavar="X,Y,Z",
+                   help="prior sigma of the slave station's bending under load per "
+                        "master-body axis [mrad/g]: carried as states (default: the run's "
+                        "bending, at least 1 mrad/g per axis; none for plain files)")
     s.add_argument("--measurement", choices=MEASUREMENTS, default="average",
                    help="measurements averaged over the filter period or sampled")
     s.add_argument("--vibration-accel-rms-mps2", type=float, default=None,

@@ -17,6 +17,7 @@ from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution
+from sinsalign.transfer import bending as bend
 from sinsalign.transfer.dynamics import initial_covariance, process_noise, state_F
 from sinsalign.transfer.noise import match_noise
 from sinsalign.transfer.priors import FlexureModel, TransferPriors
@@ -61,6 +62,7 @@ class _Transfer:
         self.ts, self.dtheta, self.dv, self.gravity = ts, slave.dtheta, slave.dv, gravity
         self.source, self.ref = source, source.ref
         self.latency = layout.extra(lat_state.GROUP[0])
+        self.bending = layout.extra(bend.GROUP[0])
         self.layout, self.GQG, self.noise, self.components = layout, GQG, noise, components
         self.sample_mode, self.lever_arm, self.flexure = sample_mode, lever_arm, flexure
 
@@ -85,6 +87,8 @@ class _Transfer:
         measurements = [COMPONENT_MODELS[c](seg, w0, w1, self.noise) for c in self.components]
         if self.latency is not None:
             measurements = lat_state.with_latency(measurements, self.components, seg, w0, w1)
+        if self.bending is not None:
+            measurements = bend.with_bending(measurements, seg, w0, w1)
         z, H, R = assemble(measurements, self.layout, F, state.C_sm_hat)
         return Phi, Q, z, H, R
 
@@ -108,6 +112,8 @@ class _Transfer:
         kept = np.zeros_like(x)
         if layout.has_flex:
             kept[THETA], kept[THETA_DOT] = x[THETA], x[THETA_DOT]
+        if self.bending is not None:
+            kept[self.bending] = x[self.bending]
         return new, kept, hist
 
 
@@ -138,10 +144,13 @@ def _result(hist, model, P, sigma0, priors):
         P_mu = C_nm @ P_phi @ np.swapaxes(C_nm, -1, -2)
         sigma_mu = np.sqrt(np.diagonal(P_mu, axis1=1, axis2=2) + priors.sigma_att_master**2)
     flex = layout.has_flex
+    kb = layout.extra(bend.GROUP[0])
     return dict(t=t, mu=mu, sigma_mu=sigma_mu, phi=xs[:, PHI], sigma_phi=sig[:, PHI],
                 gyro_bias=eps + xs[:, EPS], sigma_gyro_bias=sig[:, EPS],
                 accel_bias=nabla + xs[:, NABLA], sigma_accel_bias=sig[:, NABLA],
                 theta=xs[:, THETA] if flex else None, sigma_theta=sig[:, THETA] if flex else None,
+                bending=None if kb is None else xs[:, kb],
+                sigma_bending=None if kb is None else sig[:, kb],
                 C_sn=C_fb, nis=nis, sigma0=sigma0, P=P,
                 sensor_errors="bias+scale" if layout.scale else "bias", extras=layout.extras,
                 **_scale_result(xs, sig, K_g, K_a, layout))
@@ -187,7 +196,8 @@ def _check_inputs(slave_imu, master_imu, master_nav, lever_arm_m, scheme, model,
 def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, priors, *,
                    model="mu", flexure=None, filter_period_s=0.1, measurement="average",
                    segment_s=5.0, gravity="j2", truth=None, sensor_errors="auto",
-                   vibration=None, master_vibration=None, latency_s=0.0, latency=None):
+                   vibration=None, master_vibration=None, latency_s=0.0, latency=None,
+                   bending=None):
     """Transfer alignment of a slave SINS to a master INS.
 
     Parameters
@@ -348,12 +358,15 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     if not (np.isfinite(segment_s) and segment_s >= n_per * dt_imu):
         raise ValueError("segment_s must be >= the filter period")
     latency_s = lat_state.check_latency(latency_s, "latency_s")
+    if bending is not None and not isinstance(bending, bend.BendingModel):
+        raise ValueError("bending must be a sinsalign.transfer.bending.BendingModel or None")
     if master_imu is not None and (latency_s or latency is not None):
         raise InputError("a bus latency (given or estimated) needs the master as the bus "
                          "delivers it: leave the master IMU out")
     ts = np.concatenate([[slave_imu.t0], slave_imu.t])
     layout = make_layout(model, sensor_errors, priors.has_scale_errors,
-                         () if latency is None else (lat_state.GROUP,))
+                         (() if latency is None else (lat_state.GROUP,))
+                         + (() if bending is None else (bend.GROUP,)))
     T_filter = n_per * dt_imu
     GQG = process_noise(priors, layout, flexure)
 
@@ -371,6 +384,8 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
                                (omega_m[0], r))
         if latency is not None:
             lat_state.add_prior(P, GQG, layout, latency, ref, ts)
+        if bending is not None:
+            bend.add_prior(P, layout, bending)
         state = _SlaveState(NavSolution(ts[0], ref[0][0], ref[1][0], ref[2][0], ref[3][0],
                                         ref[4][0]), np.zeros(3), np.zeros(3), np.eye(3),
                             np.zeros((3, 3)), np.zeros((3, 3)))

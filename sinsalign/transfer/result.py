@@ -58,6 +58,9 @@ class TransferResult:
         Slave accelerometer bias [m/s^2].
     theta, sigma_theta : ndarray, shape (m, 3) or None
         Flexure angle [rad] (model ``"flexure"`` only).
+    bending, sigma_bending : ndarray, shape (m, 3) or None
+        The slave station's bending per load factor [rad/g], master-body axes
+        (:mod:`sinsalign.transfer.bending`; only with a bending model).
     C_sn : ndarray, shape (m, 3, 3)
         Corrected slave attitude.
     nis : ndarray, shape (m,)
@@ -97,6 +100,8 @@ class TransferResult:
     sigma_accel_bias: np.ndarray
     theta: np.ndarray | None
     sigma_theta: np.ndarray | None
+    bending: np.ndarray | None
+    sigma_bending: np.ndarray | None
     C_sn: np.ndarray
     nis: np.ndarray
     sigma0: np.ndarray
@@ -188,7 +193,8 @@ class TransferResult:
         errors ``mu_error_arcmin``, ``phi_error_arcmin`` (corrected slave attitude),
         ``theta_flex_error_arcmin`` and the error-based times ``t_1*_error_s``.
         Without a master IMU ``master_latency_s`` (the given bus latency) and, when
-        estimated, ``latency_s`` / ``sigma_latency_s``.
+        estimated, ``latency_s`` / ``sigma_latency_s``. With a bending model
+        ``bending_mrad_per_g`` / ``sigma_bending_mrad_per_g``.
         """
         out = {
             "scheme": self.scheme, "model": self.model, "measurement": self.measurement,
@@ -206,6 +212,9 @@ class TransferResult:
         if self.theta is not None:
             out["theta_flex_arcmin"] = _list(self.theta[-1] / ARCMIN)
             out["sigma_theta_flex_arcmin"] = _list(self.sigma_theta[-1] / ARCMIN)
+        if self.bending is not None:
+            out["bending_mrad_per_g"] = _list(self.bending[-1] / MRAD)
+            out["sigma_bending_mrad_per_g"] = _list(self.sigma_bending[-1] / MRAD)
         if self.gyro_matrix is not None:
             out.update(_scale_summary("gyro", self.gyro_matrix[-1], self.sigma_gyro_matrix[-1]))
             out.update(_scale_summary("accel", self.accel_matrix[-1],

@@ -28,11 +28,12 @@ import pandas as pd
 from sinsalign.transfer import parse_scheme
 from sinsalign.io import ImuRecord, read_imu, read_nav, read_table, write_json, write_table
 from sinsalign.errors import InputError
-from sinsalign.units import ARCMIN, DEG, DPH, UG
+from sinsalign.units import ARCMIN, DEG, DPH, MRAD, UG
 from sinsalign.vibration import Vibration
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution
 from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
+from sinsalign.transfer.bending import BendingModel
 from sinsalign.transfer.latency import LatencyModel, check_latency
 
 from aircraft_scenarios.sensors import Vibration as SpecVibration
@@ -73,6 +74,9 @@ class TransferInputs:
         The slave's (wing) vibration relative to the master, where known.
     master_vibration : sinsalign.vibration.Vibration or None
         Airframe (engine) vibration at the master, shared by the slave.
+    bending : sinsalign.transfer.bending.BendingModel or None
+        Prior of the slave station's quasi-static bending per load factor, where the
+        flexure is known to bend under load.
     """
 
     slave_imu: ImuRecord
@@ -86,6 +90,7 @@ class TransferInputs:
     source: dict
     vibration: Vibration | None = None
     master_vibration: Vibration | None = None
+    bending: BendingModel | None = None
 
 
 def onto_stamps(imu, edges, what="slave IMU"):
@@ -144,6 +149,30 @@ def flexure_model(sigma_arcmin, tau_s):
     return FlexureModel(sigma_rad=sigma, tau_s=tau)
 
 
+#: Least prior sigma of the bending per load factor on every axis [rad/g] (a wing station
+#: bends by about 1 mrad/g; the scenario's own value, where larger, is taken instead).
+BENDING_PRIOR_RAD_PER_G = 1.0e-3
+
+
+def bending_model(bending_rad_per_g):
+    """The bending prior of a scenario's flexure: per axis the larger of its own
+    ``|bending_rad_per_g|`` and :data:`BENDING_PRIOR_RAD_PER_G`; None for a station that
+    does not bend under load."""
+    b = np.abs(np.asarray(bending_rad_per_g, dtype=float))
+    if not np.any(b > 0):
+        return None
+    return BendingModel(np.maximum(b, BENDING_PRIOR_RAD_PER_G))
+
+
+def bending_prior(sigma_mrad_per_g):
+    """The bending prior given on the command line [mrad/g per axis]."""
+    sigma = np.asarray(sigma_mrad_per_g, dtype=float)
+    if not (np.all(np.isfinite(sigma)) and np.all(sigma >= 0) and np.any(sigma > 0)):
+        raise InputError(f"--flexure-bending-mrad-per-g must be >= 0 and not all 0, got "
+                         f"{_plain(sigma_mrad_per_g)}")
+    return BendingModel(sigma * MRAD)
+
+
 def vibration_model(vibration):
     """The filter's :class:`sinsalign.vibration.Vibration` from a scenario's
     ``sensors.vibration`` / ``sensors.engine_vibration`` (model or its JSON dict); None
@@ -180,7 +209,8 @@ def inputs_from_products(p, spec):
                           s.slave_grade, s.master_grade,
                           flexure_model(s.flexure.sigma_arcmin, s.flexure.tau_s), truth,
                           {"scenario": spec.name}, vibration_model(s.vibration),
-                          vibration_model(getattr(s, "engine_vibration", None)))
+                          vibration_model(getattr(s, "engine_vibration", None)),
+                          bending_model(s.flexure.bending_rad_per_g))
 
 
 def inputs_from_run_dir(run_dir):
@@ -212,7 +242,8 @@ def inputs_from_run_dir(run_dir):
                           flexure_model(sensors["flexure"]["sigma_arcmin"],
                                         sensors["flexure"]["tau_s"]), truth,
                           {"run_dir": str(run_dir)}, vibration_model(sensors.get("vibration")),
-                          vibration_model(sensors.get("engine_vibration")))
+                          vibration_model(sensors.get("engine_vibration")),
+                          bending_model(sensors["flexure"]["bending_rad_per_g"]))
 
 
 def inputs_from_files(master_nav, master_imu, slave_imu, lever_arm_m, slave_grade,
@@ -310,7 +341,8 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
                           vibration=inputs.vibration if use_vibration else None,
                           master_vibration=inputs.master_vibration if use_vibration else None,
                           latency_s=latency_s,
-                          latency=LatencyModel() if estimate_latency else None)
+                          latency=LatencyModel() if estimate_latency else None,
+                          bending=None if flexure_handling == "none" else inputs.bending)
 
 
 def history_frame(result):
@@ -379,7 +411,8 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
                      master_grade="navigation", flexure=None, flexure_sigma_arcmin=None,
                      flexure_tau_s=None, measurement="average",
                      vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None,
-                     master_latency_s=None, estimate_latency=False):
+                     master_latency_s=None, estimate_latency=False,
+                     bending_sigma_mrad_per_g=None):
     """``sins-testbed transfer``: gather the inputs, align, write the run directory.
 
     The inputs come from a fly ``run_dir`` or from the three files and the lever arm.
@@ -387,6 +420,8 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
     known (the run's, or ``flexure_sigma_arcmin`` / ``flexure_tau_s``) and ``"none"``
     otherwise; the summary's ``flexure`` says which, and ``flexure_note`` why when the
     default fell back to none. The vibration options replace the inputs' slave vibration.
+    ``bending_sigma_mrad_per_g`` (per axis) carries the slave station's bending under load
+    as states with that prior (a run directory's flexure sets it itself).
     Without ``master_imu`` (or from a run directory with a bus) the summary's
     ``master_data`` is ``"bus"`` and it holds the latency given and, with
     ``estimate_latency``, the estimate (``latency_s``, ``sigma_latency_s``).
@@ -402,6 +437,8 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
         raise InputError("give both --flexure-sigma-arcmin and --flexure-tau-s, or neither")
     if flexure_sigma_arcmin is not None:
         inputs.flexure = flexure_model(flexure_sigma_arcmin, flexure_tau_s)
+    if bending_sigma_mrad_per_g is not None:
+        inputs.bending = bending_prior(bending_sigma_mrad_per_g)
     known = inputs.flexure is not None or run_dir is not None or flexure_sigma_arcmin is not None
     notes = {}
     if flexure is None:
@@ -424,5 +461,6 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
                "measurement": measurement,
                "vibration_accel_rms_mps2": vibration_accel_rms_mps2,
                "vibration_rate_rms_dps": vibration_rate_rms_dps,
-               "master_latency_s": master_latency_s, "estimate_latency": estimate_latency}
+               "master_latency_s": master_latency_s, "estimate_latency": estimate_latency,
+               "bending_sigma_mrad_per_g": bending_sigma_mrad_per_g}
     return write_transfer(result, inputs, out_dir, options, notes)
