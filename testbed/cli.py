@@ -131,11 +131,13 @@ def _cmd_transfer(args):
         flexure=args.flexure, flexure_sigma_arcmin=args.flexure_sigma_arcmin,
         flexure_tau_s=args.flexure_tau_s, measurement=args.measurement,
         vibration_accel_rms_mps2=args.vibration_accel_rms_mps2,
-        vibration_rate_rms_dps=args.vibration_rate_rms_dps)
-    keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "flexure")
+        vibration_rate_rms_dps=args.vibration_rate_rms_dps,
+        accept_inconsistent=args.accept_inconsistent)
+    keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "flexure", "consistent")
     print(json.dumps({k: summary[k] for k in keys if k in summary}))
-    if "flexure_note" in summary:
-        print(summary["flexure_note"])
+    for note in ("flexure_note", "consistency_reason"):
+        if note in summary:
+            print(summary[note])
     print(f"wrote {args.out}")
     return 0
 
@@ -222,6 +224,10 @@ def _add_transfer(sub):
                         "(5-30 Hz; replaces the run's vibration)")
     s.add_argument("--vibration-rate-rms-dps", type=float, default=None,
                    help="the slave's broadband vibration, angular-rate RMS per axis [deg/s]")
+    s.add_argument("--accept-inconsistent", action="store_true",
+                   help="write a run whose data do not follow the master (units, axes, lever "
+                        "arm, time offset; default: stop with the likely cause, exit 2); its "
+                        "summary says consistent: false and why")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_transfer)
 

@@ -17,6 +17,7 @@ from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution
+from sinsalign.transfer.consistency import check_consistency
 from sinsalign.transfer.dynamics import initial_covariance, process_noise, state_F
 from sinsalign.transfer.noise import match_noise
 from sinsalign.transfer.priors import FlexureModel, TransferPriors
@@ -234,6 +235,8 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     Returns
     -------
     TransferResult
+        Its ``consistency`` says whether the data follow the filter's model
+        (:func:`sinsalign.transfer.consistency.check_consistency`).
 
     Raises
     ------
@@ -349,6 +352,7 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     spans = segment_spans(len(bounds) - 1, max(1, int(round(segment_s / T_filter))))
     _, _, P, hist = run_segments(flow, bounds, spans, state, np.zeros(layout.n), P)
     fields = _result(hist, flow, P, sigma0, priors)
+    consistency = check_consistency(fields["nis"], scheme, T_filter, slave_imu, master_imu, r)
     return TransferResult(scheme=scheme, model=model, measurement=measurement,
                           filter_period_s=T_filter, t0=float(slave_imu.t0), truth=truth,
-                          **fields)
+                          consistency=consistency, **fields)

@@ -8,6 +8,7 @@ import numpy as np
 
 from sinsalign.convergence import time_within
 from sinsalign.rotations import misalignment
+from sinsalign.transfer.consistency import Consistency
 from sinsalign.transfer.states import Layout
 from sinsalign.units import ARCMIN, ARCSEC, DPH, MRAD, UG
 
@@ -73,6 +74,8 @@ class TransferResult:
         Slave ``K = S + M`` estimates (scale factors on the diagonal), ``"bias+scale"`` only.
     sigma_gyro_matrix, sigma_accel_matrix : ndarray, shape (m, 3, 3) or None
         Their sigmas.
+    consistency : Consistency or None
+        Whether the data follow the filter's model (innovation test and data checks).
     """
 
     scheme: str
@@ -101,6 +104,7 @@ class TransferResult:
     sigma_gyro_matrix: np.ndarray | None = None
     accel_matrix: np.ndarray | None = None
     sigma_accel_matrix: np.ndarray | None = None
+    consistency: Consistency | None = None
 
     @property
     def state_names(self):
@@ -177,6 +181,8 @@ class TransferResult:
         their ``sigma_``). With truth also the
         errors ``mu_error_arcmin``, ``phi_error_arcmin`` (corrected slave attitude),
         ``theta_flex_error_arcmin`` and the error-based times ``t_1*_error_s``.
+        ``consistent`` (and, when false, ``consistency_reason``) and the NIS window
+        statistics: :meth:`Consistency.summary`.
         """
         out = {
             "scheme": self.scheme, "model": self.model, "measurement": self.measurement,
@@ -191,6 +197,8 @@ class TransferResult:
             "t_1arcmin_s": _list(self.time_to_reach(ARCMIN)),
             "converged": self.converged(),
         }
+        if self.consistency is not None:
+            out.update(self.consistency.summary())
         if self.theta is not None:
             out["theta_flex_arcmin"] = _list(self.theta[-1] / ARCMIN)
             out["sigma_theta_flex_arcmin"] = _list(self.sigma_theta[-1] / ARCMIN)

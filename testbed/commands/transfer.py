@@ -328,7 +328,8 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
                      master_imu=None, slave_imu=None, lever_arm_m=None, grade=None,
                      master_grade="navigation", flexure=None, flexure_sigma_arcmin=None,
                      flexure_tau_s=None, measurement="average",
-                     vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None):
+                     vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None,
+                     accept_inconsistent=False):
     """``sins-testbed transfer``: gather the inputs, align, write the run directory.
 
     The inputs come from a fly ``run_dir`` or from the three files and the lever arm.
@@ -336,11 +337,20 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
     known (the run's, or ``flexure_sigma_arcmin`` / ``flexure_tau_s``) and ``"none"``
     otherwise; the summary's ``flexure`` says which, and ``flexure_note`` why when the
     default fell back to none. The vibration options replace the inputs' slave vibration.
+    A run whose data do not follow the master (``result.consistency``) raises, unless
+    ``accept_inconsistent``: then it is written and its summary says ``consistent: false``
+    and why.
 
     Returns
     -------
     dict
         The summary (also in ``out_dir/summary.json``).
+
+    Raises
+    ------
+    InputError
+        For bad inputs, and for an inconsistent run without ``accept_inconsistent`` (the
+        message names the likely cause).
     """
     inputs = _gather_inputs(run_dir, master_nav, master_imu, slave_imu, lever_arm_m, grade,
                             master_grade)
@@ -364,8 +374,14 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
                                                vibration_rate_rms_dps or 0.0)
     result = run_transfer(inputs, scheme, filter_period_s, flexure_handling=flexure,
                           measurement=measurement)
+    check = result.consistency
+    if not (check.consistent or accept_inconsistent):
+        raise InputError(f"inconsistent transfer alignment: {check.reason} (window NIS "
+                         f"{check.nis_window_median:.3g} times its expected value, bound "
+                         f"{check.nis_bound:.3g}); --accept-inconsistent writes the run anyway")
     options = {"scheme": scheme, "filter_period_s": filter_period_s, "flexure": flexure,
                "measurement": measurement,
                "vibration_accel_rms_mps2": vibration_accel_rms_mps2,
-               "vibration_rate_rms_dps": vibration_rate_rms_dps}
+               "vibration_rate_rms_dps": vibration_rate_rms_dps,
+               "accept_inconsistent": accept_inconsistent}
     return write_transfer(result, inputs, out_dir, options, notes)

@@ -228,6 +228,7 @@ def run_transfer_kind(p, rng):
         "sigma_mu_norm_arcmin": float(np.linalg.norm(sig) / ARCMIN),
         "nees_mu": float(np.sum((err / sig) ** 2)),
         "nis_mean": float(np.mean(res.nis)),
+        "consistent": res.consistency.consistent,
         **{f"phi_err_{a}_arcmin": float(phi[i]) for i, a in enumerate(PHI_AXES)},
         **{f"theta_flex_rms_{a}_arcmin": float(theta_rms[i]) for i, a in enumerate(MU_AXES)},
     })
@@ -240,7 +241,7 @@ def run_transfer_kind(p, rng):
             "sensor_seed": seed, "slave_rate_hz": spec.rate_hz * products.factor,
             "model": res.model, "sensor_errors": res.sensor_errors,
             "filter_period_used_s": round(res.filter_period_s, 9),
-            "n_states": len(res.state_names)}
+            "n_states": len(res.state_names), "consistency_reason": res.consistency.reason}
     tables = {"history": _transfer_history(res, p.history_step_s),
               "flight": _flight_table(products, p.flight_step_s)}
     return RunOutput(metrics, info, tables)

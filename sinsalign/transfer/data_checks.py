@@ -1,0 +1,249 @@
+"""Direct checks of a transfer run's IMU records: does the slave see what the master sees?
+
+Rigidly mounted (up to a small mounting misalignment ``C_sm``) at the lever arm r, the
+slave's rates are ``C_sm`` times the master's and its specific force ``C_sm (f_m +
+omega_dot x r + omega x (omega x r))``, at the same time stamps. :func:`diagnose` tests
+that, vectorised on window means of the records (no filter run), and names the first
+thing that does not hold: units, a time offset, the axes, a large mounting rotation,
+the lever arm.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from sinsalign.rotations import skew
+from sinsalign.transfer.reference import sample_rates
+from sinsalign.units import DEG
+
+#: Averaging window of the checks [s] (washes out 5-30 Hz vibration).
+DATA_WINDOW_S = 0.1
+#: Rate excitation below which the rate-based checks say nothing [rad/s] (demeaned RMS).
+MIN_RATE_RAD_S = 0.01
+#: Magnitude ratios outside [1/UNIT_RATIO, UNIT_RATIO] are a units error.
+UNIT_RATIO = 1.5
+#: Largest time offset searched [s] (and at most a quarter of the record).
+MAX_LAG_S = 5.0
+#: Smallest time offset reported [IMU intervals].
+MIN_LAG_SAMPLES = 2
+#: Rotation between master and slave axes above which the mounting is not "small" [deg].
+MAX_MOUNT_DEG = 3.0
+#: A lever arm fits when its specific-force residual is within LEVER_FIT_RATIO times the
+#: best fit's, or that times MIN_LEVER_MPS2 [m/s^2] (what the lever-arm terms of a
+#: manoeuvre too gentle to show them stay below).
+LEVER_FIT_RATIO = 3.0
+MIN_LEVER_MPS2 = 0.05
+
+
+class Finding(NamedTuple):
+    """What the data checks found.
+
+    Attributes
+    ----------
+    cause : {"units", "time-offset", "axes", "mounting", "lever-arm"}
+    text : str
+        One line naming the likely cause, with its numbers.
+    """
+
+    cause: str
+    text: str
+
+
+class _Windows:
+    """Window means of both records over ``DATA_WINDOW_S``: rates (k, 3) [rad/s], specific
+    forces (k, 3) [m/s^2], and the lever-arm matrix A (k, 3, 3) with
+    ``omega_dot x r + omega x (omega x r) = A r`` (master rates, window means)."""
+
+    def __init__(self, slave, master):
+        ts = np.concatenate([[slave.t0], slave.t])
+        dt = np.diff(ts)
+        n = max(1, int(round(DATA_WINDOW_S / float(np.median(dt)))))
+        k = len(dt) // n
+        edges = np.arange(k + 1) * n
+        T = ts[edges[1:]] - ts[edges[:-1]]
+
+        def mean(q):
+            return q[:k * n].reshape(k, n, *q.shape[1:]).sum(axis=1) / T.reshape(
+                (k,) + (1,) * (q.ndim - 1))
+
+        self.w_s, self.w_m = mean(slave.dtheta), mean(master.dtheta)
+        self.f_s, self.f_m = mean(slave.dv), mean(master.dv)
+        # Centripetal: the mean of [w x]^2 = w w^T - |w|^2 I over each window's intervals.
+        w = master.dtheta / dt[:, None]
+        sq = np.einsum("ki,kj->kij", w, w) - np.einsum("ki,ki->k", w, w)[:, None, None] * np.eye(3)
+        omega = sample_rates(master.dtheta, dt)
+        d_omega = (omega[edges[1:]] - omega[edges[:-1]]) / T[:, None]
+        self.A = skew(d_omega) + mean(sq * dt[:, None, None])
+        self.dw_s = self.w_s - self.w_s.mean(axis=0)
+        self.dw_m = self.w_m - self.w_m.mean(axis=0)
+
+
+def _rms_norm(q):
+    return float(np.sqrt(np.mean(np.sum(q**2, axis=-1))))
+
+
+def diagnose(slave_imu, master_imu, lever_arm_m):
+    """The likely reason the slave does not follow the master, from the IMU records alone.
+
+    The checks, in order (the first finding is returned): units (slave to master ratio
+    of the demeaned rate RMS, and of the mean specific force), a time offset (the lag of
+    the best rate correlation under any rotation of the axes), axes (the rotation best
+    taking master rates to slave rates: a signed permutation, a reflection, or a large
+    angle), the lever arm (residual of the slave-minus-master specific force against
+    ``A r`` for the given r, -r and the best-fitting r). The rate-based checks need a
+    demeaned master rate RMS of at least :data:`MIN_RATE_RAD_S`.
+
+    Parameters
+    ----------
+    slave_imu, master_imu : ImuRecord
+        Increments on common stamps.
+    lever_arm_m : ndarray, shape (3,)
+        [m], master-body axes.
+
+    Returns
+    -------
+    Finding or None
+        None when the data show nothing wrong.
+    """
+    win = _Windows(slave_imu, master_imu)
+    units = _units(win)
+    if units:
+        return Finding("units", units)
+    if _rms_norm(win.dw_m) < MIN_RATE_RAD_S:
+        return None
+    lag = _time_offset(slave_imu, master_imu)
+    if lag:
+        return Finding("time-offset", lag)
+    R, axes = _axes(win)
+    if axes:
+        return axes
+    lever = _lever_arm(win, R, np.asarray(lever_arm_m, dtype=float))
+    return Finding("lever-arm", lever) if lever else None
+
+
+def _units(win):
+    rate_m = _rms_norm(win.dw_m)
+    if rate_m >= MIN_RATE_RAD_S:
+        k = _rms_norm(win.dw_s) / rate_m
+        if abs(np.log(k * DEG)) < np.log(UNIT_RATIO):
+            return (f"slave angle increments in degrees, not radians (slave rates {k:.3g}x "
+                    "the master's)")
+        if abs(np.log(k / DEG)) < np.log(UNIT_RATIO):
+            return (f"master angle increments in degrees, not radians (master rates "
+                    f"{1 / k:.3g}x the slave's)")
+        if abs(np.log(k)) > np.log(UNIT_RATIO):
+            return f"angle increments in another unit (slave rates {k:.3g}x the master's)"
+    # The mean specific force is about g on both, whatever the manoeuvre and the lever arm.
+    k = np.linalg.norm(win.f_s.mean(axis=0)) / np.linalg.norm(win.f_m.mean(axis=0))
+    if abs(np.log(k)) > np.log(UNIT_RATIO):
+        return (f"velocity increments in another unit, m/s expected (slave specific force "
+                f"{k:.3g}x the master's)")
+    return None
+
+
+def _rotation_score(C):
+    """Largest trace of R^T C over proper rotations R (C (..., 3, 3)): the singular values'
+    sum, the smallest taken negative when the best orthogonal matrix is a reflection."""
+    U, s, Vt = np.linalg.svd(C)
+    sign = np.sign(np.linalg.det(U @ Vt))
+    return s[..., 0] + s[..., 1] + sign * s[..., 2]
+
+
+def _time_offset(slave, master):
+    """The lag L [s] at which slave rates best match the master's L earlier, when not 0."""
+    dt = float(np.median(slave.dt))
+    w_s = slave.dtheta - slave.dtheta.mean(axis=0)
+    w_m = master.dtheta - master.dtheta.mean(axis=0)
+    n = len(w_s)
+    max_lag = int(min(n // 4, round(MAX_LAG_S / dt)))
+    if max_lag < MIN_LAG_SAMPLES:
+        return None
+    # C[L]_ij = sum_t w_s,i(t) w_m,j(t - L): all nine cross-correlations by FFT.
+    S = np.fft.rfft(w_s, 2 * n, axis=0)
+    M = np.fft.rfft(w_m, 2 * n, axis=0)
+    c = np.fft.irfft(S[:, :, None] * np.conj(M[:, None, :]), 2 * n, axis=0)
+    lags = np.arange(-max_lag, max_lag + 1)
+    C = c[lags % (2 * n)]
+    score = _rotation_score(C) / np.sqrt(np.sum(w_s**2) * np.sum(w_m**2))
+    # A periodic manoeuvre scores alike at peaks a period (or, turned by 180 deg, half a
+    # period) apart: of the near-best peaks take those whose axes agree best, then the
+    # nearest to 0.
+    peak = np.flatnonzero((score >= np.roll(score, 1)) & (score >= np.roll(score, -1)))
+    peak = peak[score[peak] >= 0.95 * score.max()]
+    trace = np.trace(C[peak], axis1=1, axis2=2)
+    peak = peak[trace >= trace.max() - 0.05 * np.abs(trace).max()]
+    best = peak[np.argmin(np.abs(lags[peak]))]
+    if abs(lags[best]) < MIN_LAG_SAMPLES:
+        return None
+    # Sub-sample peak: the parabola through the score at the best lag and its neighbours.
+    y0, y1, y2 = score[max(best - 1, 0)], score[best], score[min(best + 1, len(lags) - 1)]
+    den = y0 - 2.0 * y1 + y2
+    lag_s = (lags[best] + (0.5 * (y0 - y2) / den if den < 0 else 0.0)) * dt
+    # C peaks where w_s(t) = w_m(t - L): the slave shows at t what the master showed at t - L.
+    return (f"time offset: the slave's data {'lag' if lag_s > 0 else 'lead'} the master's "
+            f"by {abs(lag_s):.2f} s")
+
+
+def _nearest_signed_permutation(R):
+    idx = np.argmax(np.abs(R), axis=1)
+    if len(set(idx)) != 3:
+        return None
+    P = np.zeros((3, 3))
+    P[np.arange(3), idx] = np.sign(R[np.arange(3), idx])
+    return P
+
+
+def _axes(win):
+    """The orthogonal R taking master rates to slave rates (w_s = R w_m), and a Finding.
+
+    Both the best proper rotation and the best reflection are fitted to the demeaned
+    rates; of the two the one under which the specific forces fit best (lever arm
+    free) is taken -- rates exciting only two axes cannot tell them apart.
+    """
+    sv = np.linalg.svd(win.dw_m, compute_uv=False) / np.sqrt(len(win.dw_m))
+    if sv[1] < MIN_RATE_RAD_S:              # one axis excited: the rotation about it is free
+        return np.eye(3), None
+    U, _, Vt = np.linalg.svd(win.dw_s.T @ win.dw_m)
+    candidates = [U @ Vt, U @ np.diag([1.0, 1.0, -1.0]) @ Vt]
+    R = min(candidates, key=lambda Rc: _lever_fit(win, Rc)[1])
+    P = _nearest_signed_permutation(R)
+    if P is not None and not np.allclose(P, np.eye(3)) and np.linalg.norm(R - P) < 0.35:
+        names = [("-" if P[i, j] < 0 else "+") + "xyz"[j]
+                 for i, j in enumerate(np.argmax(np.abs(P), axis=1))]
+        return R, Finding("axes", "swapped or sign-flipped axes: slave x, y, z follow master "
+                                  + ", ".join(names))
+    if np.linalg.det(R) < 0:
+        return R, Finding("axes", "slave axes are a left-handed frame against the master's")
+    angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
+    if angle > MAX_MOUNT_DEG:
+        return R, Finding("mounting", f"slave axes turned from the master's by {angle:.3g} "
+                                      "deg, beyond the filter's small mounting misalignment")
+    return R, None
+
+
+def _lever_fit(win, R, r=None):
+    """Fit ``R^T f_s - f_m = A r + b`` (b: the slave's accelerometer bias, constant).
+
+    Returns the lever arm (the given ``r``, or the least-squares one) and the RMS residual
+    [m/s^2].
+    """
+    d = win.f_s @ R - win.f_m
+    if r is None:
+        A = win.A - win.A.mean(axis=0)
+        r = np.linalg.lstsq(A.reshape(-1, 3), (d - d.mean(axis=0)).ravel(), rcond=None)[0]
+    e = d - win.A @ r
+    return r, _rms_norm(e - e.mean(axis=0))
+
+
+def _lever_arm(win, R, r):
+    """A finding when the given lever arm does not fit the slave's specific force."""
+    r_fit, j_fit = _lever_fit(win, R)
+    floor = LEVER_FIT_RATIO * max(j_fit, MIN_LEVER_MPS2)
+    if _lever_fit(win, R, r)[1] < floor:
+        return None
+    fit = ", ".join(f"{v:.2f}" for v in np.round(r_fit, 2) + 0.0)
+    if _lever_fit(win, R, -r)[1] < floor:
+        return f"lever arm of the wrong sign: the slave's specific force fits -r = ({fit}) m"
+    return f"lever arm does not fit the slave's specific force, which fits r = ({fit}) m"
