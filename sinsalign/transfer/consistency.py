@@ -33,9 +33,10 @@ from sinsalign.transfer.schemes import SIZE, parse_scheme
 NIS_WINDOW_S = 5.0
 #: Per-window false-alarm probability of the chi-square bound of an honest filter.
 NIS_ALPHA = 1e-3
-#: Factor on that bound: noise models within a factor 2 in sigma (4 in variance) of the
-#: truth are honest enough; data that do not follow the master are orders of magnitude off.
-NIS_MODEL_MARGIN = 4.0
+#: Factor on that bound: a filter whose innovations spread up to ~3x the modelled sigma
+#: (a noise model off, flexure ignored: window NIS 2-10) is mis-tuned, not fed wrong data;
+#: data that do not follow the master are 1e2-1e10 off.
+NIS_MODEL_MARGIN = 10.0
 #: Components whose reference uses the lever arm.
 LEVER_ARM_COMPONENTS = frozenset({"position", "velocity", "acceleration"})
 #: Data-check causes that fail a run whatever its innovations.

@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from sinsalign.rotations import skew
 from sinsalign.transfer.reference import sample_rates
@@ -166,7 +167,14 @@ def _time_offset(slave, master):
     c = np.fft.irfft(S[:, :, None] * np.conj(M[:, None, :]), 2 * n, axis=0)
     lags = np.arange(-max_lag, max_lag + 1)
     C = c[lags % (2 * n)]
-    score = _rotation_score(C) / np.sqrt(np.sum(w_s**2) * np.sum(w_m**2))
+    # Normalised by the energies of the overlapping parts (a plain 1/n would pull the peak
+    # of a slow manoeuvre towards 0: 0.03 s at 0.2 Hz over 20 s).
+    e_s = np.concatenate([[0.0], np.cumsum(np.sum(w_s**2, axis=1))])
+    e_m = np.concatenate([[0.0], np.cumsum(np.sum(w_m**2, axis=1))])
+    pos = np.maximum(lags, 0)
+    neg = np.maximum(-lags, 0)
+    energy = (e_s[n - neg] - e_s[pos]) * (e_m[n - pos] - e_m[neg])
+    score = _rotation_score(C) / np.sqrt(energy)
     # A periodic manoeuvre scores alike at peaks a period (or, turned by 180 deg, half a
     # period) apart: of the near-best peaks take those whose axes agree best, then the
     # nearest to 0.
@@ -198,16 +206,28 @@ def _nearest_signed_permutation(R):
 def _axes(win):
     """The orthogonal R taking master rates to slave rates (w_s = R w_m), and a Finding.
 
-    Both the best proper rotation and the best reflection are fitted to the demeaned
-    rates; of the two the one under which the specific forces fit best (lever arm
-    free) is taken -- rates exciting only two axes cannot tell them apart.
+    Rates exciting two axes or more fix R up to a reflection; exciting one, they fix only
+    the image of that axis, and R is searched over the rotations about it (every 5 deg,
+    then every 0.25 deg about the best), each with and without a reflection. Of the
+    candidates the one under which the specific forces fit best (lever arm free) is taken.
     """
     sv = np.linalg.svd(win.dw_m, compute_uv=False) / np.sqrt(len(win.dw_m))
-    if sv[1] < MIN_RATE_RAD_S:              # one axis excited: the rotation about it is free
-        return np.eye(3), None
     U, _, Vt = np.linalg.svd(win.dw_s.T @ win.dw_m)
-    candidates = [U @ Vt, U @ np.diag([1.0, 1.0, -1.0]) @ Vt]
-    R = min(candidates, key=lambda Rc: _lever_fit(win, Rc)[1])
+    flip = np.diag([1.0, 1.0, -1.0])
+    R0 = U @ Vt if np.linalg.det(U @ Vt) > 0 else U @ flip @ Vt
+    if sv[1] >= MIN_RATE_RAD_S:
+        candidates = np.array([R0, R0 @ (Vt.T @ flip @ Vt)])
+    else:
+        # About the master's excited axis Vt[0]; the reflection keeps that axis.
+        H = np.eye(3) - 2.0 * np.outer(Vt[2], Vt[2])
+        best = 0.0
+        for grid in (np.radians(np.arange(0.0, 360.0, 5.0)),
+                     np.radians(np.arange(-5.0, 5.01, 0.25))):
+            turns = R0 @ Rotation.from_rotvec(np.outer(best + grid, Vt[0])).as_matrix()
+            candidates = np.concatenate([turns, turns @ H])
+            j = _lever_fits(win, candidates)[1]
+            best = (best + grid)[np.argmin(j) % len(grid)]
+    R = candidates[np.argmin(_lever_fits(win, candidates)[1])]
     P = _nearest_signed_permutation(R)
     if P is not None and not np.allclose(P, np.eye(3)) and np.linalg.norm(R - P) < 0.35:
         names = [("-" if P[i, j] < 0 else "+") + "xyz"[j]
@@ -223,27 +243,32 @@ def _axes(win):
     return R, None
 
 
-def _lever_fit(win, R, r=None):
-    """Fit ``R^T f_s - f_m = A r + b`` (b: the slave's accelerometer bias, constant).
+def _lever_fits(win, R, r=None):
+    """Fit ``R^T f_s - f_m = A r + b`` (b: the slave's accelerometer bias, constant) for
+    each candidate R (c, 3, 3).
 
-    Returns the lever arm (the given ``r``, or the least-squares one) and the RMS residual
-    [m/s^2].
+    Returns the lever arms (c, 3) (the given ``r``, or the least-squares ones) and the RMS
+    residuals (c,) [m/s^2].
     """
-    d = win.f_s @ R - win.f_m
+    d = np.einsum("kj,cji->cki", win.f_s, R) - win.f_m
+    d = d - d.mean(axis=1, keepdims=True)
+    A = win.A - win.A.mean(axis=0)
     if r is None:
-        A = win.A - win.A.mean(axis=0)
-        r = np.linalg.lstsq(A.reshape(-1, 3), (d - d.mean(axis=0)).ravel(), rcond=None)[0]
-    e = d - win.A @ r
-    return r, _rms_norm(e - e.mean(axis=0))
+        r = np.linalg.lstsq(A.reshape(-1, 3), d.reshape(len(R), -1).T, rcond=None)[0].T
+    else:
+        r = np.broadcast_to(r, (len(R), 3))
+    e = d - np.einsum("kij,cj->cki", A, r)
+    return r, np.sqrt(np.mean(np.sum(e**2, axis=2), axis=1))
 
 
 def _lever_arm(win, R, r):
     """A finding when the given lever arm does not fit the slave's specific force."""
-    r_fit, j_fit = _lever_fit(win, R)
+    R = R[None]
+    r_fit, j_fit = (v[0] for v in _lever_fits(win, R))
     floor = LEVER_FIT_RATIO * max(j_fit, MIN_LEVER_MPS2)
-    if _lever_fit(win, R, r)[1] < floor:
+    if _lever_fits(win, R, r)[1][0] < floor:
         return None
     fit = ", ".join(f"{v:.2f}" for v in np.round(r_fit, 2) + 0.0)
-    if _lever_fit(win, R, -r)[1] < floor:
+    if _lever_fits(win, R, -r)[1][0] < floor:
         return f"lever arm of the wrong sign: the slave's specific force fits -r = ({fit}) m"
     return f"lever arm does not fit the slave's specific force, which fits r = ({fit}) m"
