@@ -26,7 +26,7 @@ MIN_RATE_RAD_S = 0.01
 #: Magnitude ratios outside [1/UNIT_RATIO, UNIT_RATIO] are a units error.
 UNIT_RATIO = 1.5
 #: Largest time offset searched [s] (and at most a quarter of the record).
-MAX_LAG_S = 5.0
+MAX_LAG_S = 30.0
 #: Smallest time offset reported [IMU intervals].
 MIN_LAG_SAMPLES = 2
 #: Rotation between master and slave axes above which the mounting is not "small" [deg].
@@ -77,6 +77,7 @@ class _Windows:
         omega = sample_rates(master.dtheta, dt)
         d_omega = (omega[edges[1:]] - omega[edges[:-1]]) / T[:, None]
         self.A = skew(d_omega) + mean(sq * dt[:, None, None])
+        self.n, self.T_s = n, float(np.median(T))
         self.dw_s = self.w_s - self.w_s.mean(axis=0)
         self.dw_m = self.w_m - self.w_m.mean(axis=0)
 
@@ -114,7 +115,7 @@ def diagnose(slave_imu, master_imu, lever_arm_m):
         return Finding("units", units)
     if _rms_norm(win.dw_m) < MIN_RATE_RAD_S:
         return None
-    lag = _time_offset(slave_imu, master_imu)
+    lag = _time_offset(win, slave_imu, master_imu)
     if lag:
         return Finding("time-offset", lag)
     R, axes = _axes(win)
@@ -152,29 +153,37 @@ def _rotation_score(C):
     return s[..., 0] + s[..., 1] + sign * s[..., 2]
 
 
-def _time_offset(slave, master):
-    """The lag L [s] at which slave rates best match the master's L earlier, when not 0."""
-    dt = float(np.median(slave.dt))
-    w_s = slave.dtheta - slave.dtheta.mean(axis=0)
-    w_m = master.dtheta - master.dtheta.mean(axis=0)
+def _lag_scores(w_s, w_m, lags, by_fft):
+    """Cross-covariances ``C[L] = sum_t w_s(t) w_m(t - L)^T`` (len(lags), 3, 3) of demeaned
+    series (n, 3), and their rotation scores normalised by the energies of the overlapping
+    parts (a plain 1/n would pull the peak of a slow manoeuvre towards 0: 0.03 s at 0.2 Hz
+    over 20 s). ``by_fft``: all nine cross-correlations by FFT (many lags), else one
+    product per lag (a few)."""
     n = len(w_s)
-    max_lag = int(min(n // 4, round(MAX_LAG_S / dt)))
-    if max_lag < MIN_LAG_SAMPLES:
-        return None
-    # C[L]_ij = sum_t w_s,i(t) w_m,j(t - L): all nine cross-correlations by FFT.
-    S = np.fft.rfft(w_s, 2 * n, axis=0)
-    M = np.fft.rfft(w_m, 2 * n, axis=0)
-    c = np.fft.irfft(S[:, :, None] * np.conj(M[:, None, :]), 2 * n, axis=0)
-    lags = np.arange(-max_lag, max_lag + 1)
-    C = c[lags % (2 * n)]
-    # Normalised by the energies of the overlapping parts (a plain 1/n would pull the peak
-    # of a slow manoeuvre towards 0: 0.03 s at 0.2 Hz over 20 s).
+    pos, neg = np.maximum(lags, 0), np.maximum(-lags, 0)
+    if by_fft:
+        S = np.fft.rfft(w_s, 2 * n, axis=0)
+        M = np.fft.rfft(w_m, 2 * n, axis=0)
+        C = np.fft.irfft(S[:, :, None] * np.conj(M[:, None, :]), 2 * n, axis=0)[lags % (2 * n)]
+    else:
+        C = np.array([w_s[p:n - q].T @ w_m[q:n - p] for p, q in zip(pos, neg)])
     e_s = np.concatenate([[0.0], np.cumsum(np.sum(w_s**2, axis=1))])
     e_m = np.concatenate([[0.0], np.cumsum(np.sum(w_m**2, axis=1))])
-    pos = np.maximum(lags, 0)
-    neg = np.maximum(-lags, 0)
     energy = (e_s[n - neg] - e_s[pos]) * (e_m[n - pos] - e_m[neg])
-    score = _rotation_score(C) / np.sqrt(energy)
+    return C, _rotation_score(C) / np.sqrt(energy)
+
+
+def _time_offset(win, slave, master):
+    """The lag L [s] at which slave rates best match the master's L earlier, when not 0.
+
+    Searched on the window means (up to :data:`MAX_LAG_S`, a quarter of the record), then
+    sample by sample within a window of the best.
+    """
+    max_lag = int(min(len(win.dw_s) // 4, round(MAX_LAG_S / win.T_s)))
+    if max_lag < 1:
+        return None
+    lags = np.arange(-max_lag, max_lag + 1)
+    C, score = _lag_scores(win.dw_s, win.dw_m, lags, by_fft=True)
     # A periodic manoeuvre scores alike at peaks a period (or, turned by 180 deg, half a
     # period) apart: of the near-best peaks take those whose axes agree best, then the
     # nearest to 0.
@@ -182,13 +191,18 @@ def _time_offset(slave, master):
     peak = peak[score[peak] >= 0.95 * score.max()]
     trace = np.trace(C[peak], axis1=1, axis2=2)
     peak = peak[trace >= trace.max() - 0.05 * np.abs(trace).max()]
-    best = peak[np.argmin(np.abs(lags[peak]))]
-    if abs(lags[best]) < MIN_LAG_SAMPLES:
+    coarse = lags[peak[np.argmin(np.abs(lags[peak]))]]
+    fine = coarse * win.n + np.arange(-win.n, win.n + 1)
+    _, score = _lag_scores(slave.dtheta - slave.dtheta.mean(axis=0),
+                           master.dtheta - master.dtheta.mean(axis=0), fine, by_fft=False)
+    best = int(np.argmax(score))
+    if abs(fine[best]) < MIN_LAG_SAMPLES:
         return None
     # Sub-sample peak: the parabola through the score at the best lag and its neighbours.
-    y0, y1, y2 = score[max(best - 1, 0)], score[best], score[min(best + 1, len(lags) - 1)]
+    y0, y1, y2 = score[max(best - 1, 0)], score[best], score[min(best + 1, len(fine) - 1)]
     den = y0 - 2.0 * y1 + y2
-    lag_s = (lags[best] + (0.5 * (y0 - y2) / den if den < 0 else 0.0)) * dt
+    lag_s = (fine[best] + (0.5 * (y0 - y2) / den if den < 0 else 0.0)) * float(
+        np.median(slave.dt))
     # C peaks where w_s(t) = w_m(t - L): the slave shows at t what the master showed at t - L.
     return (f"time offset: the slave's data {'lag' if lag_s > 0 else 'lead'} the master's "
             f"by {abs(lag_s):.2f} s")
@@ -207,26 +221,20 @@ def _axes(win):
     """The orthogonal R taking master rates to slave rates (w_s = R w_m), and a Finding.
 
     Rates exciting two axes or more fix R up to a reflection; exciting one, they fix only
-    the image of that axis, and R is searched over the rotations about it (every 5 deg,
-    then every 0.25 deg about the best), each with and without a reflection. Of the
+    the image of that axis, and R is the rotation about it (with or without a reflection
+    keeping it) that fits the specific forces best (:func:`_best_turn`). Of the
     candidates the one under which the specific forces fit best (lever arm free) is taken.
     """
     sv = np.linalg.svd(win.dw_m, compute_uv=False) / np.sqrt(len(win.dw_m))
     U, _, Vt = np.linalg.svd(win.dw_s.T @ win.dw_m)
     flip = np.diag([1.0, 1.0, -1.0])
     R0 = U @ Vt if np.linalg.det(U @ Vt) > 0 else U @ flip @ Vt
+    # The reflection through the master's least excited direction (it keeps the others).
+    H = np.eye(3) - 2.0 * np.outer(Vt[2], Vt[2])
     if sv[1] >= MIN_RATE_RAD_S:
-        candidates = np.array([R0, R0 @ (Vt.T @ flip @ Vt)])
+        candidates = np.array([R0, R0 @ H])
     else:
-        # About the master's excited axis Vt[0]; the reflection keeps that axis.
-        H = np.eye(3) - 2.0 * np.outer(Vt[2], Vt[2])
-        best = 0.0
-        for grid in (np.radians(np.arange(0.0, 360.0, 5.0)),
-                     np.radians(np.arange(-5.0, 5.01, 0.25))):
-            turns = R0 @ Rotation.from_rotvec(np.outer(best + grid, Vt[0])).as_matrix()
-            candidates = np.concatenate([turns, turns @ H])
-            j = _lever_fits(win, candidates)[1]
-            best = (best + grid)[np.argmin(j) % len(grid)]
+        candidates = np.array([_best_turn(win, R0, Vt[0]), _best_turn(win, R0 @ H, Vt[0])])
     R = candidates[np.argmin(_lever_fits(win, candidates)[1])]
     P = _nearest_signed_permutation(R)
     if P is not None and not np.allclose(P, np.eye(3)) and np.linalg.norm(R - P) < 0.35:
@@ -241,6 +249,28 @@ def _axes(win):
         return R, Finding("mounting", f"slave axes turned from the master's by {angle:.3g} "
                                       "deg, beyond the filter's small mounting misalignment")
     return R, None
+
+
+def _best_turn(win, R0, u):
+    """The R = R0 Rot(u, a) under which the specific forces fit best, lever arm free.
+
+    ``R^T f_s = Rot(u, -a) g``, ``g = R0^T f_s``, is ``p + cos(a) q + sin(a) (g x u)`` (p, q
+    the parts of g along and across u), so the residual of ``R^T f_s - f_m`` after the
+    least-squares lever arm and bias is a quadratic form in ``(1, cos a, sin a)``: three
+    least-squares residuals give it at every angle (searched every 0.05 deg).
+    """
+    g = win.f_s @ R0
+    p = np.outer(g @ u, u)
+    parts = np.stack([p - win.f_m, g - p, np.cross(g, u)])        # (3, k, 3)
+    parts = parts - parts.mean(axis=1, keepdims=True)
+    A = win.A - win.A.mean(axis=0)
+    Q = np.linalg.qr(A.reshape(-1, 3))[0]
+    flat = parts.reshape(3, -1).T                                  # (3k, 3)
+    resid = flat - Q @ (Q.T @ flat)
+    a = np.radians(np.arange(0.0, 360.0, 0.05))
+    v = np.stack([np.ones_like(a), np.cos(a), np.sin(a)])
+    best = a[np.argmin(np.einsum("in,ij,jn->n", v, resid.T @ resid, v))]
+    return R0 @ Rotation.from_rotvec(best * u).as_matrix()
 
 
 def _lever_fits(win, R, r=None):
