@@ -23,6 +23,10 @@ from sinsalign.units import DEG
 DATA_WINDOW_S = 0.1
 #: Rate excitation below which the rate-based checks say nothing [rad/s] (demeaned RMS).
 MIN_RATE_RAD_S = 0.01
+#: Master specific-force changes below which a record without rotation says nothing of
+#: its axes [m/s^2] (demeaned RMS; a 0.5 m/s^2 acceleration and back gives 0.24, level
+#: flight 0.001 on the master, whose noise the slave's vibration does not share).
+MIN_ACCEL_MPS2 = 0.1
 #: Magnitude ratios outside [1/UNIT_RATIO, UNIT_RATIO] are a units error.
 UNIT_RATIO = 1.5
 #: Largest time offset searched [s] (and at most a quarter of the record).
@@ -60,7 +64,8 @@ class _Windows:
     def __init__(self, slave, master):
         ts = np.concatenate([[slave.t0], slave.t])
         dt = np.diff(ts)
-        n = max(1, int(round(DATA_WINDOW_S / float(np.median(dt)))))
+        # At least 4 windows, however short the record.
+        n = max(1, min(int(round(DATA_WINDOW_S / float(np.median(dt)))), len(dt) // 4))
         k = len(dt) // n
         edges = np.arange(k + 1) * n
         T = ts[edges[1:]] - ts[edges[:-1]]
@@ -95,7 +100,8 @@ def diagnose(slave_imu, master_imu, lever_arm_m):
     taking master rates to slave rates: a signed permutation, a reflection, or a large
     angle), the lever arm (residual of the slave-minus-master specific force against
     ``A r`` for the given r, -r and the best-fitting r). The rate-based checks need a
-    demeaned master rate RMS of at least :data:`MIN_RATE_RAD_S`.
+    demeaned master rate RMS of at least :data:`MIN_RATE_RAD_S`; without it only units
+    and swapped axes (:func:`_axes_without_rates`) can show.
 
     Parameters
     ----------
@@ -114,7 +120,7 @@ def diagnose(slave_imu, master_imu, lever_arm_m):
     if units:
         return Finding("units", units)
     if _rms_norm(win.dw_m) < MIN_RATE_RAD_S:
-        return None
+        return _axes_without_rates(win)
     lag = _time_offset(win, slave_imu, master_imu)
     if lag:
         return Finding("time-offset", lag)
@@ -217,6 +223,38 @@ def _nearest_signed_permutation(R):
     return P
 
 
+def _swapped(R, unsigned=None):
+    """A Finding when R is near a signed permutation other than the identity; the master
+    axis ``unsigned`` (an index) is named without its sign (the data cannot tell it)."""
+    P = _nearest_signed_permutation(R)
+    if P is None or np.allclose(P, np.eye(3)) or np.linalg.norm(R - P) >= 0.35:
+        return None
+    names = [("+-" if j == unsigned else "-" if P[i, j] < 0 else "+") + "xyz"[j]
+             for i, j in enumerate(np.argmax(np.abs(P), axis=1))]
+    return Finding("axes", "swapped or sign-flipped axes: slave x, y, z follow master "
+                           + ", ".join(names))
+
+
+def _axes_without_rates(win):
+    """Swapped axes told by the specific forces alone, for a record without rotation.
+
+    Without rotation the lever-arm terms vanish and ``f_s = C_sm f_m``: the proper
+    rotation best taking the master's mean specific force (gravity) and its changes (an
+    acceleration, a deceleration) to the slave's. Two directions fix it up to the sign of
+    the third axis, so only a swap is reported, from changes of at least
+    :data:`MIN_ACCEL_MPS2`.
+    """
+    df_s = win.f_s - win.f_s.mean(axis=0)
+    df_m = win.f_m - win.f_m.mean(axis=0)
+    if _rms_norm(df_m) < MIN_ACCEL_MPS2:
+        return None
+    g_s, g_m = win.f_s.mean(axis=0), win.f_m.mean(axis=0)
+    M = df_s.T @ df_m / np.sum(df_m**2) + np.outer(g_s, g_m) / (g_m @ g_m)
+    U, _, Vt = np.linalg.svd(M)
+    return _swapped(U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt,
+                    unsigned=int(np.argmax(np.abs(Vt[2]))))
+
+
 def _axes(win):
     """The orthogonal R taking master rates to slave rates (w_s = R w_m), and a Finding.
 
@@ -236,12 +274,9 @@ def _axes(win):
     else:
         candidates = np.array([_best_turn(win, R0, Vt[0]), _best_turn(win, R0 @ H, Vt[0])])
     R = candidates[np.argmin(_lever_fits(win, candidates)[1])]
-    P = _nearest_signed_permutation(R)
-    if P is not None and not np.allclose(P, np.eye(3)) and np.linalg.norm(R - P) < 0.35:
-        names = [("-" if P[i, j] < 0 else "+") + "xyz"[j]
-                 for i, j in enumerate(np.argmax(np.abs(P), axis=1))]
-        return R, Finding("axes", "swapped or sign-flipped axes: slave x, y, z follow master "
-                                  + ", ".join(names))
+    swap = _swapped(R)
+    if swap:
+        return R, swap
     if np.linalg.det(R) < 0:
         return R, Finding("axes", "slave axes are a left-handed frame against the master's")
     angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
