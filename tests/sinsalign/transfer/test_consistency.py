@@ -1,10 +1,13 @@
 """The consistency check of transfer alignment: honest runs pass, plainly wrong data fail
 with the right diagnosis.
 
-Measured (20 s synthetic flights of conftest, every scheme, state model, flexure as noise
-or states, filter periods 0.01-2 s, both measurement formings, 248 runs): the largest
-window-mean NIS per degree of freedom is 1.4 against bounds of 5.1-9.4; the corrupted
-runs below give 1e4-1e12 wherever the scheme sees the corruption.
+Measured: the 20 s synthetic flights of conftest (every scheme, state model, flexure as
+noise or states, filter periods 0.01-2 s, both measurement formings; 248 runs) reach a
+window-mean NIS per degree of freedom of at most 1.4 against bounds of 12.7-23.5; JSBSim
+fly runs (737 wing rock, s-turn, level, accel-decel, the fighter's wing rock and s-turn;
+rigid, light and heavy flexure as noise or states; 864 runs) at most 3.2 against 14-30.
+The corrupted runs below are 9-5e9 times the bound wherever the scheme sees the
+corruption, and the data checks name the cause on every manoeuvring flight.
 """
 
 import re
@@ -189,3 +192,19 @@ def test_unknown_cause_when_the_data_checks_find_nothing(weave_run):
     res = transfer_align(slave, master, late_nav, LEVER, "velocity+attitude", priors())
     assert not res.consistency.consistent and res.consistency.reason == UNKNOWN
     assert res.consistency.nis_window_median > 100 * res.consistency.nis_bound
+
+
+def test_swapped_axes_without_rotation_are_told_by_the_specific_force():
+    """Level flight accelerating and decelerating (0.5 m/s^2 along y), no rotation: gravity
+    and the acceleration fix two axes; the third one's sign is not named."""
+    rng = np.random.default_rng(0)
+    t = np.arange(1, 6001) * 0.01
+    f = np.column_stack([np.zeros_like(t), 0.5 * np.sin(2 * np.pi * t / 30.0),
+                         np.full_like(t, 9.8)])
+    w = np.broadcast_to([0.0, 5e-5, 5e-5], f.shape)          # Earth rate only
+    master = ImuRecord(t, w * 0.01, f * 0.01)
+    slave = ImuRecord(t, w * 0.01, (f + rng.normal(0.0, 0.1, f.shape)) * 0.01)
+    assert diagnose(slave, master, LEVER) is None
+    swapped = ImuRecord(t, slave.dtheta[:, [1, 0, 2]], slave.dv[:, [1, 0, 2]])
+    assert diagnose(swapped, master, LEVER) == Finding(
+        "axes", "swapped or sign-flipped axes: slave x, y, z follow master +y, +-x, +z")
