@@ -17,6 +17,7 @@ import pytest
 from scipy.stats import chi2
 
 from conftest import LEVER, LIGHT_FLEX, WEAVE, align, make_run, priors
+from test_latency import bus_nav
 from sinsalign.io import ImuRecord
 from sinsalign.transfer import NEEDS_MU, SCHEMES, parse_scheme, transfer_align
 from sinsalign.transfer.consistency import (NIS_ALPHA, NIS_MODEL_MARGIN, UNKNOWN,
@@ -208,3 +209,18 @@ def test_swapped_axes_without_rotation_are_told_by_the_specific_force():
     swapped = ImuRecord(t, slave.dtheta[:, [1, 0, 2]], slave.dv[:, [1, 0, 2]])
     assert diagnose(swapped, master, LEVER) == Finding(
         "axes", "swapped or sign-flipped axes: slave x, y, z follow master +y, +-x, +z")
+
+
+def test_a_bus_latency_ignored_is_named_as_a_time_offset(weave_run):
+    """A 50 Hz bus 20 ms late, no master IMU: with the latency given the run is consistent;
+    ignored, the window NIS is ~2e3x its bound and the cause is named with its lag."""
+    slave, _, nav, truth = weave_run
+    slave = slave.slice_time(0.05, 19.95)           # what the late bus covers
+    bus = bus_nav(nav, 50, 0.02)
+    given = transfer_align(slave, None, bus, LEVER, "velocity+attitude", priors(),
+                           latency_s=0.02)
+    assert given.consistency.consistent, given.consistency
+    ignored = transfer_align(slave, None, bus, LEVER, "velocity+attitude", priors())
+    c = ignored.consistency
+    assert c.reason == "time offset: the slave's data lead the master's by 0.02 s"
+    assert c.nis_window_median > 1e3 * c.nis_bound
