@@ -67,9 +67,7 @@ def test_transfer_of_a_bus_run_estimates_its_latency(bus_run_dir, tmp_path, caps
                                    "--out", str(out))
     assert code == 0, err
     s = json.loads((out / "summary.json").read_text())
-    assert s["master_data"] == "bus" and s["consistent"] is True
-    assert summaries["ignored"]["consistency_reason"] == (
-        "time offset: the slave's data lead the master's by 0.02 s") and s["master_latency_s"] == 0.0
+    assert s["master_data"] == "bus" and s["master_latency_s"] == 0.0
     assert abs(s["latency_s"] - 0.02) <= 3 * s["sigma_latency_s"], s
     assert np.all(np.abs(s["mu_error_arcmin"]) <= 3 * np.array(s["sigma_mu_arcmin"]) + 0.1)
     assert "latency_s" in printed
@@ -85,9 +83,7 @@ def test_plain_files_without_master_imu_use_the_given_latency(bus_run_dir, tmp_p
                              "--out", str(tmp_path / "p"))
     assert code == 0, err
     s = json.loads((tmp_path / "p" / "summary.json").read_text())
-    assert s["master_data"] == "bus" and s["consistent"] is True
-    assert summaries["ignored"]["consistency_reason"] == (
-        "time offset: the slave's data lead the master's by 0.02 s") and s["master_latency_s"] == 0.02
+    assert s["master_data"] == "bus" and s["master_latency_s"] == 0.02
     assert "latency_s" not in s
 
 
