@@ -133,12 +133,14 @@ def _cmd_transfer(args):
         vibration_accel_rms_mps2=args.vibration_accel_rms_mps2,
         vibration_rate_rms_dps=args.vibration_rate_rms_dps,
         master_latency_s=args.master_latency_s, estimate_latency=args.estimate_latency,
-        bending_sigma_mrad_per_g=args.flexure_bending_mrad_per_g)
+        bending_sigma_mrad_per_g=args.flexure_bending_mrad_per_g,
+        accept_inconsistent=args.accept_inconsistent)
     keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "flexure", "master_data",
-            "latency_s", "sigma_latency_s")
+            "latency_s", "sigma_latency_s", "consistent")
     print(json.dumps({k: summary[k] for k in keys if k in summary}))
-    if "flexure_note" in summary:
-        print(summary["flexure_note"])
+    for note in ("flexure_note", "consistency_reason"):
+        if note in summary:
+            print(summary[note])
     print(f"wrote {args.out}")
     return 0
 
@@ -236,6 +238,10 @@ def _add_transfer(sub):
     s.add_argument("--estimate-latency", action="store_true",
                    help="estimate the bus latency as a filter state (prior sigma 50 ms about "
                         "--master-latency-s; no --master-imu)")
+    s.add_argument("--accept-inconsistent", action="store_true",
+                   help="write a run whose data do not follow the master (units, axes, lever "
+                        "arm, time offset; default: stop with the likely cause, exit 2); its "
+                        "summary says consistent: false and why")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_transfer)
 

@@ -18,6 +18,7 @@ from sinsalign.io import ImuRecord
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution
 from sinsalign.transfer import bending as bend
+from sinsalign.transfer.consistency import check_consistency
 from sinsalign.transfer.dynamics import initial_covariance, process_noise, state_F
 from sinsalign.transfer.noise import match_noise
 from sinsalign.transfer.priors import FlexureModel, TransferPriors
@@ -260,6 +261,8 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     Returns
     -------
     TransferResult
+        Its ``consistency`` says whether the data follow the filter's model
+        (:func:`sinsalign.transfer.consistency.check_consistency`).
 
     Raises
     ------
@@ -405,9 +408,12 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     flow, sigma0, state, _, P, hist = run(start_s, spans)
     fields = _result(hist, flow, P, sigma0, priors)
     k = layout.extra(lat_state.GROUP[0])
+    source = flow.source
+    consistency = check_consistency(fields["nis"], scheme, T_filter, slave_imu,
+                                    ImuRecord(slave_imu.t, source.dtheta, source.dv), r)
     return TransferResult(scheme=scheme, model=model, measurement=measurement,
                           filter_period_s=T_filter, t0=float(slave_imu.t0), truth=truth,
                           master_latency_s=latency_s if master_imu is None else None,
                           latency_s=None if k is None else start_s + state.latency,
                           sigma_latency_s=None if k is None else float(np.sqrt(P[k, k][0, 0])),
-                          **fields)
+                          consistency=consistency, **fields)

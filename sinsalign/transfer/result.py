@@ -8,6 +8,7 @@ import numpy as np
 
 from sinsalign.convergence import time_within
 from sinsalign.rotations import misalignment
+from sinsalign.transfer.consistency import Consistency
 from sinsalign.transfer.states import Layout
 from sinsalign.units import ARCMIN, ARCSEC, DPH, MRAD, UG
 
@@ -82,6 +83,8 @@ class TransferResult:
         The bus latency given for a master without IMU [s] (None: master IMU used).
     latency_s, sigma_latency_s : float or None
         The estimated bus latency and its sigma [s] (None: not estimated).
+    consistency : Consistency or None
+        Whether the data follow the filter's model (innovation test and data checks).
     """
 
     scheme: str
@@ -116,6 +119,7 @@ class TransferResult:
     master_latency_s: float | None = None
     latency_s: float | None = None
     sigma_latency_s: float | None = None
+    consistency: Consistency | None = None
 
     @property
     def state_names(self):
@@ -195,6 +199,8 @@ class TransferResult:
         Without a master IMU ``master_latency_s`` (the given bus latency) and, when
         estimated, ``latency_s`` / ``sigma_latency_s``. With a bending model
         ``bending_mrad_per_g`` / ``sigma_bending_mrad_per_g``.
+        ``consistent`` (and, when false, ``consistency_reason``) and the NIS window
+        statistics: :meth:`Consistency.summary`.
         """
         out = {
             "scheme": self.scheme, "model": self.model, "measurement": self.measurement,
@@ -209,6 +215,8 @@ class TransferResult:
             "t_1arcmin_s": _list(self.time_to_reach(ARCMIN)),
             "converged": self.converged(),
         }
+        if self.consistency is not None:
+            out.update(self.consistency.summary())
         if self.theta is not None:
             out["theta_flex_arcmin"] = _list(self.theta[-1] / ARCMIN)
             out["sigma_theta_flex_arcmin"] = _list(self.sigma_theta[-1] / ARCMIN)

@@ -412,7 +412,7 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
                      flexure_tau_s=None, measurement="average",
                      vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None,
                      master_latency_s=None, estimate_latency=False,
-                     bending_sigma_mrad_per_g=None):
+                     bending_sigma_mrad_per_g=None, accept_inconsistent=False):
     """``sins-testbed transfer``: gather the inputs, align, write the run directory.
 
     The inputs come from a fly ``run_dir`` or from the three files and the lever arm.
@@ -425,11 +425,20 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
     Without ``master_imu`` (or from a run directory with a bus) the summary's
     ``master_data`` is ``"bus"`` and it holds the latency given and, with
     ``estimate_latency``, the estimate (``latency_s``, ``sigma_latency_s``).
+    A run whose data do not follow the master (``result.consistency``) raises, unless
+    ``accept_inconsistent``: then it is written and its summary says ``consistent: false``
+    and why.
 
     Returns
     -------
     dict
         The summary (also in ``out_dir/summary.json``).
+
+    Raises
+    ------
+    InputError
+        For bad inputs, and for an inconsistent run without ``accept_inconsistent`` (the
+        message names the likely cause).
     """
     inputs = _gather_inputs(run_dir, master_nav, master_imu, slave_imu, lever_arm_m, grade,
                             master_grade)
@@ -457,10 +466,16 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
                           measurement=measurement, master_latency_s=master_latency_s or 0.0,
                           estimate_latency=estimate_latency)
     notes["master_data"] = "imu" if inputs.master_imu is not None else "bus"
+    check = result.consistency
+    if not (check.consistent or accept_inconsistent):
+        raise InputError(f"inconsistent transfer alignment: {check.reason} (window NIS "
+                         f"{check.nis_window_median:.3g} times its expected value, bound "
+                         f"{check.nis_bound:.3g}); --accept-inconsistent writes the run anyway")
     options = {"scheme": scheme, "filter_period_s": filter_period_s, "flexure": flexure,
                "measurement": measurement,
                "vibration_accel_rms_mps2": vibration_accel_rms_mps2,
                "vibration_rate_rms_dps": vibration_rate_rms_dps,
                "master_latency_s": master_latency_s, "estimate_latency": estimate_latency,
-               "bending_sigma_mrad_per_g": bending_sigma_mrad_per_g}
+               "bending_sigma_mrad_per_g": bending_sigma_mrad_per_g,
+               "accept_inconsistent": accept_inconsistent}
     return write_transfer(result, inputs, out_dir, options, notes)
