@@ -2,18 +2,21 @@
 
 The truth is ``C_sn = C_mn C_sm`` with ``C_sm = C_sm_hat exp([da x])`` (``da`` the
 residual mounting misalignment plus flexure, slave axes); the slave SINS computes
-``C_sn_hat = exp(-[phi x]) C_sn`` and the reference is ``C_ref = C_mn C_sm_hat``.
+``C_sn_hat = exp(-[phi x]) C_sn`` and the reference is ``C_ref = C_mn_hat C_sm_hat`` from
+the master's computed attitude ``C_mn_hat = exp(-[psi_m x]) C_mn``
+(:mod:`sinsalign.transfer.master_error`). Below ``C_ref`` stands for the true
+``C_mn C_sm_hat`` in the algebra; H is evaluated at the computed one (first-order equal).
 
 attitude-matrix
-    ``C_ref^T C_sn_hat = C_ref^T (I - [phi x]) C_ref (I + [da x])`` so
-    ``z = log(C_ref^T C_sn_hat) = -C_ref^T phi + da`` (slave-body axes).
+    ``C_ref_hat^T C_sn_hat = C_ref^T exp([psi_m x]) (I - [phi x]) C_ref (I + [da x])`` so
+    ``z = log(C_ref_hat^T C_sn_hat) = -C_ref^T (phi - psi_m) + da`` (slave-body axes).
     H is evaluated at the master-derived ``C_ref``, not at the slave's own
     ``C_sn_hat``: both agree to first order, but only ``C_ref`` keeps the
     exactly unobservable direction (``phi = C_mn da`` gives ``z = 0`` whatever
     the motion) unobservable in the model; ``C_sn_hat`` would let the
     second-order difference ``[da x] phi`` pass for information.
 attitude (Euler-angle difference)
-    With ``C_sn_hat = (I - [e x]) C_ref``, ``e = phi - C_ref da``, and the n-frame
+    With ``C_sn_hat = (I - [e x]) C_ref_hat``, ``e = phi - psi_m - C_ref da``, and the n-frame
     small rotation ``-e = M [d_pitch, d_roll, d_yaw]`` of
     ``C = Rz(yaw) Rx(pitch) Ry(roll)`` (the columns of M are the n-frame
     axes of the pitch, roll and yaw rotations: ``Rz e_x``, ``Rz Rx e_y``, ``e_z``)::
@@ -33,20 +36,30 @@ from __future__ import annotations
 import numpy as np
 
 from sinsalign.rotations import dcm_to_euler, dcm_to_rotvec
+from sinsalign.transfer.master_error import ATT, master_rows
 from sinsalign.transfer.noise import vib_sample_var
 from sinsalign.transfer.windows import Measurement, eye_stack, mean_samples, sample_lag
 
 
 def attitude_matrix(seg, w0, w1, noise):
-    """DCM matching: ``z = log(C_ref^T C_sn_hat) = -C_ref^T phi + da`` [rad, body axes]."""
+    """DCM matching: ``z = log(C_ref^T C_sn_hat) = -C_ref^T (phi - psi_m) + da``
+    [rad, body axes]."""
     C_ref = seg.C_mn @ seg.C_sm_hat
     z = mean_samples(dcm_to_rotvec(np.swapaxes(C_ref, -1, -2) @ seg.C_sn), w0, w1)
     H_phi = -mean_samples(np.swapaxes(C_ref, -1, -2), w0, w1)
     m = len(z)
     vib = vib_sample_var(seg, w0, w1, noise.vibration, "angle_var")
+    H_m, R_m = master_rows(seg, w0, w1, noise.master, ATT, -H_phi)
     R = (eye_stack(m, 3) * (noise.sigma_att_rad**2 + vib)[:, None, None]
-         + noise.flex_var_rad2[:, None] * np.eye(3))
-    return Measurement(z, {"phi": H_phi, "a": eye_stack(m, 3)}, R, sample_lag(seg, w0, w1))
+         + noise.flex_var_rad2[:, None] * np.eye(3) + R_m)
+    return Measurement(z, _blocks(H_phi, eye_stack(m, 3), H_m), R, sample_lag(seg, w0, w1))
+
+
+def _blocks(H_phi, H_a, H_master):
+    out = {"phi": H_phi, "a": H_a}
+    if H_master is not None:
+        out[ATT] = H_master
+    return out
 
 
 def euler_jacobian(C_bn):
@@ -74,7 +87,8 @@ def _wrap(angle):
 
 
 def attitude(seg, w0, w1, noise):
-    """Euler-angle matching: ``z = euler(C_sn_hat) - euler(C_ref) = -M^-1 phi + M^-1 C_ref da``."""
+    """Euler-angle matching:
+    ``z = euler(C_sn_hat) - euler(C_ref) = -M^-1 (phi - psi_m) + M^-1 C_ref da``."""
     C_ref = seg.C_mn @ seg.C_sm_hat
     d = _wrap(np.stack(dcm_to_euler(seg.C_sn), -1) - np.stack(dcm_to_euler(C_ref), -1))
     Minv = euler_jacobian(C_ref)
@@ -82,10 +96,11 @@ def attitude(seg, w0, w1, noise):
     z = mean_samples(d, w0, w1)
     H_phi = -mean_samples(Minv, w0, w1)
     H_a = mean_samples(A, w0, w1)
-    # Isotropic master attitude noise and body-axis flexure noise, mapped to Euler angles.
+    # The master's isotropic white output noise and body-axis flexure noise, mapped to Euler angles.
     Rs = (noise.sigma_att_rad**2 * Minv @ np.swapaxes(Minv, -1, -2)
           + (A * noise.flex_var_rad2) @ np.swapaxes(A, -1, -2))
     # The vibration angle is isotropic, so C_ref drops out: M^-1 M^-T var.
     vib = vib_sample_var(seg, w0, w1, noise.vibration, "angle_var")
-    R = Rs[w1] + vib[:, None, None] * (Minv @ np.swapaxes(Minv, -1, -2))[w1]
-    return Measurement(z, {"phi": H_phi, "a": H_a}, R, sample_lag(seg, w0, w1))
+    H_m, R_m = master_rows(seg, w0, w1, noise.master, ATT, -H_phi)
+    R = Rs[w1] + vib[:, None, None] * (Minv @ np.swapaxes(Minv, -1, -2))[w1] + R_m
+    return Measurement(z, _blocks(H_phi, H_a, H_m), R, sample_lag(seg, w0, w1))

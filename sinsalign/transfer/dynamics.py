@@ -4,7 +4,8 @@
 ``dh`` dropped), ``phi' += -C_sn eps``, ``dv' += C_sn nabla``, random-walk biases,
 constant mu, the flexure's second-order Gauss-Markov model
 ``theta'' = -beta^2 theta - 2 beta theta' + w`` and, with the scale states,
-``phi' += -C_sn K_g omega_ib^s``, ``dv' += C_sn K_a f^s``.
+``phi' += -C_sn K_g omega_ib^s``, ``dv' += C_sn K_a f^s``, and the master's
+first-order Gauss-Markov errors ``x' = -x / tau + w`` (:mod:`sinsalign.transfer.master_error`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 from sinsalign import earth
 from sinsalign.closed_loop import step_means, step_sums
 from sinsalign.errormodel import nav_error_F
+from sinsalign.transfer.master_error import ATT, POS, VEL, process_terms
 from sinsalign.transfer.position_velocity import displacement_jacobians
 from sinsalign.transfer.states import DV, EPS, MU, NABLA, PHI, THETA, THETA_DOT
 
@@ -24,10 +26,11 @@ def _scale_coupling(C_bn, u, bounds, T):
     return step_sums(per_interval, bounds) / T[:, None, None]
 
 
-def state_F(nav, dth, dv, bounds, layout, flexure):
+def state_F(nav, dth, dv, bounds, layout, flexure, master_terms=()):
     """F (m, N, N) of every filter step from the slave mechanisation's step means.
 
-    Returns F and the step lengths T (m,) [s]; dth, dv (n, 3) are the increments used.
+    Returns F and the step lengths T (m,) [s]; dth, dv (n, 3) are the increments used;
+    ``master_terms`` the master-error groups' :func:`~sinsalign.transfer.master_error.process_terms`.
     """
     T = step_sums(np.diff(nav.t), bounds)
     C_sn = step_means(nav.C_bn, bounds)
@@ -45,38 +48,48 @@ def state_F(nav, dth, dv, bounds, layout, flexure):
     if layout.scale:
         F[:, PHI, layout.KG] = -_scale_coupling(nav.C_bn, dth, bounds, T)
         F[:, DV, layout.KA] = _scale_coupling(nav.C_bn, dv, bounds, T)
+    for cols, rate, _ in master_terms:
+        k = np.arange(cols.start, cols.stop)
+        F[:, k, k] = rate
     return F, T
 
 
 def process_noise(priors, layout, flexure):
     """Continuous process noise ``G Qc G^T`` (N, N).
 
-    The random walks of the slave (angle, velocity, biases) and the flexure's drive
-    ``4 beta^3 sigma^2``.
+    The random walks of the slave (angle, velocity, biases), the flexure's drive
+    ``4 beta^3 sigma^2`` and the master errors' ``2 sigma^2 / tau``.
     """
     q = np.zeros(layout.n)
     q[PHI], q[DV] = priors.arw**2, priors.vrw**2
     q[EPS], q[NABLA] = priors.eps_rw**2, priors.nabla_rw**2
     if layout.has_flex:
         q[THETA_DOT] = 4.0 * flexure.beta**3 * flexure.sigma_rad**2
+    for cols, _, psd in process_terms(priors, layout):
+        q[cols] = psd
     return np.diag(q)
 
 
 def initial_covariance(priors, layout, flexure, C, lat_h, geometry):
-    """Initial covariance with phi_0 = C_mn (mu + theta_0) + phi_master.
+    """Initial covariance with phi_0 = C_mn (mu + theta_0) + psi_m(0) + the master's white
+    attitude noise; dv_0 and the position error likewise start as the master's.
 
     C is the master attitude C_mn, lat_h the slave's latitude and height and geometry
-    the master rate and the lever arm ``(omega, r)`` at the start.
+    the master rate and the lever arm ``(omega, r)`` at the start. Master-error states
+    carried start stationary and fully correlated with the slave error they initialise.
     """
     lat, h = lat_h
     P_mu = np.diag(priors.sigma_mu0**2)
     P_th = np.zeros((3, 3)) if flexure is None else np.diag(flexure.sigma_rad**2)
     P = np.zeros((layout.n, layout.n))
-    P[PHI, PHI] = C @ (P_mu + P_th) @ C.T + np.eye(3) * priors.sigma_att_master**2
-    P[DV, DV] = np.eye(3) * priors.sigma_v_master**2
+    var_att, var_v = priors.sigma_att_master**2, priors.sigma_v_master**2
+    P[PHI, PHI] = C @ (P_mu + P_th) @ C.T + np.diag(var_att + priors.sigma_att_master_white**2)
+    P[DV, DV] = np.diag(var_v + priors.sigma_v_master_white**2)
     R_M, R_N = earth.radii(lat)
-    P[6, 6] = (priors.sigma_pos_master_m / (R_M + h)) ** 2
-    P[7, 7] = (priors.sigma_pos_master_m / ((R_N + h) * np.cos(lat))) ** 2
+    to_rad = np.array([1.0 / (R_M + h), 1.0 / ((R_N + h) * np.cos(lat))])   # [dL, dlambda]/m
+    var_pos = priors.sigma_pos_master_m**2
+    P[6:8, 6:8] = np.diag(to_rad**2 * (var_pos + priors.sigma_pos_master_white_m**2))
+    _master_P0(P, layout, var_att, var_v, var_pos, to_rad)
     P[EPS, EPS] = np.eye(3) * priors.sigma_eps0**2
     P[NABLA, NABLA] = np.eye(3) * priors.sigma_nabla0**2
     if layout.has_mu:
@@ -94,6 +107,21 @@ def initial_covariance(priors, layout, flexure, C, lat_h, geometry):
         k = np.arange(layout.n_base, layout.n_scale_end)
         P[k, k] = priors.scale_variances()
     return P
+
+
+def _master_P0(P, layout, var_att, var_v, var_pos, to_rad):
+    """The master-error states' stationary variances and their correlation with the slave
+    errors they initialise (in place); dr_m is [E, N] metres, the slave's [dL, dlambda]."""
+    for group, slave, var in ((ATT, PHI, var_att), (VEL, DV, var_v)):
+        cols = layout.extra(group)
+        if cols is not None:
+            P[cols, cols] = P[slave, cols] = P[cols, slave] = np.diag(var)
+    cols = layout.extra(POS)
+    if cols is not None:
+        e, n = cols.start, cols.start + 1
+        P[e, e] = P[n, n] = var_pos
+        P[6, n] = P[n, 6] = var_pos * to_rad[0]
+        P[7, e] = P[e, 7] = var_pos * to_rad[1]
 
 
 def _displacement_P0(P, layout, flexure, C, geometry):

@@ -18,6 +18,8 @@ from sinsalign.io import ImuRecord
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution
 from sinsalign.transfer.dynamics import initial_covariance, process_noise, state_F
+from sinsalign.transfer.master_error import master_extras, process_terms
+from sinsalign.transfer.master_error import describe, readout as master_readout
 from sinsalign.transfer.noise import match_noise
 from sinsalign.transfer.priors import FlexureModel, TransferPriors
 from sinsalign.transfer.reference import nav_at, sample_rates, slave_reference
@@ -54,11 +56,12 @@ class _Transfer:
     phi = PHI
 
     def __init__(self, ts, slave, master, ref, omega_m, layout, GQG, noise, components,
-                 sample_mode, gravity, lever_arm, flexure):
+                 sample_mode, gravity, lever_arm, flexure, master_terms):
         self.ts, self.dtheta, self.dv, self.gravity = ts, slave.dtheta, slave.dv, gravity
         self.master, self.ref, self.omega_m = master, ref, omega_m
         self.layout, self.GQG, self.noise, self.components = layout, GQG, noise, components
         self.sample_mode, self.lever_arm, self.flexure = sample_mode, lever_arm, flexure
+        self.master_terms = master_terms
 
     def start(self, state, a):
         return state.nav0, state.eps, state.nabla, state.K_g, state.K_a
@@ -69,7 +72,7 @@ class _Transfer:
     def system(self, state, nav, dth, dvc, epochs):
         a, b = epochs[0], epochs[-1]
         local = epochs - a
-        F, T = state_F(nav, dth, dvc, local, self.layout, self.flexure)
+        F, T = state_F(nav, dth, dvc, local, self.layout, self.flexure, self.master_terms)
         Phi, Q = kalman.discretize(F, self.GQG, T, max_norm=_SERIES_NORM)
         w1 = local[1:]
         w0 = w1 - 1 if self.sample_mode else local[:-1]
@@ -86,7 +89,8 @@ class _Transfer:
 
     def feed_back(self, state, nav, epochs, x, steps):
         """Position, velocity and attitude into the slave; biases, K and mu accumulated;
-        the flexure states carried on; the height reset to the master's reference."""
+        the flexure and master-error states carried on; the height reset to the master's
+        reference."""
         layout, m, b = self.layout, len(steps.nis), epochs[-1]
         hist = (self.ts[epochs[1:]], steps.x, steps.var, steps.P_phi, steps.C_bn, steps.nis,
                 np.broadcast_to(state.eps, (m, 3)), np.broadcast_to(state.nabla, (m, 3)),
@@ -103,6 +107,8 @@ class _Transfer:
         kept = np.zeros_like(x)
         if layout.has_flex:
             kept[THETA], kept[THETA_DOT] = x[THETA], x[THETA_DOT]
+        for cols, _, _ in self.master_terms:
+            kept[cols] = x[cols]
         return new, kept, hist
 
 
@@ -123,15 +129,21 @@ def _result(hist, model, P, sigma0, priors):
                                                                  for h in zip(*hist))
     sig = np.sqrt(var)
     layout = model.layout
+    C_nm = np.swapaxes(model.ref[4][np.searchsorted(model.ts, t - 1e-9)], -1, -2)
+    # The master's attitude error (ENU) in master-body axes, and its white output noise.
+    var_att_m = np.einsum("kij,j,kij->ki", C_nm, priors.sigma_att_master**2, C_nm)
+    white = priors.sigma_att_master_white**2
     if layout.has_mu:
         mu, sigma_mu = dcm_to_rotvec(rotvec_to_dcm(xs[:, MU]) @ C_sm), sig[:, MU]
     else:
-        # mu read off the aligned slave: log(C_mn^T C_sn), error C_nm dphi (+ master error).
-        k = np.searchsorted(model.ts, t - 1e-9)
-        C_nm = np.swapaxes(model.ref[4][k], -1, -2)
+        # mu read off the aligned slave against the master's computed attitude,
+        # log(C_mn_hat^T C_sn): error -C_nm dphi against the computed frame, plus C_nm psi_m
+        # against the true one (the master's error enters no nav-model measurement).
         mu = dcm_to_rotvec(C_nm @ C_fb)
-        P_mu = C_nm @ P_phi @ np.swapaxes(C_nm, -1, -2)
-        sigma_mu = np.sqrt(np.diagonal(P_mu, axis1=1, axis2=2) + priors.sigma_att_master**2)
+        P_mu = np.diagonal(C_nm @ P_phi @ np.swapaxes(C_nm, -1, -2), axis1=1, axis2=2)
+        sigma_mu = np.sqrt(P_mu + var_att_m + white)
+    computed = master_readout(layout, xs, sig, mu, sigma_mu, C_nm, P, var_att_m, white,
+                              None if layout.has_mu else P_mu)
     flex = layout.has_flex
     return dict(t=t, mu=mu, sigma_mu=sigma_mu, phi=xs[:, PHI], sigma_phi=sig[:, PHI],
                 gyro_bias=eps + xs[:, EPS], sigma_gyro_bias=sig[:, EPS],
@@ -139,6 +151,7 @@ def _result(hist, model, P, sigma0, priors):
                 theta=xs[:, THETA] if flex else None, sigma_theta=sig[:, THETA] if flex else None,
                 C_sn=C_fb, nis=nis, sigma0=sigma0, P=P,
                 sensor_errors="bias+scale" if layout.scale else "bias", extras=layout.extras,
+                C_mn=np.swapaxes(C_nm, -1, -2), master_error=describe(priors, layout), **computed,
                 **_scale_result(xs, sig, K_g, K_a, layout))
 
 
@@ -286,13 +299,20 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     20 arcsec grade). Without these states a fast-rotating slave (1.1 rad/s wing
     rock) leaves mu biased by ~0.3 arcmin while the filter claims ~0.05 arcmin.
 
+    The master's errors (``priors.sigma_*_master``, ``master_error_tau_s``) are first-order
+    Gauss-Markov states appended last (:mod:`sinsalign.transfer.master_error`): its attitude
+    error psi_m (3) whenever mu is a state, its velocity (3) / horizontal position (2) errors
+    with velocity / position matching; only its white output noise is in R. ``mu`` is then
+    relative to the master's true body frame, ``mu_computed = mu + C_nm psi_m`` to its
+    computed one. ``master_error_tau_s = 0`` is the white model (no such states).
+
     Dynamics: :func:`sinsalign.errormodel.nav_error_F` without the height error
     (rows and columns of ``dh`` dropped), ``phi' += -C_sn eps``,
     ``dv' += C_sn nabla``, random-walk biases, constant mu.
 
     Initialisation: the slave starts from the master's attitude (``C_sm_hat = I``),
     its lever-arm-compensated velocity and position. Its initial misalignment is
-    then ``phi_0 = C_mn (mu + theta_0) + phi_master``, so P0 carries the
+    then ``phi_0 = C_mn (mu + theta_0) + psi_m``, so P0 carries the
     correlation ``P[phi, mu] = C_mn P_mu`` (and likewise for theta); its velocity
     error ``dv_0 = -C_mn (omega x d_0 + d_dot_0)`` carries the displacement rate
     (``P[dv, theta_dot]``; the initial displacement itself, millimetres, is left out of
@@ -333,12 +353,15 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     nav_m = nav_at(master_nav, ts)
     omega_m = sample_rates(master_imu.dtheta, np.diff(ts))
     ref = slave_reference(nav_m, omega_m, r)
-    layout = make_layout(model, sensor_errors, priors.has_scale_errors)
+    extras = master_extras(priors, model, components)
+    layout = make_layout(model, sensor_errors, priors.has_scale_errors, extras)
     T_filter = n_per * dt_imu
     flow = _Transfer(ts, slave_imu, master_imu, ref, omega_m, layout,
                      process_noise(priors, layout, flexure),
-                     match_noise(priors, flexure, model, T_filter, vibration, master_vibration),
-                     components, measurement == "sample", gravity, r, flexure)
+                     match_noise(priors, flexure, model, T_filter, vibration, master_vibration,
+                                 [g for g, _ in extras]),
+                     components, measurement == "sample", gravity, r, flexure,
+                     process_terms(priors, layout))
     P = initial_covariance(priors, layout, flexure, ref[4][0], (ref[0][0], ref[2][0]),
                            (omega_m[0], r))
     sigma0 = np.sqrt(np.diag(P))

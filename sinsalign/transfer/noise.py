@@ -1,7 +1,8 @@
 """Measurement noise of transfer alignment: the sources R is made of and their window variances.
 
-R collects what the state does not model: master errors (``sigma_*`` of
-:class:`MatchNoise`), the white sensor noise of both IMUs averaged over the
+R collects what the state does not model: the master's white output noise (``sigma_*``
+of :class:`MatchNoise`) and the part of its correlated error the state does not carry
+(:mod:`sinsalign.transfer.master_error`), the white sensor noise of both IMUs averaged over the
 window (rate and specific-force schemes), the master gyro noise that the
 lever-arm term ``(omega_end - omega_start) x r`` carries into the specific-force
 reference and, when flexure is treated as measurement noise, its
@@ -20,6 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sinsalign.rotations import skew
+from sinsalign.transfer.master_error import MasterNoise, master_noise
 from sinsalign.transfer.windows import sum_increments, window_spacing
 from sinsalign.vibration import Vibration
 
@@ -30,9 +32,9 @@ class MatchNoise(NamedTuple):
     Attributes
     ----------
     sigma_pos_m, sigma_v_mps : float
-        Master position [m] and velocity [m/s] error (plus lever-arm error).
+        Master position [m] and velocity [m/s] white output noise.
     sigma_att_rad : float
-        Master attitude error per axis [rad].
+        Master attitude white output noise per axis [rad].
     sigma_rate_rad_s, sigma_f_mps2 : float
         Extra rate [rad/s] and specific-force [m/s^2] noise (vibration).
     arw, vrw : float
@@ -55,6 +57,8 @@ class MatchNoise(NamedTuple):
     master_vibration : Vibration, optional
         Airframe vibration shared rigidly by both IMUs (only its effect on the sampled
         lever-arm term of the specific-force reference is left).
+    master : MasterNoise, optional
+        The master's correlated error and which of its groups are states.
     """
 
     sigma_pos_m: float
@@ -73,6 +77,7 @@ class MatchNoise(NamedTuple):
     state_flex_beta: np.ndarray = np.zeros(3)
     vibration: Vibration | None = None
     master_vibration: Vibration | None = None
+    master: MasterNoise | None = None
 
 
 def mean_gm2_rate_var(sigma, beta, n, dt):
@@ -182,15 +187,17 @@ def gm2_accel_projection(sigma, beta, T):
     return a_th, a_rate, np.maximum(var_nu, 0.0)
 
 
-def match_noise(priors, flexure, model, T, vibration=None, master_vibration=None):
+def match_noise(priors, flexure, model, T, vibration=None, master_vibration=None,
+                master_groups=()):
     """The :class:`MatchNoise` of a filter: priors, flexure as noise (``model`` not
-    ``"flexure"``) or as states, filter period T [s] and the vibrations."""
+    ``"flexure"``) or as states, filter period T [s], the vibrations and the master-error
+    groups carried as states."""
     as_noise = flexure is not None and model != "flexure"
     as_states = model == "flexure"
     zero = np.zeros(3)
     return MatchNoise(
-        sigma_pos_m=priors.sigma_pos_master_m, sigma_v_mps=priors.sigma_v_master,
-        sigma_att_rad=priors.sigma_att_master, sigma_rate_rad_s=priors.sigma_rate,
+        sigma_pos_m=priors.sigma_pos_master_white_m, sigma_v_mps=priors.sigma_v_master_white,
+        sigma_att_rad=priors.sigma_att_master_white, sigma_rate_rad_s=priors.sigma_rate,
         sigma_f_mps2=priors.sigma_f,
         arw=float(np.hypot(priors.arw, priors.master_arw)),
         vrw=float(np.hypot(priors.vrw, priors.master_vrw)),
@@ -201,4 +208,5 @@ def match_noise(priors, flexure, model, T, vibration=None, master_vibration=None
         flex_beta=flexure.beta if as_noise else zero,
         state_flex_sigma_rad=flexure.sigma_rad if as_states else zero,
         state_flex_beta=flexure.beta if as_states else zero,
-        vibration=vibration, master_vibration=master_vibration)
+        vibration=vibration, master_vibration=master_vibration,
+        master=master_noise(priors, master_groups))

@@ -12,11 +12,14 @@ position and velocity rows carry it as ``-k C_mn [r x] theta`` and
 on the flexure states where the filter has them, otherwise in R.
 
 position
-    ``z = [L_s - L_ref, lambda_s - lambda_ref]`` = ``[dL, dlambda] + D C_mn d``
+    ``z = [L_s - L_ref, lambda_s - lambda_ref]`` = ``[dL, dlambda] + D C_mn d - D dr_m``
     (``D`` the north / east metres to latitude / longitude; the vertical is held by
-    the filter's height reset).
+    the filter's height reset; ``dr_m`` the master's horizontal position error).
 velocity
-    ``z = v_s_hat - v_ref = dv + C_mn (omega x d + d_dot)``.
+    ``z = v_s_hat - v_ref = dv + C_mn (omega x d + d_dot) - dv_m`` (``dv_m`` the master's
+    velocity error).
+
+The master's errors are states or R (:func:`sinsalign.transfer.master_error.master_rows`).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import numpy as np
 
 from sinsalign import earth
 from sinsalign.rotations import skew
+from sinsalign.transfer.master_error import POS, VEL, master_rows
 from sinsalign.transfer.noise import mean_gm2_rate_var, vib_sample_var
 from sinsalign.transfer.windows import (Measurement, eye_stack, mean_samples, sample_lag,
                                         sandwich, window_spacing)
@@ -65,7 +69,7 @@ def _displacement(seg, w0, w1):
 
 
 def position(seg, w0, w1, noise):
-    """Horizontal position matching: ``z = [dL, dlambda] + D C_mn d`` [rad]."""
+    """Horizontal position matching: ``z = [dL, dlambda] + D C_mn d - D dr_m`` [rad]."""
     d = np.column_stack([seg.lat - seg.lat_ref, seg.lon - seg.lon_ref])
     z = mean_samples(d, w0, w1)
     lat = seg.lat_ref[w1]
@@ -75,18 +79,29 @@ def position(seg, w0, w1, noise):
     to_rad = np.column_stack([1.0 / (R_M + h), 1.0 / ((R_N + h) * np.cos(lat))])
     var = (noise.sigma_pos_m * to_rad) ** 2
     G = _displacement(seg, w0, w1)[0][:, [1, 0], :] * to_rad[:, :, None]
-    R = var[:, :, None] * np.eye(2) + sandwich(G, noise.flex_var_rad2)
-    return Measurement(z, {"pos": eye_stack(len(z), 2), "theta": G}, R, sample_lag(seg, w0, w1))
+    # dr_m is [E, N] metres, z is [dL, dlambda]
+    D = np.zeros((len(z), 2, 2))
+    D[:, 0, 1], D[:, 1, 0] = -to_rad[:, 0], -to_rad[:, 1]
+    H_m, R_m = master_rows(seg, w0, w1, noise.master, POS, D)
+    R = var[:, :, None] * np.eye(2) + sandwich(G, noise.flex_var_rad2) + R_m
+    blocks = {"pos": eye_stack(len(z), 2), "theta": G}
+    if H_m is not None:
+        blocks[POS] = H_m
+    return Measurement(z, blocks, R, sample_lag(seg, w0, w1))
 
 
 def velocity(seg, w0, w1, noise):
-    """Velocity matching with lever-arm compensation: ``z = dv + C_mn (omega x d + d_dot)``."""
+    """Velocity matching with lever-arm compensation:
+    ``z = dv + C_mn (omega x d + d_dot) - dv_m``."""
     z = mean_samples(seg.v_n - seg.v_ref, w0, w1)
     _, G, G_dot = _displacement(seg, w0, w1)
     n, dt = window_spacing(seg, w0, w1)
     rate_var = mean_gm2_rate_var(noise.flex_sigma_rad, noise.flex_beta, n, dt)
     vib = vib_sample_var(seg, w0, w1, noise.vibration, "velocity_var")
+    H_m, R_m = master_rows(seg, w0, w1, noise.master, VEL, -eye_stack(len(z), 3))
     R = (eye_stack(len(z), 3) * (noise.sigma_v_mps**2 + vib)[:, None, None]
-         + sandwich(G_dot, rate_var) + sandwich(G, noise.flex_sigma_rad**2))
-    return Measurement(z, {"dv": eye_stack(len(z), 3), "theta": G, "theta_dot": G_dot}, R,
-                       sample_lag(seg, w0, w1))
+         + sandwich(G_dot, rate_var) + sandwich(G, noise.flex_sigma_rad**2) + R_m)
+    blocks = {"dv": eye_stack(len(z), 3), "theta": G, "theta_dot": G_dot}
+    if H_m is not None:
+        blocks[VEL] = H_m
+    return Measurement(z, blocks, R, sample_lag(seg, w0, w1))

@@ -76,12 +76,22 @@ class TransferPriors:
         Slave bias drift densities [rad/s/sqrt(s)], [m/s^2/sqrt(s)].
     master_arw, master_vrw : float
         Master random walks (noise of the rate / specific-force references).
-    sigma_att_master : float
-        Master attitude error per axis [rad].
-    sigma_v_master : float
-        Master velocity error (plus lever-arm compensation error) [m/s].
+    sigma_att_master : ndarray, shape (3,)
+        Master attitude error [rad] per ENU axis (a scalar applies to every axis):
+        stationary std of its first-order Gauss-Markov model
+        (:mod:`sinsalign.transfer.master_error`).
+    sigma_v_master : ndarray, shape (3,)
+        Master velocity error [m/s] per ENU axis, likewise.
     sigma_pos_master_m : float
-        Master position error [m].
+        Master horizontal position error [m], likewise.
+    master_error_tau_s : float
+        Correlation time of the three [s]: ``inf`` random constants, 0 the white model
+        (the whole error white in R per filter period: averages out, over-confident on long
+        records; kept to compare). The default, 1200 s, is about a quarter of the Schuler
+        period (84.4 min), the time scale on which a navigation-grade master's error changes.
+    sigma_att_master_white, sigma_v_master_white, sigma_pos_master_white_m : float
+        The master's white output noise (attitude [rad], velocity [m/s], position [m]),
+        which alone goes into R as white; velocity and position ones > 0.
     sigma_rate, sigma_f : float
         Extra rate [rad/s] / specific-force [m/s^2] noise (unmodelled vibration).
     sigma_gyro_scale, sigma_accel_scale : float
@@ -100,9 +110,13 @@ class TransferPriors:
     nabla_rw: float = 0.0
     master_arw: float = 0.0
     master_vrw: float = 0.0
-    sigma_att_master: float = 0.5 * ARCMIN
-    sigma_v_master: float = 0.02
+    sigma_att_master: np.ndarray = 0.5 * ARCMIN
+    sigma_v_master: np.ndarray = 0.02
     sigma_pos_master_m: float = 1.0
+    master_error_tau_s: float = 1200.0
+    sigma_att_master_white: float = 0.02 * ARCMIN
+    sigma_v_master_white: float = 0.005
+    sigma_pos_master_white_m: float = 0.1
     sigma_rate: float = 0.0
     sigma_f: float = 0.0
     sigma_gyro_scale: float = 0.0
@@ -111,14 +125,20 @@ class TransferPriors:
     sigma_accel_misalign: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "sigma_mu0", per_axis(self.sigma_mu0))
+        for name in ("sigma_mu0", "sigma_att_master", "sigma_v_master"):
+            object.__setattr__(self, name, per_axis(getattr(self, name)))
         check_priors("transfer priors", self.sigma_mu0, self.sigma_eps0, self.sigma_nabla0,
                      self.arw, self.vrw, self.eps_rw, self.nabla_rw, self.master_arw,
                      self.master_vrw, self.sigma_att_master, self.sigma_v_master,
-                     self.sigma_pos_master_m, self.sigma_rate, self.sigma_f,
-                     self._scale_sigmas)
-        if np.any(self.sigma_mu0 == 0) or self.sigma_v_master == 0 or self.sigma_pos_master_m == 0:
-            raise ValueError("sigma_mu0, sigma_v_master and sigma_pos_master_m must be > 0")
+                     self.sigma_pos_master_m, self.sigma_att_master_white,
+                     self.sigma_v_master_white, self.sigma_pos_master_white_m,
+                     self.sigma_rate, self.sigma_f, self._scale_sigmas)
+        if np.any(self.sigma_mu0 == 0) or self.sigma_v_master_white == 0 \
+                or self.sigma_pos_master_white_m == 0:
+            raise ValueError("sigma_mu0, sigma_v_master_white and sigma_pos_master_white_m "
+                             "must be > 0")
+        if not (self.master_error_tau_s >= 0):     # also rejects NaN; inf allowed
+            raise ValueError("master_error_tau_s must be >= 0 (inf: random constants)")
 
     @property
     def _scale_sigmas(self):

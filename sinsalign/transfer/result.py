@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sinsalign.convergence import time_within
-from sinsalign.rotations import misalignment
+from sinsalign.rotations import dcm_to_rotvec, misalignment, rotvec_to_dcm
 from sinsalign.transfer.states import Layout
 from sinsalign.units import ARCMIN, ARCSEC, DPH, MRAD, UG
 
@@ -26,12 +26,17 @@ class TransferTruth:
         Flexure angle [rad].
     C_sn : ndarray, shape (k, 3, 3), optional
         True slave attitude.
+    psi_master : ndarray, shape (k, 3), optional
+        The master INS's attitude error [rad] ENU, ``C_mn_hat = exp(-[psi x]) C_mn``
+        (:func:`sinsalign.rotations.misalignment` of its solution against its truth): what
+        the mounting against the master's computed frame is compared with.
     """
 
     mu: np.ndarray
     t: np.ndarray | None = None
     theta: np.ndarray | None = None
     C_sn: np.ndarray | None = None
+    psi_master: np.ndarray | None = None
 
 
 @dataclass
@@ -49,7 +54,8 @@ class TransferResult:
     t : ndarray, shape (m,)
         Filter epochs [s]; the first is one filter period after ``t0``.
     mu, sigma_mu : ndarray, shape (m, 3)
-        Mounting misalignment estimate and its sigma [rad], master-body axes.
+        Mounting misalignment estimate and its sigma [rad], master-body axes, relative to
+        the master's TRUE body frame.
     phi, sigma_phi : ndarray, shape (m, 3)
         The slave's misalignment estimated at each epoch (before feedback) [rad], ENU.
     gyro_bias, sigma_gyro_bias : ndarray, shape (m, 3)
@@ -75,6 +81,18 @@ class TransferResult:
         Their sigmas.
     extras : tuple
         The optional state groups carried (:attr:`sinsalign.transfer.states.Layout.extras`).
+    C_mn : ndarray, shape (m, 3, 3) or None
+        The master's computed attitude at the epochs.
+    mu_computed : ndarray, shape (m, 3) or None
+        Mounting relative to the master's COMPUTED body frame, ``mu + C_nm psi_m`` [rad]
+        (:mod:`sinsalign.transfer.master_error`).
+    sigma_mu_computed : ndarray, shape (3,) or None
+        Its sigma at the last epoch [rad].
+    psi_master, sigma_psi_master : ndarray, shape (m, 3) or None
+        The master's attitude error estimate and sigma [rad] ENU, where it is a state.
+    master_error : dict or None
+        The master-error model used: ``sigma_pos_m``, ``sigma_v_mps`` (ENU),
+        ``sigma_att_arcsec`` (ENU), ``tau_s`` (None: infinite), ``states``.
     """
 
     scheme: str
@@ -104,6 +122,12 @@ class TransferResult:
     accel_matrix: np.ndarray | None = None
     sigma_accel_matrix: np.ndarray | None = None
     extras: tuple = ()
+    C_mn: np.ndarray | None = None
+    mu_computed: np.ndarray | None = None
+    sigma_mu_computed: np.ndarray | None = None
+    psi_master: np.ndarray | None = None
+    sigma_psi_master: np.ndarray | None = None
+    master_error: dict | None = None
 
     @property
     def state_names(self):
@@ -118,6 +142,17 @@ class TransferResult:
     def mu_error(self):
         """Estimate minus truth of mu [rad], shape (m, 3), or None without truth."""
         return None if self.truth is None else self.mu - self.truth.mu
+
+    @property
+    def mu_computed_error(self):
+        """``mu_computed`` minus its truth ``mu + C_nm psi_master`` [rad], (m, 3), where the
+        truth carries the master's attitude error."""
+        if (self.truth is None or self.truth.psi_master is None or self.mu_computed is None
+                or self.C_mn is None):
+            return None
+        psi_b = np.einsum("kji,kj->ki", self.C_mn, self._truth_at_epochs(self.truth.psi_master))
+        true_c = dcm_to_rotvec(rotvec_to_dcm(psi_b) @ rotvec_to_dcm(self.truth.mu))
+        return self.mu_computed - true_c
 
     @property
     def theta_error(self):
@@ -177,8 +212,12 @@ class TransferResult:
         each mu axis's 1-sigma got below the threshold for good (None: never);
         ``converged``: per state, see :meth:`converged`; with ``"bias+scale"``
         ``gyro_scale_ppm``, ``gyro_misalign_arcsec`` and the accelerometer's (and
-        their ``sigma_``). With truth also the
-        errors ``mu_error_arcmin``, ``phi_error_arcmin`` (corrected slave attitude),
+        their ``sigma_``); ``mu_computed_arcmin`` / ``sigma_mu_computed_arcmin``: the mounting
+        against the master's computed body frame; ``master_error``: the master-error model
+        (:attr:`master_error`). With truth also the
+        errors ``mu_error_arcmin`` (against the master's TRUE body frame),
+        ``mu_error_computed_arcmin`` (against its computed frame, where the truth carries
+        the master's attitude error), ``phi_error_arcmin`` (corrected slave attitude),
         ``theta_flex_error_arcmin`` and the error-based times ``t_1*_error_s``.
         """
         out = {
@@ -194,6 +233,7 @@ class TransferResult:
             "t_1arcmin_s": _list(self.time_to_reach(ARCMIN)),
             "converged": self.converged(),
         }
+        out.update(self._computed_summary())
         if self.theta is not None:
             out["theta_flex_arcmin"] = _list(self.theta[-1] / ARCMIN)
             out["sigma_theta_flex_arcmin"] = _list(self.sigma_theta[-1] / ARCMIN)
@@ -209,6 +249,19 @@ class TransferResult:
                 out["phi_error_arcmin"] = _list(self.phi_error[-1] / ARCMIN)
             if self.theta_error is not None:
                 out["theta_flex_error_arcmin"] = _list(self.theta_error[-1] / ARCMIN)
+        return out
+
+
+    def _computed_summary(self):
+        """The computed-frame mu and the master-error model's summary keys."""
+        out = {}
+        if self.mu_computed is not None:
+            out["mu_computed_arcmin"] = _list(self.mu_computed[-1] / ARCMIN)
+            out["sigma_mu_computed_arcmin"] = _list(self.sigma_mu_computed / ARCMIN)
+        if self.mu_computed_error is not None:
+            out["mu_error_computed_arcmin"] = _list(self.mu_computed_error[-1] / ARCMIN)
+        if self.master_error is not None:
+            out["master_error"] = dict(self.master_error)
         return out
 
 

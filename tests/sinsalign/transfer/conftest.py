@@ -125,9 +125,11 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight)
     return ImuRecord(t, dth_s, dv_s), ImuRecord(t, dth_m, dv_m), master, truth
 
 
-#: Master errors far below the slave's (0.01 arcmin, 1 mm/s): the master navigation of these
-#: flights is the truth, so a filter told these is told the truth about its references.
-MASTER_IS_TRUTH = dict(sigma_att_master=0.01 * ARCMIN, sigma_v_master=0.001)
+#: Master errors far below the slave's (0.01 arcmin, 1 mm/s, white and correlated alike): the
+#: master navigation of these flights is the truth, so a filter told these is told the truth
+#: about its references.
+MASTER_IS_TRUTH = dict(sigma_att_master=0.01 * ARCMIN, sigma_v_master=0.001,
+                       sigma_att_master_white=0.01 * ARCMIN, sigma_v_master_white=0.001)
 #: Priors telling the filter the slave has no scale-factor / non-orthogonality errors.
 NO_SCALE_ERRORS = dict(sigma_gyro_scale=0.0, sigma_gyro_misalign=0.0, sigma_accel_scale=0.0,
                        sigma_accel_misalign=0.0)
@@ -136,10 +138,12 @@ NO_SCALE_ERRORS = dict(sigma_gyro_scale=0.0, sigma_gyro_misalign=0.0, sigma_acce
 def priors(scale_errors=False, **changes):
     """Tactical slave, navigation master; the master is the truth, so small master errors.
 
-    Without ``scale_errors`` (the ``"bias"`` runs) the scale priors are zero, so
-    ``sensor_errors="auto"`` keeps the bias-only state model.
+    The correlated master error (Gauss-Markov states) is that of :data:`MASTER_IS_TRUTH`; the
+    white part in R, 0.1 arcmin and 1 cm/s, also covers the filter's own approximations at
+    long filter periods. Without ``scale_errors`` (the ``"bias"`` runs) the scale priors are
+    zero, so ``sensor_errors="auto"`` keeps the bias-only state model.
     """
-    fields = dict(sigma_att_master=0.1 * ARCMIN, sigma_v_master=0.01)
+    fields = dict(MASTER_IS_TRUTH, sigma_att_master_white=0.1 * ARCMIN, sigma_v_master_white=0.01)
     if not scale_errors:
         fields.update(NO_SCALE_ERRORS)
     fields.update(changes)

@@ -71,7 +71,7 @@ def _nis_per_row(results, rows=6):
 def test_displacement_left_out_makes_tight_velocity_matching_over_confident(displaced_runs):
     """Light flexure (2.5', 0.5 s) moves the slave by ~0.01 m/s; with a master good to
     0.002 m/s, a filter without the displacement (span_factor 0) sees NIS ~8 per row."""
-    tight = priors(sigma_v_master=0.002)
+    tight = priors(sigma_v_master_white=0.002)
     rigid = FlexureModel(LIGHT_FLEX.sigma_rad, LIGHT_FLEX.tau_s, span_factor=0.0)
     results = [align(run, model="mu", flexure=rigid, priors=tight) for run in displaced_runs]
     assert _nis_per_row(results) > 4.0
@@ -83,7 +83,7 @@ def test_displacement_in_the_model_keeps_tight_velocity_matching_honest(displace
     per row stays at or below 1 (R holds the 0.002 m/s master error the truth does not
     have), >= 95 % of mu errors lie inside 3 sigma and the NEES is in its chi-square band;
     the flexure states then observe the roll-axis mu through the displacement rate."""
-    results = [align(run, model=model, flexure=LIGHT_FLEX, priors=priors(sigma_v_master=0.002))
+    results = [align(run, model=model, flexure=LIGHT_FLEX, priors=priors(sigma_v_master_white=0.002))
                for run in displaced_runs]
     assert _nis_per_row(results) <= 1.0
     assert inside_3_sigma(results) >= 0.95

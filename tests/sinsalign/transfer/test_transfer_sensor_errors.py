@@ -50,8 +50,9 @@ def test_scale_states_estimate_the_slave_scale_factors():
         results.append(res)
     assert np.mean(np.array(ratios) < 3.0) >= 0.95
     assert inside_3_sigma(results) >= 0.95
-    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 17 + 18
-    assert res.state_names[17:] == SCALE_STATE_NAMES
+    # + the master's attitude and velocity error states (3 + 3)
+    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 17 + 18 + 6
+    assert res.state_names[17:35] == SCALE_STATE_NAMES
     s = res.summary()
     assert len(s["gyro_scale_ppm"]) == 3 and len(s["accel_misalign_arcsec"]) == 6
     json.dumps(s)
@@ -59,12 +60,12 @@ def test_scale_states_estimate_the_slave_scale_factors():
 
 def test_auto_sensor_errors_follow_the_priors(weave_run):
     assert align(weave_run).sensor_errors == "bias"                      # zero scale priors
-    assert len(align(weave_run, model="nav", scheme="velocity").sigma0) == 14
+    assert len(align(weave_run, model="nav", scheme="velocity").sigma0) == 14 + 3
     graded = TransferPriors.from_grade(TACTICAL, NAVIGATION)
     assert graded.sigma_gyro_scale == pytest.approx(100e-6)
     assert graded.sigma_accel_misalign == pytest.approx(20.0 * ARCMIN / 60.0)
     res = align(weave_run, model="flexure", flexure=LIGHT_FLEX, priors=priors(scale_errors=True))
-    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 23 + 18
+    assert res.sensor_errors == "bias+scale" and len(res.sigma0) == 23 + 18 + 6
 
 
 def test_full_tactical_error_set_inside_sigma():
