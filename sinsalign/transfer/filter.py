@@ -134,24 +134,21 @@ def _result(hist, model, P, sigma0, priors):
     var_att_m = np.einsum("kij,j,kij->ki", C_nm, priors.sigma_att_master**2, C_nm)
     white = priors.sigma_att_master_white**2
     if layout.has_mu:
-        mu, sigma_mu = dcm_to_rotvec(rotvec_to_dcm(xs[:, MU]) @ C_sm), sig[:, MU]
+        mu, var_mu = dcm_to_rotvec(rotvec_to_dcm(xs[:, MU]) @ C_sm), var[:, MU]
     else:
         # mu read off the aligned slave against the master's computed attitude,
-        # log(C_mn_hat^T C_sn): error -C_nm dphi against the computed frame, plus C_nm psi_m
-        # against the true one (the master's error enters no nav-model measurement).
+        # log(C_mn_hat^T C_sn): error -C_nm dphi against the computed frame.
         mu = dcm_to_rotvec(C_nm @ C_fb)
-        P_mu = np.diagonal(C_nm @ P_phi @ np.swapaxes(C_nm, -1, -2), axis1=1, axis2=2)
-        sigma_mu = np.sqrt(P_mu + var_att_m + white)
-    computed = master_readout(layout, xs, sig, mu, sigma_mu, C_nm, P, var_att_m, white,
-                              None if layout.has_mu else P_mu)
+        var_mu = np.diagonal(C_nm @ P_phi @ np.swapaxes(C_nm, -1, -2), axis1=1, axis2=2)
+    frames = master_readout(layout, xs, sig, mu, var_mu, C_nm, P, var_att_m, white)
     flex = layout.has_flex
-    return dict(t=t, mu=mu, sigma_mu=sigma_mu, phi=xs[:, PHI], sigma_phi=sig[:, PHI],
+    return dict(t=t, phi=xs[:, PHI], sigma_phi=sig[:, PHI],
                 gyro_bias=eps + xs[:, EPS], sigma_gyro_bias=sig[:, EPS],
                 accel_bias=nabla + xs[:, NABLA], sigma_accel_bias=sig[:, NABLA],
                 theta=xs[:, THETA] if flex else None, sigma_theta=sig[:, THETA] if flex else None,
                 C_sn=C_fb, nis=nis, sigma0=sigma0, P=P,
                 sensor_errors="bias+scale" if layout.scale else "bias", extras=layout.extras,
-                C_mn=np.swapaxes(C_nm, -1, -2), master_error=describe(priors, layout), **computed,
+                C_mn=np.swapaxes(C_nm, -1, -2), master_error=describe(priors, layout), **frames,
                 **_scale_result(xs, sig, K_g, K_a, layout))
 
 
@@ -353,7 +350,7 @@ def transfer_align(slave_imu, master_imu, master_nav, lever_arm_m, scheme, prior
     nav_m = nav_at(master_nav, ts)
     omega_m = sample_rates(master_imu.dtheta, np.diff(ts))
     ref = slave_reference(nav_m, omega_m, r)
-    extras = master_extras(priors, model, components)
+    extras = master_extras(priors, model, components, r)
     layout = make_layout(model, sensor_errors, priors.has_scale_errors, extras)
     T_filter = n_per * dt_imu
     flow = _Transfer(ts, slave_imu, master_imu, ref, omega_m, layout,

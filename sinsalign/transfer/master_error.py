@@ -9,10 +9,14 @@ a random constant for ``tau = inf``), as optional state groups
 
 ``master_att_epoch`` (3) ``psi_m``
     the master's attitude error, the phi convention: ``C_mn_hat = exp(-[psi x]) C_mn``.
-    Carried whenever mu is a state. The slave starts from the master's attitude, so
-    ``phi_0 = C_mn (mu + theta_0) + psi_m(0)``; attitude-matrix matching
-    ``z = -C_ref^T (phi - psi_m) + da`` (Euler matching ``-M^-1 (phi - psi_m) + ...``),
-    i.e. ``H_psi = -H_phi``.
+    Carried whenever mu is a state or velocity / position matching has a lever arm. The
+    slave starts from the master's attitude, so ``phi_0 = C_mn (mu + theta_0) + psi_m(0)``;
+    attitude-matrix matching ``z = -C_ref^T (phi - psi_m) + da`` (Euler matching
+    ``-M^-1 (phi - psi_m) + ...``), i.e. ``H_psi = -H_phi``. The lever-arm compensation
+    turns with the computed attitude: ``v_ref_hat = v_m_hat + (I - [psi x]) u``,
+    ``u = C_mn (omega x r)``, so velocity matching gets ``-[u x] psi_m`` (5.5 m/s of lever-arm
+    velocity in 0.5 Hz wing rock at 5 m: 0.8 mm/s per 0.5 arcmin, a systematic signal a
+    filter must not read as the slave's tilt), position matching ``-D [d_n x] psi_m``.
 ``master_vel_epoch`` (3) ``dv_m``
     the master's velocity error, with velocity matching: ``z = dv - dv_m + ...``.
 ``master_pos_epoch`` (2) ``dr_m``
@@ -83,16 +87,18 @@ def master_noise(priors, groups):
                        frozenset(groups))
 
 
-def master_extras(priors, model, components):
+def master_extras(priors, model, components, lever_arm_m):
     """The master-error state groups a filter carries, as ``Layout.extras`` pairs.
 
     None with ``master_error_tau_s = 0`` (the white model); the attitude error whenever mu
-    is a state, the velocity / position errors with velocity / position matching, each only
-    when its sigma is non-zero.
+    is a state or the lever-arm terms of velocity / position matching carry it, the
+    velocity / position errors with velocity / position matching, each only when its sigma
+    is non-zero.
     """
     if priors.master_error_tau_s == 0:
         return ()
-    wanted = {ATT: model != "nav" and np.any(priors.sigma_att_master > 0),
+    lever = bool({"velocity", "position"} & set(components)) and np.any(lever_arm_m != 0)
+    wanted = {ATT: (model != "nav" or lever) and np.any(priors.sigma_att_master > 0),
               VEL: "velocity" in components and np.any(priors.sigma_v_master > 0),
               POS: "position" in components and priors.sigma_pos_master_m > 0}
     return tuple((g, GROUP_STATES[g]) for g in (ATT, VEL, POS) if wanted[g])
@@ -203,46 +209,61 @@ def free_inertial_sigmas(grade, att0_rad, vel0_mps, pos0_m, duration_s, lat_rad,
     return std[0:3], std[3:6], float(pos_m)
 
 
-def readout(layout, xs, sig, mu, sigma_mu, C_nm, P, var_att_body, white, P_mu_nav=None):
-    """The master-error histories and mu against the master's computed frame.
+def readout(layout, xs, sig, mu, var_mu, C_nm, P, var_att_body, white):
+    """mu against the master's true and computed body frames, and the psi_m history.
+
+    Models with mu get ``mu`` (the state: the true frame) and ``mu_c = mu + C_nm psi_hat``;
+    ``"nav"`` gets ``mu`` read off against the computed frame (``mu_c``, its variance
+    ``var_mu`` exact) and ``mu = mu_c - C_nm psi_hat``. The histories hold no covariance
+    between mu (or phi) and psi_m, so a sigma combining them is bounded by the sum of the
+    sigmas (``sum_j |C_ij| sigma_j`` for a rotation); the final computed-frame sigma of the
+    models with mu is exact, from the final P.
 
     Parameters
     ----------
     layout : Layout
     xs, sig : ndarray, shape (m, N)
         State estimates and sigmas at the epochs.
-    mu, sigma_mu : ndarray, shape (m, 3)
-        Mounting against the master's true body frame [rad].
+    mu, var_mu : ndarray, shape (m, 3)
+        Models with mu: the state's mu and variance; ``"nav"``: the read-off and its
+        variance against the computed frame [rad], [rad^2].
     C_nm : ndarray, shape (m, 3, 3)
         The master's computed attitude, transposed.
     P : ndarray, shape (N, N)
         Final covariance.
     var_att_body : ndarray, shape (m, 3)
-        Variance of the master's correlated attitude error in master-body axes [rad^2].
+        Variance of the master's correlated attitude error in master-body axes [rad^2] (for
+        the white model, where it is no state).
     white : float
         Variance of its white output noise [rad^2] (part of the computed frame at an epoch).
-    P_mu_nav : ndarray, shape (m, 3), optional
-        Model ``"nav"``: the read-off mu's variance against the computed frame.
 
     Returns
     -------
     dict
-        ``psi_master, sigma_psi_master`` (m, 3) or None; ``mu_computed`` (m, 3) =
-        ``log(exp([C_nm psi_hat x]) exp([mu x]))``; ``sigma_mu_computed`` (3,) at the last
-        epoch (from the final P, with the mu / psi correlation).
+        ``mu, sigma_mu`` (true frame), ``mu_computed`` (m, 3), ``sigma_mu_computed`` (3,) at
+        the last epoch, ``psi_master, sigma_psi_master`` (m, 3) or None.
     """
     cols = layout.extra(ATT)
-    none = dict(psi_master=None, sigma_psi_master=None, mu_computed=mu)
-    if P_mu_nav is not None:        # read off against the computed frame already
-        return dict(none, sigma_mu_computed=np.sqrt(P_mu_nav[-1] + white))
-    if cols is None:                # the white model (or an exact master): psi_m uncorrelated
-        return dict(none, sigma_mu_computed=np.sqrt(sigma_mu[-1]**2 + var_att_body[-1] + white))
-    psi = xs[:, cols]
-    mu_c = dcm_to_rotvec(rotvec_to_dcm(np.einsum("kij,kj->ki", C_nm, psi)) @ rotvec_to_dcm(mu))
-    J = np.zeros((3, layout.n))
-    J[:, MU], J[:, cols] = np.eye(3), C_nm[-1]
-    return dict(psi_master=psi, sigma_psi_master=sig[:, cols], mu_computed=mu_c,
-                sigma_mu_computed=np.sqrt(np.diag(J @ P @ J.T) + white))
+    psi = None if cols is None else xs[:, cols]
+    out = dict(psi_master=psi, sigma_psi_master=None if cols is None else sig[:, cols])
+    if cols is None:                # no psi state: its error is uncorrelated with the rest
+        if layout.has_mu:
+            return dict(out, mu=mu, sigma_mu=np.sqrt(var_mu), mu_computed=mu,
+                        sigma_mu_computed=np.sqrt(var_mu[-1] + var_att_body[-1] + white))
+        sigma_mu = np.sqrt(var_mu + var_att_body + white)
+        return dict(out, mu=mu, sigma_mu=sigma_mu, mu_computed=mu,
+                    sigma_mu_computed=np.sqrt(var_mu[-1] + white))
+    psi_b = np.einsum("kij,kj->ki", C_nm, psi)
+    if layout.has_mu:
+        J = np.zeros((3, layout.n))
+        J[:, MU], J[:, cols] = np.eye(3), C_nm[-1]
+        return dict(out, mu=mu, sigma_mu=np.sqrt(var_mu),
+                    mu_computed=dcm_to_rotvec(rotvec_to_dcm(psi_b) @ rotvec_to_dcm(mu)),
+                    sigma_mu_computed=np.sqrt(np.diag(J @ P @ J.T) + white))
+    sigma_c = np.sqrt(var_mu + white)
+    sigma_psi_b = np.einsum("kij,kj->ki", np.abs(C_nm), out["sigma_psi_master"])
+    return dict(out, mu=dcm_to_rotvec(rotvec_to_dcm(-psi_b) @ rotvec_to_dcm(mu)),
+                sigma_mu=sigma_c + sigma_psi_b, mu_computed=mu, sigma_mu_computed=sigma_c[-1])
 
 
 def describe(priors, layout):

@@ -12,12 +12,15 @@ position and velocity rows carry it as ``-k C_mn [r x] theta`` and
 on the flexure states where the filter has them, otherwise in R.
 
 position
-    ``z = [L_s - L_ref, lambda_s - lambda_ref]`` = ``[dL, dlambda] + D C_mn d - D dr_m``
+    ``z = [L_s - L_ref, lambda_s - lambda_ref]``
+    = ``[dL, dlambda] + D C_mn d - D dr_m - D [d_n x] psi_m``
     (``D`` the north / east metres to latitude / longitude; the vertical is held by
-    the filter's height reset; ``dr_m`` the master's horizontal position error).
+    the filter's height reset; ``dr_m`` the master's horizontal position error,
+    ``d_n = C_mn r``).
 velocity
-    ``z = v_s_hat - v_ref = dv + C_mn (omega x d + d_dot) - dv_m`` (``dv_m`` the master's
-    velocity error).
+    ``z = v_s_hat - v_ref = dv + C_mn (omega x d + d_dot) - dv_m - [u x] psi_m`` (``dv_m``
+    the master's velocity error; ``u = C_mn (omega x r)`` the lever-arm velocity, turned by
+    the master's attitude error psi_m).
 
 The master's errors are states or R (:func:`sinsalign.transfer.master_error.master_rows`).
 """
@@ -28,7 +31,7 @@ import numpy as np
 
 from sinsalign import earth
 from sinsalign.rotations import skew
-from sinsalign.transfer.master_error import POS, VEL, master_rows
+from sinsalign.transfer.master_error import ATT, POS, VEL, master_rows
 from sinsalign.transfer.noise import mean_gm2_rate_var, vib_sample_var
 from sinsalign.transfer.windows import (Measurement, eye_stack, mean_samples, sample_lag,
                                         sandwich, window_spacing)
@@ -82,12 +85,23 @@ def position(seg, w0, w1, noise):
     # dr_m is [E, N] metres, z is [dL, dlambda]
     D = np.zeros((len(z), 2, 2))
     D[:, 0, 1], D[:, 1, 0] = -to_rad[:, 0], -to_rad[:, 1]
-    H_m, R_m = master_rows(seg, w0, w1, noise.master, POS, D)
-    R = var[:, :, None] * np.eye(2) + sandwich(G, noise.flex_var_rad2) + R_m
+    d_n = mean_samples(np.einsum("kij,j->ki", seg.C_mn, seg.lever_arm), w0, w1)
+    H_att = -skew(d_n)[:, [1, 0], :] * to_rad[:, :, None]
     blocks = {"pos": eye_stack(len(z), 2), "theta": G}
-    if H_m is not None:
-        blocks[POS] = H_m
-    return Measurement(z, blocks, R, sample_lag(seg, w0, w1))
+    R = var[:, :, None] * np.eye(2) + sandwich(G, noise.flex_var_rad2)
+    return _with_master(seg, w0, w1, noise, Measurement(z, blocks, R, sample_lag(seg, w0, w1)),
+                        ((POS, D), (ATT, H_att)))
+
+
+def _with_master(seg, w0, w1, noise, mm, groups):
+    """``mm`` with the master-error blocks ``groups`` ((group, H0) pairs) in H or R."""
+    R = mm.R
+    for group, H0 in groups:
+        H_m, R_m = master_rows(seg, w0, w1, noise.master, group, H0)
+        R = R + R_m
+        if H_m is not None:
+            mm.blocks[group] = H_m
+    return mm._replace(R=R)
 
 
 def velocity(seg, w0, w1, noise):
@@ -98,10 +112,9 @@ def velocity(seg, w0, w1, noise):
     n, dt = window_spacing(seg, w0, w1)
     rate_var = mean_gm2_rate_var(noise.flex_sigma_rad, noise.flex_beta, n, dt)
     vib = vib_sample_var(seg, w0, w1, noise.vibration, "velocity_var")
-    H_m, R_m = master_rows(seg, w0, w1, noise.master, VEL, -eye_stack(len(z), 3))
     R = (eye_stack(len(z), 3) * (noise.sigma_v_mps**2 + vib)[:, None, None]
-         + sandwich(G_dot, rate_var) + sandwich(G, noise.flex_sigma_rad**2) + R_m)
+         + sandwich(G_dot, rate_var) + sandwich(G, noise.flex_sigma_rad**2))
+    u = np.einsum("kij,kj->ki", seg.C_mn, np.cross(seg.omega_m, seg.lever_arm))
     blocks = {"dv": eye_stack(len(z), 3), "theta": G, "theta_dot": G_dot}
-    if H_m is not None:
-        blocks[VEL] = H_m
-    return Measurement(z, blocks, R, sample_lag(seg, w0, w1))
+    return _with_master(seg, w0, w1, noise, Measurement(z, blocks, R, sample_lag(seg, w0, w1)),
+                        ((VEL, -eye_stack(len(z), 3)), (ATT, -skew(mean_samples(u, w0, w1)))))

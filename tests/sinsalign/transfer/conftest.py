@@ -12,16 +12,20 @@ Gauss-Markov flexure theta, which also displaces the slave by
 Error-free increments come from ``increments_from_trajectory``; the slave is
 corrupted with a tactical IMU's biases (10 deg/h, 1000 ug) and random processes (or
 its full error set, scale factors and non-orthogonality included), the master with a
-navigation IMU; the master navigation is the truth.
+navigation IMU; the master navigation is the truth, or (``master_error``) the truth with
+first-order Gauss-Markov attitude, velocity and horizontal position errors
+(:func:`gm1_master_nav`).
 """
 
 import numpy as np
 import pytest
 from scipy.stats import chi2
 
+from scipy.signal import lfilter
+
 from sinsalign import earth, kalman, sensors
 from sinsalign.io import ImuRecord
-from sinsalign.rotations import euler_to_dcm, rotvec_to_dcm
+from sinsalign.rotations import apply_misalignment, euler_to_dcm, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution, increments_from_trajectory
 from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
 from sinsalign.transfer.states import MU as MU_STATE
@@ -94,12 +98,41 @@ def slave_truth(master, w_nm_b, theta, theta_dot=None, span_factor=0.0):
     return NavSolution(master.t, lat, lon, h, np.einsum("kij,kj->ki", C_en_s, v_e), C_sn)
 
 
-def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight):
+def gm1(t, sigma, tau_s, rng, k):
+    """k first-order Gauss-Markov series of std sigma (k,), correlation time tau_s, exact
+    steps, started stationary; shape (len(t), k)."""
+    a = np.exp(-(t[1] - t[0]) / tau_s)
+    w = rng.standard_normal((len(t), k))
+    w[1:] *= np.sqrt(1.0 - a**2)
+    return lfilter([1.0], [1.0, -a], w, axis=0) * sigma
+
+
+def gm1_master_nav(master, master_error, rng):
+    """The master navigation with Gauss-Markov errors and the attitude error psi (k, 3).
+
+    ``master_error = (sigma_att_rad, sigma_v_mps, sigma_pos_m, tau_s)``:
+    ``C_mn_hat = exp(-[psi x]) C_mn``, ``v + dv``, position moved by ``dr`` [E, N] metres.
+    """
+    sigma_att, sigma_v, sigma_pos, tau = master_error
+    psi = gm1(master.t, np.full(3, sigma_att), tau, rng, 3)
+    dv = gm1(master.t, np.full(3, sigma_v), tau, rng, 3)
+    dr = gm1(master.t, np.full(2, sigma_pos), tau, rng, 2)
+    R_M, R_N = earth.radii(master.lat)
+    nav = NavSolution(master.t, master.lat + dr[:, 1] / (R_M + master.h),
+                      master.lon + dr[:, 0] / ((R_N + master.h) * np.cos(master.lat)),
+                      master.h, master.v_n + dv, apply_misalignment(master.C_bn, psi))
+    return nav, psi
+
+
+def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", master_error=None,
+             **flight):
     """Slave IMU, master IMU, master navigation and truth of one synthetic flight.
 
     slave_errors: "bias" (constant biases + random processes of the tactical
     grade), "none" (error-free), "all" (also scale factors and misalignments) or
     "scale" (only the drawn scale factors and misalignments, no noise).
+    master_error: None (the master navigation is the truth) or the
+    ``(sigma_att_rad, sigma_v_mps, sigma_pos_m, tau_s)`` of :func:`gm1_master_nav`.
     """
     rng = np.random.default_rng(seed)
     master, w_nm = master_flight(duration_s, **flight)
@@ -121,7 +154,10 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight)
         dth_s, dv_s = sensors.corrupt(t, dth_s, dv_s, errors, TACTICAL, rng,
                                       noise=slave_errors != "scale", t0=0.0)
     dth_m, dv_m = sensors.corrupt(t, dth_m, dv_m, NAVIGATION.draw(rng), NAVIGATION, rng, t0=0.0)
-    truth = TransferTruth(MU, master.t, theta, slave.C_bn)
+    psi = None
+    if master_error is not None:             # drawn last: the other draws stay the same
+        master, psi = gm1_master_nav(master, master_error, rng)
+    truth = TransferTruth(MU, master.t, theta, slave.C_bn, psi)
     return ImuRecord(t, dth_s, dv_s), ImuRecord(t, dth_m, dv_m), master, truth
 
 

@@ -211,8 +211,8 @@ def test_sigma_covers_the_error_over_seeds(weave_runs, options):
 def test_nav_model_reads_mu_off_the_aligned_slave(weave_run, scheme):
     nav_res = align(weave_run, scheme, model="nav")
     mu_res = align(weave_run, scheme, model="mu")
-    # 14 + the master's position (2) or velocity (3) error states
-    assert len(nav_res.sigma0) == 14 + {"position": 2, "velocity": 3}[scheme]
+    # 14 + the master's attitude (3, the lever arm) and position (2) or velocity (3) errors
+    assert len(nav_res.sigma0) == 14 + 3 + {"position": 2, "velocity": 3}[scheme]
     # The mu model ties the attitude at every epoch to one constant mu, so it knows at
     # least as much; the nav model reads mu off the current attitude (with its drift).
     nav_sigma, mu_sigma = nav_res.sigma_mu[-1], mu_res.sigma_mu[-1]

@@ -60,7 +60,7 @@ def test_scale_states_estimate_the_slave_scale_factors():
 
 def test_auto_sensor_errors_follow_the_priors(weave_run):
     assert align(weave_run).sensor_errors == "bias"                      # zero scale priors
-    assert len(align(weave_run, model="nav", scheme="velocity").sigma0) == 14 + 3
+    assert len(align(weave_run, model="nav", scheme="velocity").sigma0) == 14 + 6
     graded = TransferPriors.from_grade(TACTICAL, NAVIGATION)
     assert graded.sigma_gyro_scale == pytest.approx(100e-6)
     assert graded.sigma_accel_misalign == pytest.approx(20.0 * ARCMIN / 60.0)
