@@ -131,7 +131,8 @@ def _cmd_transfer(args):
         flexure=args.flexure, flexure_sigma_arcmin=args.flexure_sigma_arcmin,
         flexure_tau_s=args.flexure_tau_s, measurement=args.measurement,
         vibration_accel_rms_mps2=args.vibration_accel_rms_mps2,
-        vibration_rate_rms_dps=args.vibration_rate_rms_dps)
+        vibration_rate_rms_dps=args.vibration_rate_rms_dps,
+        master_accuracy_values=args.master_accuracy, master_error_tau_s=args.master_error_tau_s)
     keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "flexure")
     print(json.dumps({k: summary[k] for k in keys if k in summary}))
     if "flexure_note" in summary:
@@ -222,6 +223,13 @@ def _add_transfer(sub):
                         "(5-30 Hz; replaces the run's vibration)")
     s.add_argument("--vibration-rate-rms-dps", type=float, default=None,
                    help="the slave's broadband vibration, angular-rate RMS per axis [deg/s]")
+    s.add_argument("--master-accuracy", type=_vec3, metavar="POS_M,VEL_MPS,ATT_ARCSEC",
+                   help="the master INS's 1-sigma position [m], velocity [m/s] and attitude "
+                        "[arcsec] errors, slowly varying (default: a navigation-grade master, "
+                        "1 m, 0.02 m/s, 30 arcsec; a fly run: its own master INS's)")
+    s.add_argument("--master-error-tau-s", type=float, default=None, metavar="T",
+                   help="correlation time of those errors [s] (with --master-accuracy; "
+                        "default 1200, inf: constant, 0: white)")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_transfer)
 

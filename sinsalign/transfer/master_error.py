@@ -159,15 +159,20 @@ def master_rows(seg, w0, w1, master, group, H0):
     return a[:, None, None] * H0, sandwich(H0, resid[:, None] * var)
 
 
-def free_inertial_sigmas(grade, att0_rad, vel0_mps, pos0_m, duration_s, lat_rad, h_m, v_n):
+def free_inertial_sigmas(grade, att0_rad, vel0_mps, pos0_m, duration_s, lat_rad, h_m, v_n,
+                         rotation_rad=0.0):
     """Largest 1-sigma errors of a free-inertial INS over a record, from its error model.
 
     The 9-state navigation error model (:func:`sinsalign.errormodel.nav_error_F`, level flight
     ``f = [0, 0, g]`` at ``v_n``, vertical channel included) with the grade's constant gyro
-    and accelerometer biases (turn-on and instability, isotropic so body axes do not
+    and accelerometer biases (turn-on and instability, plus the scale-factor and
+    non-orthogonality errors under the Earth rate and g; isotropic so body axes do not
     matter), their instability random walks and the angle / velocity random walks,
     propagated exactly from the initial sigmas over 64 steps of the record; the largest std
-    per axis.
+    per axis. The gyros' ``K = S + M`` turn a net rotation Theta into an attitude error
+    ``K Theta`` (a 450 deg turn with 2 arcsec non-orthogonality: 16 arcsec of tilt): an extra
+    gyro bias ``sqrt(s^2 + 2 m^2) rotation / duration`` (one gyro row's K per unit rotation)
+    reaches it at the record's end.
 
     Parameters
     ----------
@@ -178,6 +183,9 @@ def free_inertial_sigmas(grade, att0_rad, vel0_mps, pos0_m, duration_s, lat_rad,
     lat_rad, h_m : float
     v_n : array_like, shape (3,)
         Velocity [m/s] ENU.
+    rotation_rad : float
+        Largest net rotation of the body over the record [rad] (e.g. the largest
+        ``|sum dtheta|``).
 
     Returns
     -------
@@ -191,7 +199,10 @@ def free_inertial_sigmas(grade, att0_rad, vel0_mps, pos0_m, duration_s, lat_rad,
     F[:9, :9] = nav_error_F(lat_rad, h_m, np.asarray(v_n, float), np.array([0.0, 0.0, g]))
     F[0:3, 9:12] = -np.eye(3)
     F[3:6, 12:15] = np.eye(3)
-    eps, nabla = grade.bias_sigmas()
+    eps, nabla = grade.bias_sigmas(earth.OMEGA_IE, g)
+    k_row = np.hypot(grade.gyro_scale_ppm * 1e-6, np.sqrt(2.0) * grade.gyro_misalign_arcsec
+                     * ARCSEC)
+    eps = np.hypot(eps, k_row * rotation_rad / duration_s)
     to_rad = np.array([1.0 / (R_M + h_m), 1.0 / ((R_N + h_m) * np.cos(lat_rad)), 1.0])
     pos0 = np.asarray(pos0_m, float)[[1, 0, 2]] * to_rad
     P = np.diag(np.concatenate([np.asarray(att0_rad, float)**2, np.asarray(vel0_mps, float)**2,

@@ -9,6 +9,10 @@ A slave IMU sampled faster than the master (the fly pipeline raises the slave ra
 for wing vibration) is brought onto the master's stamps by summing its increments
 over each master interval: that is exactly what the same instrument would output at
 the lower rate (angle and velocity increments are integrals).
+
+The master's error model (:class:`MasterAccuracy`): the filter's navigation-grade default,
+``--master-accuracy`` for plain files, or, for fly runs, the statistics of their own
+free-inertial master INS over the record (:func:`fly_master_accuracy`).
 """
 
 from __future__ import annotations
@@ -28,6 +32,8 @@ from sinsalign.vibration import Vibration
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution
 from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
+from sinsalign.transfer.master_error import free_inertial_sigmas
+from sinsalign.units import ARCSEC
 
 from aircraft_scenarios.sensors import Vibration as SpecVibration
 from testbed.campaigns.storage import MU_AXES, PHI_AXES
@@ -37,6 +43,107 @@ from testbed.manifest import write_manifest
 FLEXURE_HANDLING = ("none", "noise", "states")
 #: Tolerance on time stamps that should coincide [s].
 _STAMP_TOL_S = 1e-6
+
+
+@dataclass(frozen=True)
+class MasterAccuracy:
+    """The master's error model handed to the filter (1 sigma, SI, ENU).
+
+    Attributes
+    ----------
+    sigma_pos_m : float
+        Horizontal position error [m].
+    sigma_v_mps, sigma_att_rad : ndarray, shape (3,)
+        Velocity [m/s] and attitude [rad] errors.
+    tau_s : float
+        Correlation time [s] (inf: random constants; 0: the white model).
+    source : str
+        ``"default"``, ``"--master-accuracy"`` or ``"fly run master INS"``.
+    """
+
+    sigma_pos_m: float
+    sigma_v_mps: np.ndarray
+    sigma_att_rad: np.ndarray
+    tau_s: float
+    source: str
+
+    def prior_fields(self):
+        """The :class:`TransferPriors` fields; the white output noise is the default's, or
+        the accuracy itself where that is smaller (an exact master stays exact)."""
+        d = TransferPriors.__dataclass_fields__
+        return dict(sigma_pos_master_m=self.sigma_pos_m, sigma_v_master=self.sigma_v_mps,
+                    sigma_att_master=self.sigma_att_rad, master_error_tau_s=self.tau_s,
+                    sigma_pos_master_white_m=_white(d["sigma_pos_master_white_m"].default,
+                                                    self.sigma_pos_m, _MIN_WHITE_POS_M),
+                    sigma_v_master_white=_white(d["sigma_v_master_white"].default,
+                                                np.max(self.sigma_v_mps), _MIN_WHITE_V_MPS),
+                    sigma_att_master_white=_white(d["sigma_att_master_white"].default,
+                                                  np.max(self.sigma_att_rad), 0.0))
+
+
+#: Floors of the white output noise (R must stay positive): 1 mm, 0.1 mm/s.
+_MIN_WHITE_POS_M, _MIN_WHITE_V_MPS = 1e-3, 1e-4
+
+
+def _white(default, accuracy, floor):
+    return float(max(min(default, accuracy), floor))
+
+
+def master_accuracy(values, tau_s=None):
+    """:class:`MasterAccuracy` of ``--master-accuracy POS_M,VEL_MPS,ATT_ARCSEC`` and
+    ``--master-error-tau-s`` (None: the filter's default, 1200 s).
+
+    Raises
+    ------
+    InputError
+        For other than three finite numbers >= 0 or a negative / NaN correlation time.
+    """
+    v = np.asarray(values, dtype=float)
+    if v.shape != (3,) or not np.all(np.isfinite(v)) or np.any(v < 0):
+        raise InputError(f"--master-accuracy must be three numbers >= 0 POS_M,VEL_MPS,"
+                         f"ATT_ARCSEC, got {_plain(values)}")
+    tau = TransferPriors.__dataclass_fields__["master_error_tau_s"].default \
+        if tau_s is None else float(tau_s)
+    if not tau >= 0:
+        raise InputError(f"--master-error-tau-s must be >= 0 s (inf: constant errors, 0: "
+                         f"white), got {tau_s}")
+    return MasterAccuracy(float(v[0]), np.full(3, v[1]), np.full(3, v[2] * ARCSEC), tau,
+                          "--master-accuracy")
+
+
+def fly_master_accuracy(grade_name, imu_errors, nav_master, master_imu):
+    """The error model of a fly run's free-inertial master INS over its record.
+
+    Its initial errors (:class:`testbed.synth.master_ins.InitialErrorSigmas`) and the
+    grade's biases, instabilities, random walks and scale / non-orthogonality errors (under
+    the master IMU's largest net rotation ``|sum dtheta|``), propagated through the
+    navigation error model over the record
+    (:func:`sinsalign.transfer.master_error.free_inertial_sigmas`):
+    sigma the largest std over the record, tau the record's length -- a Gauss-Markov process
+    that from any epoch may wander by ``2 sigma^2 l / tau`` over a lag l covers the drift
+    ``(rate l)^2`` of the real error for every lag within the record. Without IMU errors the
+    master INS starts exact on exact increments: zero sigmas.
+    """
+    from testbed.synth.master_ins import InitialErrorSigmas
+
+    duration = float(nav_master.t[-1] - nav_master.t[0])
+    if not imu_errors:
+        return MasterAccuracy(0.0, np.zeros(3), np.zeros(3), duration, "fly run master INS")
+    init = InitialErrorSigmas()
+    rotation = float(np.max(np.linalg.norm(np.cumsum(master_imu.dtheta, axis=0), axis=1)))
+    att, vel, pos = free_inertial_sigmas(
+        get_grade(grade_name), np.asarray(init.attitude_arcsec) * ARCSEC, init.velocity_mps,
+        init.position_m, duration, nav_master.lat[0], nav_master.h[0], nav_master.v_n[0],
+        rotation)
+    return MasterAccuracy(pos, vel, att, duration, "fly run master INS")
+
+
+def master_psi(nav_master, truth_master, t):
+    """The master INS's attitude error [rad] ENU at times t (interpolated per axis)."""
+    from testbed.synth.master_ins import nav_errors
+
+    phi = nav_errors(nav_master, truth_master)["phi_rad"]
+    return np.column_stack([np.interp(t, truth_master.t, phi[:, i]) for i in range(3)])
 
 
 @dataclass
@@ -63,6 +170,8 @@ class TransferInputs:
         The slave's (wing) vibration relative to the master, where known.
     master_vibration : sinsalign.vibration.Vibration or None
         Airframe (engine) vibration at the master, shared by the slave.
+    master_error : MasterAccuracy or None
+        The master's error model (None: the filter's default).
     """
 
     slave_imu: ImuRecord
@@ -76,6 +185,7 @@ class TransferInputs:
     source: dict
     vibration: Vibration | None = None
     master_vibration: Vibration | None = None
+    master_error: MasterAccuracy | None = None
 
 
 def onto_stamps(imu, edges, what="slave IMU"):
@@ -162,12 +272,14 @@ def inputs_from_products(p, spec):
     slave, master = common_records(ImuRecord(p.imu_slave.t, p.imu_slave.dtheta, p.imu_slave.dv),
                                    ImuRecord(p.imu_master.t, p.imu_master.dtheta, p.imu_master.dv))
     truth = TransferTruth(mu=np.asarray(s.mu_arcmin, dtype=float) * ARCMIN, t=p.truth_slave.t,
-                          theta=p.flex.theta, C_sn=p.truth_slave.C_bn)
+                          theta=p.flex.theta, C_sn=p.truth_slave.C_bn,
+                          psi_master=master_psi(p.nav_master, p.truth_master, p.truth_slave.t))
     return TransferInputs(slave, master, p.nav_master, np.asarray(s.lever_arm_m, dtype=float),
                           s.slave_grade, s.master_grade,
                           flexure_model(s.flexure.sigma_arcmin, s.flexure.tau_s), truth,
                           {"scenario": spec.name}, vibration_model(s.vibration),
-                          vibration_model(getattr(s, "engine_vibration", None)))
+                          vibration_model(getattr(s, "engine_vibration", None)),
+                          fly_master_accuracy(s.master_grade, s.imu_errors, p.nav_master, master))
 
 
 def inputs_from_run_dir(run_dir):
@@ -186,15 +298,19 @@ def inputs_from_run_dir(run_dir):
     truth_s = read_table(run_dir / "truth_slave.parquet", "slave truth")
     nav_s = NavSolution.from_frame(truth_s)
     theta = truth_s[[f"theta_flex_{a}_rad" for a in "xyz"]].to_numpy(dtype=float)
+    nav_m = read_nav(run_dir / "nav_master.parquet")
     truth = TransferTruth(mu=np.asarray(sensors["mu_arcmin"], dtype=float) * ARCMIN,
-                          t=nav_s.t, theta=theta, C_sn=nav_s.C_bn)
-    return TransferInputs(slave, master, read_nav(run_dir / "nav_master.parquet"),
-                          np.asarray(sensors["lever_arm_m"], dtype=float),
+                          t=nav_s.t, theta=theta, C_sn=nav_s.C_bn,
+                          psi_master=master_psi(nav_m, read_nav(run_dir / "truth_master.parquet"),
+                                                nav_s.t))
+    return TransferInputs(slave, master, nav_m, np.asarray(sensors["lever_arm_m"], dtype=float),
                           sensors["slave_grade"], sensors["master_grade"],
                           flexure_model(sensors["flexure"]["sigma_arcmin"],
                                         sensors["flexure"]["tau_s"]), truth,
                           {"run_dir": str(run_dir)}, vibration_model(sensors.get("vibration")),
-                          vibration_model(sensors.get("engine_vibration")))
+                          vibration_model(sensors.get("engine_vibration")),
+                          fly_master_accuracy(sensors["master_grade"],
+                                              sensors.get("imu_errors", True), nav_m, master))
 
 
 def inputs_from_files(master_nav, master_imu, slave_imu, lever_arm_m, slave_grade,
@@ -241,6 +357,9 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
         Pass the inputs' vibration statistics to the filter (False: the filter ignores
         vibration, as before they were known).
 
+    The master's error model is ``inputs.master_error`` (None: the filter's default); the
+    result's ``master_error`` (summary key) says which, under ``source``.
+
     Returns
     -------
     sinsalign.transfer.TransferResult
@@ -252,15 +371,20 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
     _check_period(inputs, filter_period_s)
     flexure = None if flexure_handling == "none" else inputs.flexure
     model = "flexure" if flexure_handling == "states" and flexure is not None else "mu"
+    accuracy = inputs.master_error
     priors = TransferPriors.from_grade(get_grade(inputs.slave_grade),
                                        get_grade(inputs.master_grade),
-                                       sigma_mu0_arcmin=sigma_mu0_arcmin)
-    return transfer_align(inputs.slave_imu, inputs.master_imu, inputs.master_nav,
-                          inputs.lever_arm_m, scheme, priors, model=model, flexure=flexure,
-                          filter_period_s=filter_period_s, measurement=measurement,
-                          truth=inputs.truth,
-                          vibration=inputs.vibration if use_vibration else None,
-                          master_vibration=inputs.master_vibration if use_vibration else None)
+                                       sigma_mu0_arcmin=sigma_mu0_arcmin,
+                                       **({} if accuracy is None else accuracy.prior_fields()))
+    result = transfer_align(inputs.slave_imu, inputs.master_imu, inputs.master_nav,
+                            inputs.lever_arm_m, scheme, priors, model=model, flexure=flexure,
+                            filter_period_s=filter_period_s, measurement=measurement,
+                            truth=inputs.truth,
+                            vibration=inputs.vibration if use_vibration else None,
+                            master_vibration=inputs.master_vibration if use_vibration else None)
+    result.master_error = {**result.master_error,
+                           "source": "default" if accuracy is None else accuracy.source}
+    return result
 
 
 def history_frame(result):
@@ -328,7 +452,8 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
                      master_imu=None, slave_imu=None, lever_arm_m=None, grade=None,
                      master_grade="navigation", flexure=None, flexure_sigma_arcmin=None,
                      flexure_tau_s=None, measurement="average",
-                     vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None):
+                     vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None,
+                     master_accuracy_values=None, master_error_tau_s=None):
     """``sins-testbed transfer``: gather the inputs, align, write the run directory.
 
     The inputs come from a fly ``run_dir`` or from the three files and the lever arm.
@@ -336,6 +461,9 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
     known (the run's, or ``flexure_sigma_arcmin`` / ``flexure_tau_s``) and ``"none"``
     otherwise; the summary's ``flexure`` says which, and ``flexure_note`` why when the
     default fell back to none. The vibration options replace the inputs' slave vibration.
+    ``master_accuracy_values`` (``--master-accuracy POS_M,VEL_MPS,ATT_ARCSEC``, with
+    ``master_error_tau_s``) replace the master's error model (the default's, or a fly run's
+    own master INS's); the summary's ``master_error`` says which was used.
 
     Returns
     -------
@@ -362,10 +490,18 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
     if vibration_accel_rms_mps2 is not None or vibration_rate_rms_dps is not None:
         inputs.vibration = broadband_vibration(vibration_accel_rms_mps2 or 0.0,
                                                vibration_rate_rms_dps or 0.0)
+    if master_accuracy_values is not None:
+        inputs.master_error = master_accuracy(master_accuracy_values, master_error_tau_s)
+    elif master_error_tau_s is not None:
+        raise InputError("--master-error-tau-s goes with --master-accuracy POS_M,VEL_MPS,"
+                         "ATT_ARCSEC")
     result = run_transfer(inputs, scheme, filter_period_s, flexure_handling=flexure,
                           measurement=measurement)
     options = {"scheme": scheme, "filter_period_s": filter_period_s, "flexure": flexure,
                "measurement": measurement,
                "vibration_accel_rms_mps2": vibration_accel_rms_mps2,
-               "vibration_rate_rms_dps": vibration_rate_rms_dps}
+               "vibration_rate_rms_dps": vibration_rate_rms_dps,
+               "master_accuracy": (None if master_accuracy_values is None
+                                   else _plain(master_accuracy_values)),
+               "master_error_tau_s": master_error_tau_s}
     return write_transfer(result, inputs, out_dir, options, notes)

@@ -54,9 +54,10 @@ def test_transfer_on_a_fly_run_directory(run_dir, tmp_path, capsys):
 
 
 def test_files_give_the_same_result_as_the_run_directory(run_dir, tmp_path, capsys):
-    # Plain files carry no vibration statistics: zero them on the run directory too.
+    # Plain files carry no vibration statistics nor the master INS's: give both the same.
     args = ["--scheme", "attitude", "--filter-period-s", "0.2", "--flexure", "none",
-            "--vibration-accel-rms-mps2", "0", "--vibration-rate-rms-dps", "0"]
+            "--vibration-accel-rms-mps2", "0", "--vibration-rate-rms-dps", "0",
+            "--master-accuracy", "0.3,0.01,6"]
     assert _transfer(capsys, str(run_dir), *args, "--out", str(tmp_path / "a"))[0] == 0
     code, _, err = _transfer(capsys, "--master-nav", str(run_dir / "nav_master.parquet"),
                              "--master-imu", str(run_dir / "imu_master.parquet"),
