@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sinsalign import earth
+from sinsalign import earth, kalman
 from sinsalign.closed_loop import step_means, step_sums
 from sinsalign.errormodel import nav_error_F
 from sinsalign.transfer.master_error import ATT, POS, VEL, process_terms
@@ -52,6 +52,29 @@ def state_F(nav, dth, dv, bounds, layout, flexure, master_terms=()):
         k = np.arange(cols.start, cols.stop)
         F[:, k, k] = rate
     return F, T
+
+
+def discretize(F, GQG, T, master_terms, max_norm):
+    """Phi, Q (m, N, N) of every step: the series (:func:`sinsalign.kalman.discretize`) on
+    the coupled states, the master errors' closed form ``exp(-T / tau)``,
+    ``sigma^2 (1 - exp(-2 T / tau))`` on theirs (they are decoupled, diagonal, and the
+    batched products grow faster than N^3 past ~44 states)."""
+    if not master_terms:
+        return kalman.discretize(F, GQG, T, max_norm=max_norm)
+    own = np.concatenate([np.arange(c.start, c.stop) for c, _, _ in master_terms])
+    rest = np.setdiff1d(np.arange(F.shape[-1]), own)
+    Phi_r, Q_r = kalman.discretize(F[:, rest[:, None], rest], GQG[rest[:, None], rest], T,
+                                   max_norm=max_norm)
+    Phi, Q = np.zeros_like(F), np.zeros_like(F)
+    Phi[:, rest[:, None], rest], Q[:, rest[:, None], rest] = Phi_r, Q_r
+    for cols, rate, psd in master_terms:
+        k = np.arange(cols.start, cols.stop)
+        decay = np.exp(rate * T)[:, None]                               # (m, 1)
+        Phi[:, k, k] = decay
+        # sigma^2 (1 - exp(-2 T / tau)) = psd (1 - decay^2) / (2 / tau); T psd when tau = inf
+        Q[:, k, k] = psd * np.where(rate < 0, (1.0 - decay**2) / (-2.0 * min(rate, -1e-300)),
+                                    T[:, None])
+    return Phi, Q
 
 
 def process_noise(priors, layout, flexure):

@@ -17,7 +17,7 @@ from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution
-from sinsalign.transfer.dynamics import initial_covariance, process_noise, state_F
+from sinsalign.transfer.dynamics import discretize, initial_covariance, process_noise, state_F
 from sinsalign.transfer.master_error import master_extras, process_terms
 from sinsalign.transfer.master_error import describe, readout as master_readout
 from sinsalign.transfer.noise import match_noise
@@ -73,7 +73,7 @@ class _Transfer:
         a, b = epochs[0], epochs[-1]
         local = epochs - a
         F, T = state_F(nav, dth, dvc, local, self.layout, self.flexure, self.master_terms)
-        Phi, Q = kalman.discretize(F, self.GQG, T, max_norm=_SERIES_NORM)
+        Phi, Q = discretize(F, self.GQG, T, self.master_terms, _SERIES_NORM)
         w1 = local[1:]
         w0 = w1 - 1 if self.sample_mode else local[:-1]
         s = slice(a, b + 1)
