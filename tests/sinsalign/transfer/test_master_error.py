@@ -184,3 +184,31 @@ def test_free_inertial_sigmas_cover_a_master_ins():
         r = np.array(r)
         assert np.mean(r < 3.0) >= 0.997, name
         assert np.max(r) > 0.25, name
+
+
+@pytest.mark.parametrize("tau", [0.05, 1200.0, np.inf])
+def test_closed_form_discretisation_of_the_master_errors(tau):
+    """The block discretisation equals the series over the whole F (to 1e-12 relative)."""
+    from sinsalign.kalman import discretize as series
+    from sinsalign.transfer.dynamics import discretize
+    from sinsalign.transfer.states import Layout
+
+    layout = Layout("mu", False, ((ATT, ("a", "b", "c")), (VEL, ("d", "e", "f"))))
+    pri = priors(master_error_tau_s=tau, sigma_att_master=0.5 * ARCMIN, sigma_v_master=0.02)
+    from sinsalign.transfer.master_error import process_terms
+    terms = process_terms(pri, layout)
+    rng = np.random.default_rng(0)
+    F = np.zeros((4, layout.n, layout.n))
+    F[:, :17, :17] = rng.normal(0.0, 0.05, (4, 17, 17))
+    for cols, rate, _ in terms:
+        k = np.arange(cols.start, cols.stop)
+        F[:, k, k] = rate
+    q = np.zeros(layout.n)
+    q[:17] = rng.uniform(0.0, 1e-6, 17)
+    for cols, _, psd in terms:
+        q[cols] = psd
+    T = np.full(4, 0.1)
+    Phi, Q = discretize(F, np.diag(q), T, terms, 0.5)
+    Phi_s, Q_s = series(F, np.diag(q), T, max_norm=0.5)
+    np.testing.assert_allclose(Phi, Phi_s, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(Q, Q_s, rtol=1e-9, atol=1e-20)
