@@ -11,7 +11,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sinsalign import kalman
 from sinsalign.closed_loop import epoch_bounds, run_segments, segment_spans
 from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord

@@ -10,9 +10,9 @@ for wing vibration) is brought onto the master's stamps by summing its increment
 over each master interval: that is exactly what the same instrument would output at
 the lower rate (angle and velocity increments are integrals).
 
-The master's error model (:class:`MasterAccuracy`): the filter's navigation-grade default,
-``--master-accuracy`` for plain files, or, for fly runs, the statistics of their own
-free-inertial master INS over the record (:func:`fly_master_accuracy`).
+The master's error model (:class:`testbed.commands.master_accuracy.MasterAccuracy`): the
+filter's navigation-grade default, ``--master-accuracy`` for plain files, or, for fly runs,
+the statistics of their own free-inertial master INS over the record.
 """
 
 from __future__ import annotations
@@ -32,118 +32,17 @@ from sinsalign.vibration import Vibration
 from sinsalign.sensors import get_grade
 from sinsalign.strapdown import NavSolution
 from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
-from sinsalign.transfer.master_error import free_inertial_sigmas
-from sinsalign.units import ARCSEC
 
 from aircraft_scenarios.sensors import Vibration as SpecVibration
 from testbed.campaigns.storage import MU_AXES, PHI_AXES
+from testbed.commands.master_accuracy import MasterAccuracy, fly_master_accuracy, master_accuracy
+from testbed.commands.master_accuracy import master_psi
 from testbed.manifest import write_manifest
 
 #: How flexure enters the filter: ignored, as correlated measurement noise, or as states.
 FLEXURE_HANDLING = ("none", "noise", "states")
 #: Tolerance on time stamps that should coincide [s].
 _STAMP_TOL_S = 1e-6
-
-
-@dataclass(frozen=True)
-class MasterAccuracy:
-    """The master's error model handed to the filter (1 sigma, SI, ENU).
-
-    Attributes
-    ----------
-    sigma_pos_m : float
-        Horizontal position error [m].
-    sigma_v_mps, sigma_att_rad : ndarray, shape (3,)
-        Velocity [m/s] and attitude [rad] errors.
-    tau_s : float
-        Correlation time [s] (inf: random constants; 0: the white model).
-    source : str
-        ``"default"``, ``"--master-accuracy"`` or ``"fly run master INS"``.
-    """
-
-    sigma_pos_m: float
-    sigma_v_mps: np.ndarray
-    sigma_att_rad: np.ndarray
-    tau_s: float
-    source: str
-
-    def prior_fields(self):
-        """The :class:`TransferPriors` fields; the white output noise is the default's, or
-        the accuracy itself where that is smaller (an exact master stays exact)."""
-        d = TransferPriors.__dataclass_fields__
-        return dict(sigma_pos_master_m=self.sigma_pos_m, sigma_v_master=self.sigma_v_mps,
-                    sigma_att_master=self.sigma_att_rad, master_error_tau_s=self.tau_s,
-                    sigma_pos_master_white_m=_white(d["sigma_pos_master_white_m"].default,
-                                                    self.sigma_pos_m, _MIN_WHITE_POS_M),
-                    sigma_v_master_white=_white(d["sigma_v_master_white"].default,
-                                                np.max(self.sigma_v_mps), _MIN_WHITE_V_MPS),
-                    sigma_att_master_white=_white(d["sigma_att_master_white"].default,
-                                                  np.max(self.sigma_att_rad), 0.0))
-
-
-#: Floors of the white output noise (R must stay positive): 1 mm, 0.1 mm/s.
-_MIN_WHITE_POS_M, _MIN_WHITE_V_MPS = 1e-3, 1e-4
-
-
-def _white(default, accuracy, floor):
-    return float(max(min(default, accuracy), floor))
-
-
-def master_accuracy(values, tau_s=None):
-    """:class:`MasterAccuracy` of ``--master-accuracy POS_M,VEL_MPS,ATT_ARCSEC`` and
-    ``--master-error-tau-s`` (None: the filter's default, 1200 s).
-
-    Raises
-    ------
-    InputError
-        For other than three finite numbers >= 0 or a negative / NaN correlation time.
-    """
-    v = np.asarray(values, dtype=float)
-    if v.shape != (3,) or not np.all(np.isfinite(v)) or np.any(v < 0):
-        raise InputError(f"--master-accuracy must be three numbers >= 0 POS_M,VEL_MPS,"
-                         f"ATT_ARCSEC, got {_plain(values)}")
-    tau = TransferPriors.__dataclass_fields__["master_error_tau_s"].default \
-        if tau_s is None else float(tau_s)
-    if not tau >= 0:
-        raise InputError(f"--master-error-tau-s must be >= 0 s (inf: constant errors, 0: "
-                         f"white), got {tau_s}")
-    return MasterAccuracy(float(v[0]), np.full(3, v[1]), np.full(3, v[2] * ARCSEC), tau,
-                          "--master-accuracy")
-
-
-def fly_master_accuracy(grade_name, imu_errors, nav_master, master_imu):
-    """The error model of a fly run's free-inertial master INS over its record.
-
-    Its initial errors (:class:`testbed.synth.master_ins.InitialErrorSigmas`) and the
-    grade's biases, instabilities, random walks and scale / non-orthogonality errors (under
-    the master IMU's largest net rotation ``|sum dtheta|``), propagated through the
-    navigation error model over the record
-    (:func:`sinsalign.transfer.master_error.free_inertial_sigmas`):
-    sigma the largest std over the record, tau the record's length -- a Gauss-Markov process
-    that from any epoch may wander by ``2 sigma^2 l / tau`` over a lag l covers the drift
-    ``(rate l)^2`` of the real error for every lag within the record. Without IMU errors the
-    master INS starts exact on exact increments: zero sigmas.
-    """
-    from testbed.synth.master_ins import InitialErrorSigmas
-
-    duration = float(nav_master.t[-1] - nav_master.t[0])
-    if not imu_errors:
-        return MasterAccuracy(0.0, np.zeros(3), np.zeros(3), duration, "fly run master INS")
-    init = InitialErrorSigmas()
-    rotation = float(np.max(np.linalg.norm(np.cumsum(master_imu.dtheta, axis=0), axis=1)))
-    att, vel, pos = free_inertial_sigmas(
-        get_grade(grade_name), np.asarray(init.attitude_arcsec) * ARCSEC, init.velocity_mps,
-        init.position_m, duration, nav_master.lat[0], nav_master.h[0], nav_master.v_n[0],
-        rotation)
-    return MasterAccuracy(pos, vel, att, duration, "fly run master INS")
-
-
-def master_psi(nav_master, truth_master, t):
-    """The master INS's attitude error [rad] ENU at times t (interpolated per axis)."""
-    from testbed.synth.master_ins import nav_errors
-
-    phi = nav_errors(nav_master, truth_master)["phi_rad"]
-    return np.column_stack([np.interp(t, truth_master.t, phi[:, i]) for i in range(3)])
 
 
 @dataclass
