@@ -279,10 +279,13 @@ def readout(layout, xs, sig, mu, var_mu, C_nm, P, var_att_body, white):
 
 def describe(priors, layout):
     """The master-error model as summary values: sigmas (ENU; arcsec, m/s, m), ``tau_s``
-    (None: infinite) and the state groups carried."""
+    (None: infinite), the white part of R and the state groups carried."""
     tau = priors.master_error_tau_s
     return {"sigma_pos_m": float(priors.sigma_pos_master_m),
             "sigma_v_mps": [float(v) for v in priors.sigma_v_master],
             "sigma_att_arcsec": [float(v / ARCSEC) for v in priors.sigma_att_master],
             "tau_s": None if np.isinf(tau) else float(tau),
+            "white": {"pos_m": float(priors.sigma_pos_master_white_m),
+                      "v_mps": float(priors.sigma_v_master_white),
+                      "att_arcsec": float(priors.sigma_att_master_white / ARCSEC)},
             "states": [g for g, _ in layout.extras if g in GROUP_STATES]}

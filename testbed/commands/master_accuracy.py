@@ -16,7 +16,7 @@ from sinsalign.errors import InputError
 from sinsalign.sensors import get_grade
 from sinsalign.transfer import TransferPriors
 from sinsalign.transfer.master_error import free_inertial_sigmas
-from sinsalign.units import ARCSEC
+from sinsalign.units import ARCMIN, ARCSEC
 
 
 @dataclass(frozen=True)
@@ -33,6 +33,9 @@ class MasterAccuracy:
         Correlation time [s] (inf: random constants; 0: the white model).
     source : str
         ``"default"``, ``"--master-accuracy"`` or ``"fly run master INS"``.
+    white : tuple of float, optional
+        The white part of R (position [m], velocity [m/s], attitude [rad]); None: the
+        default's, or the accuracy itself where that is smaller (an exact master stays exact).
     """
 
     sigma_pos_m: float
@@ -40,19 +43,32 @@ class MasterAccuracy:
     sigma_att_rad: np.ndarray
     tau_s: float
     source: str
+    white: tuple | None = None
 
     def prior_fields(self):
-        """The :class:`TransferPriors` fields; the white output noise is the default's, or
-        the accuracy itself where that is smaller (an exact master stays exact)."""
+        """The :class:`TransferPriors` fields."""
+        out = dict(sigma_pos_master_m=self.sigma_pos_m, sigma_v_master=self.sigma_v_mps,
+                   sigma_att_master=self.sigma_att_rad, master_error_tau_s=self.tau_s)
+        if self.white is not None:
+            return dict(out, sigma_pos_master_white_m=self.white[0],
+                        sigma_v_master_white=self.white[1], sigma_att_master_white=self.white[2])
         d = TransferPriors.__dataclass_fields__
-        return dict(sigma_pos_master_m=self.sigma_pos_m, sigma_v_master=self.sigma_v_mps,
-                    sigma_att_master=self.sigma_att_rad, master_error_tau_s=self.tau_s,
+        return dict(out,
                     sigma_pos_master_white_m=_white(d["sigma_pos_master_white_m"].default,
                                                     self.sigma_pos_m, _MIN_WHITE_POS_M),
                     sigma_v_master_white=_white(d["sigma_v_master_white"].default,
                                                 np.max(self.sigma_v_mps), _MIN_WHITE_V_MPS),
                     sigma_att_master_white=_white(d["sigma_att_master_white"].default,
                                                   np.max(self.sigma_att_rad), 0.0))
+
+
+#: The white part of R of fly runs (position [m], velocity [m/s], attitude [rad]): the
+#: filter's former master noise, 1 m, 2 cm/s, 0.5 arcmin. It is no master error (that is in
+#: the states) but the cover of what the filter does not model on a JSBSim flight: the
+#: window-averaging approximations of long filter periods in wing rock (without it a 1 s
+#: period over half a rock cycle claims 0.07 arcmin for a 0.4 arcmin error, NEES 275) and
+#: the vibration left over.
+FLY_WHITE = (1.0, 0.02, 0.5 * ARCMIN)
 
 
 #: Floors of the white output noise (R must stay positive): 1 mm, 0.1 mm/s.
@@ -102,14 +118,15 @@ def fly_master_accuracy(grade_name, imu_errors, nav_master, master_imu):
 
     duration = float(nav_master.t[-1] - nav_master.t[0])
     if not imu_errors:
-        return MasterAccuracy(0.0, np.zeros(3), np.zeros(3), duration, "fly run master INS")
+        return MasterAccuracy(0.0, np.zeros(3), np.zeros(3), duration, "fly run master INS",
+                              FLY_WHITE)
     init = InitialErrorSigmas()
     rotation = float(np.max(np.linalg.norm(np.cumsum(master_imu.dtheta, axis=0), axis=1)))
     att, vel, pos = free_inertial_sigmas(
         get_grade(grade_name), np.asarray(init.attitude_arcsec) * ARCSEC, init.velocity_mps,
         init.position_m, duration, nav_master.lat[0], nav_master.h[0], nav_master.v_n[0],
         rotation)
-    return MasterAccuracy(pos, vel, att, duration, "fly run master INS")
+    return MasterAccuracy(pos, vel, att, duration, "fly run master INS", FLY_WHITE)
 
 
 def master_psi(nav_master, truth_master, t):

@@ -107,15 +107,21 @@ def gm1(t, sigma, tau_s, rng, k):
     return lfilter([1.0], [1.0, -a], w, axis=0) * sigma
 
 
-def gm1_master_nav(master, master_error, rng):
+def gm1_master_nav(master, dv_m, master_error, rng):
     """The master navigation with Gauss-Markov errors and the attitude error psi (k, 3).
 
-    ``master_error = (sigma_att_rad, sigma_v_mps, sigma_pos_m, tau_s)``:
-    ``C_mn_hat = exp(-[psi x]) C_mn``, ``v + dv``, position moved by ``dr`` [E, N] metres.
+    ``master_error = (sigma_att_rad, sigma_v_mps, sigma_pos_m, tau_s[, tilt])``:
+    ``C_mn_hat = exp(-[psi x]) C_mn``; ``v + dv`` with dv a Gauss-Markov part (an aided
+    master's) plus, with ``tilt`` (a free-inertial INS's), its tilt's
+    ``integral of [f x] psi`` (f the specific force of the error-free master increments
+    ``dv_m``); position moved by ``dr`` [E, N] metres.
     """
-    sigma_att, sigma_v, sigma_pos, tau = master_error
+    sigma_att, sigma_v, sigma_pos, tau = master_error[:4]
+    tilt = len(master_error) > 4 and master_error[4]
     psi = gm1(master.t, np.full(3, sigma_att), tau, rng, 3)
-    dv = gm1(master.t, np.full(3, sigma_v), tau, rng, 3)
+    f_n = np.einsum("kij,kj->ki", 0.5 * (master.C_bn[:-1] + master.C_bn[1:]), dv_m)
+    tilt_dv = np.vstack([np.zeros(3), np.cumsum(np.cross(f_n, psi[:-1]), axis=0)])
+    dv = tilt * tilt_dv + gm1(master.t, np.full(3, sigma_v), tau, rng, 3)
     dr = gm1(master.t, np.full(2, sigma_pos), tau, rng, 2)
     R_M, R_N = earth.radii(master.lat)
     nav = NavSolution(master.t, master.lat + dr[:, 1] / (R_M + master.h),
@@ -142,6 +148,7 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", master_er
     slave = slave_truth(master, w_nm, theta, theta_dot,
                         0.0 if flexure is None else flexure.span_factor)
     t, dth_m, dv_m = increments_from_trajectory(master)
+    dv_m_clean = dv_m
     _, dth_s, dv_s = increments_from_trajectory(slave)
     errors = TACTICAL.draw(rng)
     if slave_errors == "bias":
@@ -156,7 +163,7 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", master_er
     dth_m, dv_m = sensors.corrupt(t, dth_m, dv_m, NAVIGATION.draw(rng), NAVIGATION, rng, t0=0.0)
     psi = None
     if master_error is not None:             # drawn last: the other draws stay the same
-        master, psi = gm1_master_nav(master, master_error, rng)
+        master, psi = gm1_master_nav(master, dv_m_clean, master_error, rng)
     truth = TransferTruth(MU, master.t, theta, slave.C_bn, psi)
     return ImuRecord(t, dth_s, dv_s), ImuRecord(t, dth_m, dv_m), master, truth
 

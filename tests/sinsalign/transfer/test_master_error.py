@@ -125,6 +125,26 @@ def test_correlated_master_error_honest_only_with_its_states():
     assert np.all(inside[1:, 1] <= 0.8), inside
 
 
+@pytest.mark.slow
+def test_master_velocity_error_following_its_tilt_stays_honest():
+    """The same master error, its velocity error also driven by its tilt (a free-inertial
+    INS's ``integral of [f x] psi``), 8 seeds: the model (which holds the velocity error
+    independent of the attitude error) still covers every axis at 60, 150 and 300 s and its
+    NEES is not above the band."""
+    times, n = (60.0, 150.0, 300.0), 8
+    sigma_att, sigma_v, sigma_pos, tau = SLOW_MASTER
+    results = [align(make_run(seed, duration_s=300.0, master_error=SLOW_MASTER + (True,),
+                              **WEAVE),
+                     priors=priors(sigma_att_master=sigma_att, sigma_v_master=sigma_v,
+                                   sigma_pos_master_m=sigma_pos, master_error_tau_s=tau,
+                                   sigma_att_master_white=0.01 * ARCMIN,
+                                   sigma_v_master_white=0.001))
+               for seed in range(n)]
+    inside, nees = _coverage_and_nees(results, times)
+    assert np.all(inside >= 0.95), inside
+    assert np.all(nees <= chi2.ppf(0.975, 3 * n) / (3 * n)), nees
+
+
 def test_summary_reports_the_master_model_and_both_frames():
     run = make_run(2, duration_s=10.0, master_error=SLOW_MASTER, **WEAVE)
     res = align(run, priors=priors(sigma_att_master=0.5 * ARCMIN, sigma_v_master=0.02,
@@ -132,6 +152,8 @@ def test_summary_reports_the_master_model_and_both_frames():
     s = res.summary()
     assert s["master_error"] == {"sigma_pos_m": 1.0, "sigma_v_mps": [0.02] * 3,
                                  "sigma_att_arcsec": pytest.approx([30.0] * 3), "tau_s": None,
+                                 "white": {"pos_m": 0.1, "v_mps": 0.01,
+                                           "att_arcsec": pytest.approx(6.0)},
                                  "states": [ATT, VEL]}
     for key in ("mu_computed_arcmin", "sigma_mu_computed_arcmin", "mu_error_computed_arcmin"):
         assert len(s[key]) == 3
