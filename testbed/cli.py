@@ -134,9 +134,10 @@ def _cmd_transfer(args):
         vibration_rate_rms_dps=args.vibration_rate_rms_dps,
         master_latency_s=args.master_latency_s, estimate_latency=args.estimate_latency,
         bending_sigma_mrad_per_g=args.flexure_bending_mrad_per_g,
-        accept_inconsistent=args.accept_inconsistent)
-    keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "flexure", "master_data",
-            "latency_s", "sigma_latency_s", "consistent")
+        accept_inconsistent=args.accept_inconsistent,
+        master_accuracy_values=args.master_accuracy, master_error_tau_s=args.master_error_tau_s)
+    keys = ("mu_arcmin", "sigma_mu_arcmin", "mu_error_arcmin", "mu_error_computed_arcmin",
+            "flexure", "master_data", "latency_s", "sigma_latency_s", "consistent")
     print(json.dumps({k: summary[k] for k in keys if k in summary}))
     for note in ("flexure_note", "consistency_reason"):
         if note in summary:
@@ -242,6 +243,13 @@ def _add_transfer(sub):
                    help="write a run whose data do not follow the master (units, axes, lever "
                         "arm, time offset; default: stop with the likely cause, exit 2); its "
                         "summary says consistent: false and why")
+    s.add_argument("--master-accuracy", type=_vec3, metavar="POS_M,VEL_MPS,ATT_ARCSEC",
+                   help="the master INS's 1-sigma position [m], velocity [m/s] and attitude "
+                        "[arcsec] errors, slowly varying (default: a navigation-grade master, "
+                        "1 m, 0.02 m/s, 30 arcsec; a fly run: its own master INS's)")
+    s.add_argument("--master-error-tau-s", type=float, default=None, metavar="T",
+                   help="correlation time of those errors [s] (with --master-accuracy; "
+                        "default 1200, inf: constant, 0: white)")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_transfer)
 

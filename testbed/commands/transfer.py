@@ -14,6 +14,10 @@ Without a master IMU (``--master-nav`` and ``--slave-imu`` alone, or a fly run d
 with a bus, ``nav_master_bus.parquet``) the master is taken as an aircraft's data bus
 delivers it (:mod:`sinsalign.transfer.bus`): the slave is aligned over the span the bus
 covers at the given latency, and the latency can be estimated (``--estimate-latency``).
+
+The master's error model (:class:`testbed.commands.master_accuracy.MasterAccuracy`): the
+filter's navigation-grade default, ``--master-accuracy`` for plain files, or, for fly runs,
+the statistics of their own free-inertial master INS over the record.
 """
 
 from __future__ import annotations
@@ -39,6 +43,8 @@ from sinsalign.transfer.latency import LatencyModel, check_latency
 from aircraft_scenarios.sensors import Vibration as SpecVibration
 from testbed.campaigns.storage import MU_AXES, PHI_AXES
 from testbed.commands.fly import BUS_NAV_FILE
+from testbed.commands.master_accuracy import MasterAccuracy, fly_master_accuracy, master_accuracy
+from testbed.commands.master_accuracy import master_psi
 from testbed.manifest import write_manifest
 
 #: How flexure enters the filter: ignored, as correlated measurement noise, or as states.
@@ -77,6 +83,8 @@ class TransferInputs:
     bending : sinsalign.transfer.bending.BendingModel or None
         Prior of the slave station's quasi-static bending per load factor, where the
         flexure is known to bend under load.
+    master_error : MasterAccuracy or None
+        The master's error model (None: the filter's default).
     """
 
     slave_imu: ImuRecord
@@ -91,6 +99,7 @@ class TransferInputs:
     vibration: Vibration | None = None
     master_vibration: Vibration | None = None
     bending: BendingModel | None = None
+    master_error: MasterAccuracy | None = None
 
 
 def onto_stamps(imu, edges, what="slave IMU"):
@@ -201,7 +210,9 @@ def inputs_from_products(p, spec):
     slave, master = common_records(ImuRecord(p.imu_slave.t, p.imu_slave.dtheta, p.imu_slave.dv),
                                    ImuRecord(p.imu_master.t, p.imu_master.dtheta, p.imu_master.dv))
     truth = TransferTruth(mu=np.asarray(s.mu_arcmin, dtype=float) * ARCMIN, t=p.truth_slave.t,
-                          theta=p.flex.theta, C_sn=p.truth_slave.C_bn)
+                          theta=p.flex.theta, C_sn=p.truth_slave.C_bn,
+                          psi_master=master_psi(p.nav_master, p.truth_master, p.truth_slave.t))
+    accuracy = fly_master_accuracy(s.master_grade, s.imu_errors, p.nav_master, master)
     nav = p.nav_master
     if p.nav_bus is not None:           # as an aircraft: the bus alone (see inputs_from_run_dir)
         nav, master = p.nav_bus, None
@@ -210,7 +221,7 @@ def inputs_from_products(p, spec):
                           flexure_model(s.flexure.sigma_arcmin, s.flexure.tau_s), truth,
                           {"scenario": spec.name}, vibration_model(s.vibration),
                           vibration_model(getattr(s, "engine_vibration", None)),
-                          bending_model(s.flexure.bending_rad_per_g))
+                          bending_model(s.flexure.bending_rad_per_g), accuracy)
 
 
 def inputs_from_run_dir(run_dir):
@@ -226,24 +237,27 @@ def inputs_from_run_dir(run_dir):
         raise InputError(f"{manifest_path}: not a fly manifest ({exc})") from None
     slave, master = common_records(read_imu(run_dir / "imu_slave.parquet"),
                                    read_imu(run_dir / "imu_master.parquet"))
-    nav_path = run_dir / "nav_master.parquet"
-    if (run_dir / BUS_NAV_FILE).is_file():
-        # As an aircraft: the bus navigation alone, no master IMU (its stamps only set
-        # the slave's rate).
-        nav_path, master = run_dir / BUS_NAV_FILE, None
     truth_s = read_table(run_dir / "truth_slave.parquet", "slave truth")
     nav_s = NavSolution.from_frame(truth_s)
     theta = truth_s[[f"theta_flex_{a}_rad" for a in "xyz"]].to_numpy(dtype=float)
+    nav_m = read_nav(run_dir / "nav_master.parquet")
     truth = TransferTruth(mu=np.asarray(sensors["mu_arcmin"], dtype=float) * ARCMIN,
-                          t=nav_s.t, theta=theta, C_sn=nav_s.C_bn)
-    return TransferInputs(slave, master, read_nav(nav_path),
-                          np.asarray(sensors["lever_arm_m"], dtype=float),
+                          t=nav_s.t, theta=theta, C_sn=nav_s.C_bn,
+                          psi_master=master_psi(nav_m, read_nav(run_dir / "truth_master.parquet"),
+                                                nav_s.t))
+    accuracy = fly_master_accuracy(sensors["master_grade"], sensors.get("imu_errors", True),
+                                   nav_m, master)
+    if (run_dir / BUS_NAV_FILE).is_file():
+        # As an aircraft: the bus navigation alone, no master IMU (its stamps only set
+        # the slave's rate).
+        nav_m, master = read_nav(run_dir / BUS_NAV_FILE), None
+    return TransferInputs(slave, master, nav_m, np.asarray(sensors["lever_arm_m"], dtype=float),
                           sensors["slave_grade"], sensors["master_grade"],
                           flexure_model(sensors["flexure"]["sigma_arcmin"],
                                         sensors["flexure"]["tau_s"]), truth,
                           {"run_dir": str(run_dir)}, vibration_model(sensors.get("vibration")),
                           vibration_model(sensors.get("engine_vibration")),
-                          bending_model(sensors["flexure"]["bending_rad_per_g"]))
+                          bending_model(sensors["flexure"]["bending_rad_per_g"]), accuracy)
 
 
 def inputs_from_files(master_nav, master_imu, slave_imu, lever_arm_m, slave_grade,
@@ -312,6 +326,9 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
         Estimate the latency as a filter state (prior sigma 50 ms about
         ``master_latency_s``; no master IMU only).
 
+    The master's error model is ``inputs.master_error`` (None: the filter's default); the
+    result's ``master_error`` (summary key) says which, under ``source``.
+
     Returns
     -------
     sinsalign.transfer.TransferResult
@@ -323,9 +340,11 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
     _check_period(inputs, filter_period_s)
     flexure = None if flexure_handling == "none" else inputs.flexure
     model = "flexure" if flexure_handling == "states" and flexure is not None else "mu"
+    accuracy = inputs.master_error
     priors = TransferPriors.from_grade(get_grade(inputs.slave_grade),
                                        get_grade(inputs.master_grade),
-                                       sigma_mu0_arcmin=sigma_mu0_arcmin)
+                                       sigma_mu0_arcmin=sigma_mu0_arcmin,
+                                       **({} if accuracy is None else accuracy.prior_fields()))
     latency_s = check_latency(master_latency_s)
     slave = inputs.slave_imu
     if inputs.master_imu is None:
@@ -334,15 +353,18 @@ def run_transfer(inputs, scheme, filter_period_s=0.1, *, flexure_handling="noise
     elif latency_s or estimate_latency:
         raise InputError("--master-latency-s and --estimate-latency are for a master "
                          "delivered by a bus: leave --master-imu out")
-    return transfer_align(slave, inputs.master_imu, inputs.master_nav,
-                          inputs.lever_arm_m, scheme, priors, model=model, flexure=flexure,
-                          filter_period_s=filter_period_s, measurement=measurement,
-                          truth=inputs.truth,
-                          vibration=inputs.vibration if use_vibration else None,
-                          master_vibration=inputs.master_vibration if use_vibration else None,
-                          latency_s=latency_s,
-                          latency=LatencyModel() if estimate_latency else None,
-                          bending=None if flexure_handling == "none" else inputs.bending)
+    result = transfer_align(slave, inputs.master_imu, inputs.master_nav,
+                            inputs.lever_arm_m, scheme, priors, model=model, flexure=flexure,
+                            filter_period_s=filter_period_s, measurement=measurement,
+                            truth=inputs.truth,
+                            vibration=inputs.vibration if use_vibration else None,
+                            master_vibration=inputs.master_vibration if use_vibration else None,
+                            latency_s=latency_s,
+                            latency=LatencyModel() if estimate_latency else None,
+                            bending=None if flexure_handling == "none" else inputs.bending)
+    result.master_error = {**result.master_error,
+                           "source": "default" if accuracy is None else accuracy.source}
+    return result
 
 
 def history_frame(result):
@@ -412,7 +434,8 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
                      flexure_tau_s=None, measurement="average",
                      vibration_accel_rms_mps2=None, vibration_rate_rms_dps=None,
                      master_latency_s=None, estimate_latency=False,
-                     bending_sigma_mrad_per_g=None, accept_inconsistent=False):
+                     bending_sigma_mrad_per_g=None, accept_inconsistent=False,
+                     master_accuracy_values=None, master_error_tau_s=None):
     """``sins-testbed transfer``: gather the inputs, align, write the run directory.
 
     The inputs come from a fly ``run_dir`` or from the three files and the lever arm.
@@ -428,6 +451,9 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
     A run whose data do not follow the master (``result.consistency``) raises, unless
     ``accept_inconsistent``: then it is written and its summary says ``consistent: false``
     and why.
+    ``master_accuracy_values`` (``--master-accuracy POS_M,VEL_MPS,ATT_ARCSEC``, with
+    ``master_error_tau_s``) replace the master's error model (the default's, or a fly run's
+    own master INS's); the summary's ``master_error`` says which was used.
 
     Returns
     -------
@@ -462,20 +488,33 @@ def transfer_command(out_dir, scheme, filter_period_s, *, run_dir=None, master_n
     if vibration_accel_rms_mps2 is not None or vibration_rate_rms_dps is not None:
         inputs.vibration = broadband_vibration(vibration_accel_rms_mps2 or 0.0,
                                                vibration_rate_rms_dps or 0.0)
+    if master_accuracy_values is not None:
+        inputs.master_error = master_accuracy(master_accuracy_values, master_error_tau_s)
+    elif master_error_tau_s is not None:
+        raise InputError("--master-error-tau-s goes with --master-accuracy POS_M,VEL_MPS,"
+                         "ATT_ARCSEC")
     result = run_transfer(inputs, scheme, filter_period_s, flexure_handling=flexure,
                           measurement=measurement, master_latency_s=master_latency_s or 0.0,
                           estimate_latency=estimate_latency)
     notes["master_data"] = "imu" if inputs.master_imu is not None else "bus"
     check = result.consistency
     if not (check.consistent or accept_inconsistent):
+        # Unmodelled flexure is the commonest cause the data checks cannot name.
+        hint = ("; flexure is ignored: if the slave's mount flexes, give "
+                "--flexure-sigma-arcmin and --flexure-tau-s"
+                if flexure == "none" and check.cause == "unknown" else "")
         raise InputError(f"inconsistent transfer alignment: {check.reason} (window NIS "
                          f"{check.nis_window_median:.3g} times its expected value, bound "
-                         f"{check.nis_bound:.3g}); --accept-inconsistent writes the run anyway")
+                         f"{check.nis_bound:.3g}){hint}; --accept-inconsistent writes the run "
+                         "anyway")
     options = {"scheme": scheme, "filter_period_s": filter_period_s, "flexure": flexure,
                "measurement": measurement,
                "vibration_accel_rms_mps2": vibration_accel_rms_mps2,
                "vibration_rate_rms_dps": vibration_rate_rms_dps,
                "master_latency_s": master_latency_s, "estimate_latency": estimate_latency,
                "bending_sigma_mrad_per_g": bending_sigma_mrad_per_g,
-               "accept_inconsistent": accept_inconsistent}
+               "accept_inconsistent": accept_inconsistent,
+               "master_accuracy": (None if master_accuracy_values is None
+                                   else _plain(master_accuracy_values)),
+               "master_error_tau_s": master_error_tau_s}
     return write_transfer(result, inputs, out_dir, options, notes)

@@ -12,16 +12,20 @@ Gauss-Markov flexure theta, which also displaces the slave by
 Error-free increments come from ``increments_from_trajectory``; the slave is
 corrupted with a tactical IMU's biases (10 deg/h, 1000 ug) and random processes (or
 its full error set, scale factors and non-orthogonality included), the master with a
-navigation IMU; the master navigation is the truth.
+navigation IMU; the master navigation is the truth, or (``master_error``) the truth with
+first-order Gauss-Markov attitude, velocity and horizontal position errors
+(:func:`gm1_master_nav`).
 """
 
 import numpy as np
 import pytest
 from scipy.stats import chi2
 
+from scipy.signal import lfilter
+
 from sinsalign import earth, kalman, sensors
 from sinsalign.io import ImuRecord
-from sinsalign.rotations import euler_to_dcm, rotvec_to_dcm
+from sinsalign.rotations import apply_misalignment, euler_to_dcm, rotvec_to_dcm
 from sinsalign.strapdown import NavSolution, increments_from_trajectory
 from sinsalign.transfer import FlexureModel, TransferPriors, TransferTruth, transfer_align
 from sinsalign.transfer.states import MU as MU_STATE
@@ -94,12 +98,47 @@ def slave_truth(master, w_nm_b, theta, theta_dot=None, span_factor=0.0):
     return NavSolution(master.t, lat, lon, h, np.einsum("kij,kj->ki", C_en_s, v_e), C_sn)
 
 
-def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight):
+def gm1(t, sigma, tau_s, rng, k):
+    """k first-order Gauss-Markov series of std sigma (k,), correlation time tau_s, exact
+    steps, started stationary; shape (len(t), k)."""
+    a = np.exp(-(t[1] - t[0]) / tau_s)
+    w = rng.standard_normal((len(t), k))
+    w[1:] *= np.sqrt(1.0 - a**2)
+    return lfilter([1.0], [1.0, -a], w, axis=0) * sigma
+
+
+def gm1_master_nav(master, dv_m, master_error, rng):
+    """The master navigation with Gauss-Markov errors and the attitude error psi (k, 3).
+
+    ``master_error = (sigma_att_rad, sigma_v_mps, sigma_pos_m, tau_s[, tilt])``:
+    ``C_mn_hat = exp(-[psi x]) C_mn``; ``v + dv`` with dv a Gauss-Markov part (an aided
+    master's) plus, with ``tilt`` (a free-inertial INS's), its tilt's
+    ``integral of [f x] psi`` (f the specific force of the error-free master increments
+    ``dv_m``); position moved by ``dr`` [E, N] metres.
+    """
+    sigma_att, sigma_v, sigma_pos, tau = master_error[:4]
+    tilt = len(master_error) > 4 and master_error[4]
+    psi = gm1(master.t, np.full(3, sigma_att), tau, rng, 3)
+    f_n = np.einsum("kij,kj->ki", 0.5 * (master.C_bn[:-1] + master.C_bn[1:]), dv_m)
+    tilt_dv = np.vstack([np.zeros(3), np.cumsum(np.cross(f_n, psi[:-1]), axis=0)])
+    dv = tilt * tilt_dv + gm1(master.t, np.full(3, sigma_v), tau, rng, 3)
+    dr = gm1(master.t, np.full(2, sigma_pos), tau, rng, 2)
+    R_M, R_N = earth.radii(master.lat)
+    nav = NavSolution(master.t, master.lat + dr[:, 1] / (R_M + master.h),
+                      master.lon + dr[:, 0] / ((R_N + master.h) * np.cos(master.lat)),
+                      master.h, master.v_n + dv, apply_misalignment(master.C_bn, psi))
+    return nav, psi
+
+
+def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", master_error=None,
+             **flight):
     """Slave IMU, master IMU, master navigation and truth of one synthetic flight.
 
     slave_errors: "bias" (constant biases + random processes of the tactical
     grade), "none" (error-free), "all" (also scale factors and misalignments) or
     "scale" (only the drawn scale factors and misalignments, no noise).
+    master_error: None (the master navigation is the truth) or the
+    ``(sigma_att_rad, sigma_v_mps, sigma_pos_m, tau_s)`` of :func:`gm1_master_nav`.
     """
     rng = np.random.default_rng(seed)
     master, w_nm = master_flight(duration_s, **flight)
@@ -109,6 +148,7 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight)
     slave = slave_truth(master, w_nm, theta, theta_dot,
                         0.0 if flexure is None else flexure.span_factor)
     t, dth_m, dv_m = increments_from_trajectory(master)
+    dv_m_clean = dv_m
     _, dth_s, dv_s = increments_from_trajectory(slave)
     errors = TACTICAL.draw(rng)
     if slave_errors == "bias":
@@ -121,13 +161,18 @@ def make_run(seed, duration_s=20.0, flexure=None, slave_errors="bias", **flight)
         dth_s, dv_s = sensors.corrupt(t, dth_s, dv_s, errors, TACTICAL, rng,
                                       noise=slave_errors != "scale", t0=0.0)
     dth_m, dv_m = sensors.corrupt(t, dth_m, dv_m, NAVIGATION.draw(rng), NAVIGATION, rng, t0=0.0)
-    truth = TransferTruth(MU, master.t, theta, slave.C_bn)
+    psi = None
+    if master_error is not None:             # drawn last: the other draws stay the same
+        master, psi = gm1_master_nav(master, dv_m_clean, master_error, rng)
+    truth = TransferTruth(MU, master.t, theta, slave.C_bn, psi)
     return ImuRecord(t, dth_s, dv_s), ImuRecord(t, dth_m, dv_m), master, truth
 
 
-#: Master errors far below the slave's (0.01 arcmin, 1 mm/s): the master navigation of these
-#: flights is the truth, so a filter told these is told the truth about its references.
-MASTER_IS_TRUTH = dict(sigma_att_master=0.01 * ARCMIN, sigma_v_master=0.001)
+#: Master errors far below the slave's (0.01 arcmin, 1 mm/s, white and correlated alike): the
+#: master navigation of these flights is the truth, so a filter told these is told the truth
+#: about its references.
+MASTER_IS_TRUTH = dict(sigma_att_master=0.01 * ARCMIN, sigma_v_master=0.001,
+                       sigma_att_master_white=0.01 * ARCMIN, sigma_v_master_white=0.001)
 #: Priors telling the filter the slave has no scale-factor / non-orthogonality errors.
 NO_SCALE_ERRORS = dict(sigma_gyro_scale=0.0, sigma_gyro_misalign=0.0, sigma_accel_scale=0.0,
                        sigma_accel_misalign=0.0)
@@ -136,10 +181,12 @@ NO_SCALE_ERRORS = dict(sigma_gyro_scale=0.0, sigma_gyro_misalign=0.0, sigma_acce
 def priors(scale_errors=False, **changes):
     """Tactical slave, navigation master; the master is the truth, so small master errors.
 
-    Without ``scale_errors`` (the ``"bias"`` runs) the scale priors are zero, so
-    ``sensor_errors="auto"`` keeps the bias-only state model.
+    The correlated master error (Gauss-Markov states) is that of :data:`MASTER_IS_TRUTH`; the
+    white part in R, 0.1 arcmin and 1 cm/s, also covers the filter's own approximations at
+    long filter periods. Without ``scale_errors`` (the ``"bias"`` runs) the scale priors are
+    zero, so ``sensor_errors="auto"`` keeps the bias-only state model.
     """
-    fields = dict(sigma_att_master=0.1 * ARCMIN, sigma_v_master=0.01)
+    fields = dict(MASTER_IS_TRUTH, sigma_att_master_white=0.1 * ARCMIN, sigma_v_master_white=0.01)
     if not scale_errors:
         fields.update(NO_SCALE_ERRORS)
     fields.update(changes)

@@ -54,9 +54,16 @@ def test_transfer_on_a_fly_run_directory(run_dir, tmp_path, capsys):
 
 
 def test_files_give_the_same_result_as_the_run_directory(run_dir, tmp_path, capsys):
-    # Plain files carry no vibration statistics: zero them on the run directory too.
-    args = ["--scheme", "attitude", "--filter-period-s", "0.2", "--flexure", "none",
-            "--vibration-accel-rms-mps2", "0", "--vibration-rate-rms-dps", "0"]
+    # Plain files carry no vibration, flexure, bending nor master INS statistics: give both
+    # the run's flexure and the same others.
+    flex = json.loads((run_dir / "manifest.json").read_text())["inputs"]["scenario"][
+        "sensors"]["flexure"]
+    args = ["--scheme", "attitude", "--filter-period-s", "0.2", "--flexure", "noise",
+            "--flexure-sigma-arcmin", ",".join(map(str, flex["sigma_arcmin"])),
+            "--flexure-tau-s", ",".join(map(str, flex["tau_s"])),
+            "--flexure-bending-mrad-per-g", "1,1,1",
+            "--vibration-accel-rms-mps2", "0", "--vibration-rate-rms-dps", "0",
+            "--master-accuracy", "0.3,0.01,6"]
     assert _transfer(capsys, str(run_dir), *args, "--out", str(tmp_path / "a"))[0] == 0
     code, _, err = _transfer(capsys, "--master-nav", str(run_dir / "nav_master.parquet"),
                              "--master-imu", str(run_dir / "imu_master.parquet"),
@@ -70,11 +77,17 @@ def test_files_give_the_same_result_as_the_run_directory(run_dir, tmp_path, caps
 
 def test_plain_files_work_with_the_defaults_and_say_so(run_dir, tmp_path, capsys):
     # No flexure statistics in plain files: flexure ignored by default, said in the summary.
-    code, out, err = _transfer(capsys, "--master-nav", str(run_dir / "nav_master.parquet"),
-                               "--master-imu", str(run_dir / "imu_master.parquet"),
-                               "--slave-imu", str(run_dir / "imu_slave.parquet"),
-                               "--lever-arm-m", "5,0,0", "--scheme", "velocity+attitude",
-                               "--filter-period-s", "0.1", "--out", str(tmp_path / "p"))
+    # This wing flexes, so the innovations say the model is wrong, and the message points
+    # at the flexure; the run is written on request.
+    files = ["--master-nav", str(run_dir / "nav_master.parquet"),
+             "--master-imu", str(run_dir / "imu_master.parquet"),
+             "--slave-imu", str(run_dir / "imu_slave.parquet"),
+             "--lever-arm-m", "5,0,0", "--scheme", "velocity+attitude",
+             "--filter-period-s", "0.1", "--out", str(tmp_path / "p")]
+    code, out, err = _transfer(capsys, *files)
+    assert code == 2 and "flexure is ignored" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "p" / "summary.json").exists()
+    code, out, err = _transfer(capsys, *files, "--accept-inconsistent")
     assert code == 0, err
     s = json.loads((tmp_path / "p" / "summary.json").read_text())
     assert s["flexure"] == "none" and "no flexure statistics" in s["flexure_note"]

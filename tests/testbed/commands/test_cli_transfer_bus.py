@@ -6,6 +6,7 @@ import shutil
 import numpy as np
 import pytest
 from test_cli_transfer import run_dir  # noqa: F401  (the analytic run directory fixture)
+from test_transfer_master_accuracy import flexure_args
 
 from aircraft_scenarios import apply_overrides, load_scenario
 from sinsalign.errors import InputError
@@ -80,7 +81,7 @@ def test_plain_files_without_master_imu_use_the_given_latency(bus_run_dir, tmp_p
                              "--slave-imu", str(bus_run_dir / "imu_slave.parquet"),
                              "--lever-arm-m", "5,0,0", "--scheme", "velocity+attitude",
                              "--filter-period-s", "0.1", "--master-latency-s", "0.02",
-                             "--out", str(tmp_path / "p"))
+                             *flexure_args(bus_run_dir), "--out", str(tmp_path / "p"))
     assert code == 0, err
     s = json.loads((tmp_path / "p" / "summary.json").read_text())
     assert s["master_data"] == "bus" and s["master_latency_s"] == 0.02
