@@ -3,10 +3,11 @@
 A 60 s synthetic flight (200 m/s, wing rock and heading weave, 5 m lever arm,
 light flexure) at 100 Hz, built with the helpers of ``tests/sinsalign/transfer/conftest.py``;
 :func:`sinsalign.transfer.transfer_align` with the ``flexure`` model,
-``velocity+attitude`` matching (6 rows), 0.1 s filter period: 23 states with a
-bias-only slave (``sensor_errors="bias"``) and 41 with the full tactical error
-set (``"bias+scale"``, the largest model). Median wall time of 5 runs, printed as
-seconds and as simulated seconds per wall second (target >= 60).
+``velocity+attitude`` matching (6 rows), 0.1 s filter period: 29 states with a
+bias-only slave (``sensor_errors="bias"``: 23 plus the master's attitude and velocity
+errors) and 47 with the full tactical error set (``"bias+scale"``, the largest model).
+Median wall time of 5 runs, printed as seconds and as simulated seconds per wall second
+(target >= 200).
 
 Run: ``python benchmarks/bench_transfer.py``.
 """

@@ -75,8 +75,9 @@ class Steps(NamedTuple):
         Estimate and diag P.
     nis : ndarray, shape (m,)
         Normalised innovation squared.
-    P_phi : ndarray, shape (m, 3, 3)
-        The attitude block of P.
+    P_rec : ndarray, shape (m, k, k)
+        The block of P over the model's ``recorded`` states (the attitude states alone
+        when it has none).
     C_bn : ndarray, shape (m, 3, 3)
         Mechanised attitude corrected by the estimated phi, ``exp([phi x]) C_bn_hat``.
     """
@@ -84,7 +85,7 @@ class Steps(NamedTuple):
     x: np.ndarray
     var: np.ndarray
     nis: np.ndarray
-    P_phi: np.ndarray
+    P_rec: np.ndarray
     C_bn: np.ndarray
 
 
@@ -93,7 +94,8 @@ class SegmentModel(Protocol):
 
     Attributes ``ts`` (n+1,) sample times in the pass's direction, ``dtheta`` and ``dv``
     (n, 3) its increments, ``gravity`` the mechanisation's gravity model and ``phi`` the
-    attitude-error slice of the state.
+    attitude-error slice of the state; optionally ``recorded``, the indices of the states
+    whose covariance block each step records (:attr:`Steps.P_rec`).
     """
 
     def start(self, state, a):
@@ -114,15 +116,16 @@ class SegmentModel(Protocol):
         """The state at the segment's end, the error state carried on, and its history."""
 
 
-def _filter_steps(x, P, Phi, Q, z, H, R, phi):
+def _filter_steps(x, P, Phi, Q, z, H, R, rec):
     m, n = len(Phi), len(x)
     xs, var, nis = np.empty((m, n)), np.empty((m, n)), np.empty(m)
-    P_phi = np.empty((m, 3, 3))
+    P_rec = np.empty((m, len(rec), len(rec)))
+    block = np.ix_(rec, rec)
     for k in range(m):
         x, P = kalman.predict(x, P, Phi[k], Q[k])
         x, P, inn = kalman.update(x, P, z[k], H[k], R[k])
-        xs[k], var[k], nis[k], P_phi[k] = x, np.diag(P), inn.nis, P[phi, phi]
-    return x, P, xs, var, nis, P_phi
+        xs[k], var[k], nis[k], P_rec[k] = x, np.diag(P), inn.nis, P[block]
+    return x, P, xs, var, nis, P_rec
 
 
 def run_segments(model, bounds, spans, state, x, P):
@@ -149,6 +152,7 @@ def run_segments(model, bounds, spans, state, x, P):
         What ``model.feed_back`` returned for each segment.
     """
     histories = []
+    rec = getattr(model, "recorded", np.arange(len(x))[model.phi])
     for first, last in spans:
         epochs = bounds[first:last + 1]
         a, b = epochs[0], epochs[-1]
@@ -159,9 +163,9 @@ def run_segments(model, bounds, spans, state, x, P):
         nav = strapdown(model.ts[a + 1:b + 1], dth, dvc, init, gravity=model.gravity,
                         chunk_s=model.chunk_s(a, b))
         local = epochs - a
-        x, P, xs, var, nis, P_phi = _filter_steps(x, P, *model.system(state, nav, dth, dvc, epochs),
-                                                  model.phi)
+        x, P, xs, var, nis, P_rec = _filter_steps(x, P, *model.system(state, nav, dth, dvc, epochs),
+                                                  rec)
         C_fb = rotvec_to_dcm(xs[:, model.phi]) @ nav.C_bn[local[1:]]
-        state, x, hist = model.feed_back(state, nav, epochs, x, Steps(xs, var, nis, P_phi, C_fb))
+        state, x, hist = model.feed_back(state, nav, epochs, x, Steps(xs, var, nis, P_rec, C_fb))
         histories.append(hist)
     return state, x, P, histories

@@ -65,6 +65,9 @@ class _Transfer:
         self.source, self.ref = source, source.ref
         self.latency = layout.extra(lat_state.GROUP[0])
         self.bending = layout.extra(bend.GROUP[0])
+        # phi's covariance, and mu's where it is a state (its NEES over time).
+        self.recorded = np.r_[np.arange(layout.n)[PHI], np.arange(layout.n)[MU] if layout.has_mu
+                              else np.arange(0)]
         self.layout, self.GQG, self.noise, self.components = layout, GQG, noise, components
         self.sample_mode, self.lever_arm, self.flexure = sample_mode, lever_arm, flexure
         self.master_terms = master_terms
@@ -100,7 +103,7 @@ class _Transfer:
         the flexure and master-error states carried on; the height reset to the master's
         reference."""
         layout, m, b = self.layout, len(steps.nis), epochs[-1]
-        hist = (self.ts[epochs[1:]], steps.x, steps.var, steps.P_phi, steps.C_bn, steps.nis,
+        hist = (self.ts[epochs[1:]], steps.x, steps.var, steps.P_rec, steps.C_bn, steps.nis,
                 np.broadcast_to(state.eps, (m, 3)), np.broadcast_to(state.nabla, (m, 3)),
                 np.broadcast_to(state.C_sm_hat, (m, 3, 3)),
                 np.broadcast_to(state.K_g, (m, 3, 3)), np.broadcast_to(state.K_a, (m, 3, 3)))
@@ -136,8 +139,9 @@ def _scale_result(xs, sig, K_g, K_a, layout):
 
 
 def _result(hist, model, P, sigma0, priors):
-    t, xs, var, P_phi, C_fb, nis, eps, nabla, C_sm, K_g, K_a = (np.concatenate(h)
+    t, xs, var, P_rec, C_fb, nis, eps, nabla, C_sm, K_g, K_a = (np.concatenate(h)
                                                                  for h in zip(*hist))
+    P_phi = P_rec[:, :3, :3]
     sig = np.sqrt(var)
     layout = model.layout
     C_nm = np.swapaxes(model.ref[4][np.searchsorted(model.ts, t - 1e-9)], -1, -2)
@@ -161,6 +165,7 @@ def _result(hist, model, P, sigma0, priors):
                 bending=None if kb is None else xs[:, kb],
                 sigma_bending=None if kb is None else sig[:, kb],
                 C_sn=C_fb, nis=nis, sigma0=sigma0, P=P,
+                P_mu=P_rec[:, 3:, 3:] if layout.has_mu else None,
                 sensor_errors="bias+scale" if layout.scale else "bias", extras=layout.extras,
                 C_mn=np.swapaxes(C_nm, -1, -2), master_error=describe(priors, layout), **frames,
                 **_scale_result(xs, sig, K_g, K_a, layout))

@@ -77,6 +77,8 @@ class TransferResult:
     P : ndarray, shape (n_states, n_states)
         Final covariance.
     truth : TransferTruth or None
+    P_mu : ndarray, shape (m, 3, 3) or None
+        Covariance of mu at the epochs, where mu is a state (models ``"mu"``, ``"flexure"``).
     sensor_errors : {"bias", "bias+scale"}
         The slave sensor-error states carried (``"auto"`` resolved).
     gyro_matrix, accel_matrix : ndarray, shape (m, 3, 3) or None
@@ -128,6 +130,7 @@ class TransferResult:
     sigma0: np.ndarray
     P: np.ndarray
     truth: TransferTruth | None = None
+    P_mu: np.ndarray | None = None
     sensor_errors: str = "bias"
     gyro_matrix: np.ndarray | None = None
     sigma_gyro_matrix: np.ndarray | None = None
@@ -153,6 +156,15 @@ class TransferResult:
     def _truth_at_epochs(self, values):
         k = np.clip(np.searchsorted(self.truth.t, self.t - 1e-9), 0, len(self.truth.t) - 1)
         return values[k]
+
+    @property
+    def nees_mu(self):
+        """``e^T P_mu^-1 e`` of mu at every epoch (m,), chi-square with 3 degrees of freedom
+        for an honest filter; None without truth or without mu states."""
+        if self.truth is None or self.P_mu is None:
+            return None
+        e = self.mu_error
+        return np.einsum("ki,ki->k", e, np.linalg.solve(self.P_mu, e[..., None])[..., 0])
 
     @property
     def mu_error(self):

@@ -13,6 +13,8 @@ wing. The matching study also flies the fighter: the A-4 with the slave on its w
 pylon, the scenario's own lever arm, flexure and vibration (:data:`FIGHTER_PYLON`). Every
 transfer study has a quick size (60 s flights, a few seeds -- the fighter's 2 and its
 wing rock only --, about a minute on two cores) and a full size (120 s flights, 20-30 seeds).
+``master-error`` checks the filter's sigma on 600 s records against the master INS's own
+slowly varying errors (3 seeds quick, 50 full).
 """
 
 from __future__ import annotations
@@ -173,6 +175,21 @@ def flexure_campaigns(quick):
         {"scenario": "wing-rock"}, seeds=(5, 30))]
 
 
+def master_error_campaigns(quick):
+    """Long records with the master INS's own errors: the master's error as Gauss-Markov
+    states (the run's own master statistics) against the former white-noise model, on the
+    600 s 737 wing rock then S-turns (quick: 3 seeds, which cannot settle coverage)."""
+    return [parse_campaign({
+        "name": "master-error-600s", "kind": "transfer",
+        "description": "600 s 737 wing rock then S-turns, navigation-grade master INS with its "
+                       "own errors, tactical slave, light flexure: the master's error as "
+                       "Gauss-Markov states (own) vs the former white-noise model",
+        "seed": 9600, "seeds": 3 if quick else 50,
+        "fixed": {"scenario": "wing-rock-s-turn", "duration_s": 600.0, "history_step_s": 10.0,
+                  "flight_step_s": 1.0},
+        "grid": [{"master_error": ["own", "white"]}]}, "study master-error")]
+
+
 STUDIES = {s.name: s for s in (
     Study("static", "Static-base initial alignment (course notes 7.2)", static_campaigns),
     Study("matching", "Transfer alignment: matching schemes (course notes 7.4.2)",
@@ -185,6 +202,8 @@ STUDIES = {s.name: s for s in (
           filter_period_campaigns),
     Study("flexure", "Transfer alignment: wing flexure (course notes 7.4.6)",
           flexure_campaigns),
+    Study("master-error", "Transfer alignment on long records: the master INS's own errors",
+          master_error_campaigns),
 )}
 
 

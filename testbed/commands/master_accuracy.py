@@ -101,6 +101,12 @@ def master_accuracy(values, tau_s=None):
                           "--master-accuracy")
 
 
+def white_master_accuracy():
+    """The former white-noise model of the master's error: :data:`FLY_WHITE` per filter
+    period and no error states (``tau_s = 0``) -- it averages the master's error out."""
+    return MasterAccuracy(0.0, np.zeros(3), np.zeros(3), 0.0, "white (former model)", FLY_WHITE)
+
+
 def fly_master_accuracy(grade_name, imu_errors, nav_master, master_imu):
     """The error model of a fly run's free-inertial master INS over its record.
 

@@ -2,7 +2,7 @@
 
 Which sections appear depends on what the campaign varies (scheme, manoeuvre, vibration,
 filter period, flexure, ...): :mod:`.matching` (schemes and the notes' claims), :mod:`.motion`,
-:mod:`.vibration`, :mod:`.period`, :mod:`.flexure`, on the shared :mod:`.common`,
+:mod:`.vibration`, :mod:`.period`, :mod:`.flexure`, :mod:`.master`, on the shared :mod:`.common`,
 :mod:`.setup`, :mod:`.results` and :mod:`.histories`. Every number and every sentence is
 computed from the stored runs.
 """
@@ -13,6 +13,7 @@ from reports.document import Section
 from reports.sections.transfer.common import FACTORS, label_runs, varying
 from reports.sections.transfer.flexure import flexure_floor, flexure_section
 from reports.sections.transfer.histories import history_section
+from reports.sections.transfer.master import master_error_section
 from reports.sections.transfer.matching import claim_verdicts, claims_section, scheme_sentences
 from reports.sections.transfer.motion import motion_sentences
 from reports.sections.transfer.period import period_section
@@ -33,5 +34,5 @@ def transfer_sections(data):
     sections = [Section(f"{data.spec['name']}: conclusions", conclusions)]
     sections += [s for s in (claims_section(data, ok), setup_section(data, ok),
                              results_section(data, ok), period_section(data, ok),
-                             flexure_section(data, ok)) if s]
+                             flexure_section(data, ok), master_error_section(data, ok)) if s]
     return sections + [history_section(data, ok)]

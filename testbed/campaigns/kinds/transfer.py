@@ -62,6 +62,10 @@ class TransferParams(KindParams):
     ``lever_arm_m`` a master-to-slave lever arm (RFU); each may instead be ``"scenario"``
     (:data:`OWN`) to keep the scenario's own ``sensors`` value, e.g. a fighter's pylon.
     ``history_step_s`` and ``flight_step_s`` thin the stored error history and flight picture.
+    ``master_error`` is the filter's model of the master INS's error: ``"own"`` the
+    Gauss-Markov states of the run's own master INS statistics, ``"white"`` the former
+    white-noise model (0.5 arcmin, 0.02 m/s, 1 m per filter period, no states), kept to show
+    what it claims on long records.
     """
 
     scenario: str = "wing-rock"
@@ -80,6 +84,7 @@ class TransferParams(KindParams):
     mu_arcmin: tuple[float, float, float] = (10.0, 20.0, 30.0)
     sigma_mu0_arcmin: float = Field(60.0, gt=0.0, le=600.0)
     imu_errors: bool = True
+    master_error: Literal["own", "white"] = "own"
     history_step_s: float = Field(0.5, gt=0.0, le=60.0)
     flight_step_s: float = Field(0.1, gt=0.0, le=60.0)
 
@@ -180,7 +185,7 @@ def _transfer_history(res, step_s):
     """mu and phi errors and sigmas [arcmin] and NIS every ``step_s``, as a table
     (time since the start of the record)."""
     k = _thin(res.t, step_s)
-    table = pd.DataFrame({"t_s": res.t[k], "nis": res.nis[k]})
+    table = pd.DataFrame({"t_s": res.t[k], "nis": res.nis[k], "nees_mu": res.nees_mu[k]})
     for i, a in enumerate(MU_AXES):
         table[f"mu_err_{a}_arcmin"] = res.mu_error[k, i] / ARCMIN
         table[f"sigma_mu_{a}_arcmin"] = res.sigma_mu[k, i] / ARCMIN
@@ -233,13 +238,17 @@ def _axis_metrics(res):
 def run_transfer_kind(p, rng):
     """One transfer alignment: fly (cached), synthesise the IMUs with a drawn seed, align."""
     from testbed.synth.run import synthesize_run
+    from testbed.commands.master_accuracy import white_master_accuracy
     from testbed.commands.transfer import inputs_from_products, run_transfer
 
     seed = int(rng.integers(0, 2**62))
     spec = scenario_spec(p, seed)
     flight = _cached_flight(p.scenario, tuple(_flight_overrides(p, spec))).copy()
     products = synthesize_run(spec, flight)
-    res = run_transfer(inputs_from_products(products, spec), p.scheme, p.filter_period_s,
+    inputs = inputs_from_products(products, spec)
+    if p.master_error == "white":
+        inputs.master_error = white_master_accuracy()
+    res = run_transfer(inputs, p.scheme, p.filter_period_s,
                        flexure_handling=p.flexure_handling, measurement=p.measurement,
                        sigma_mu0_arcmin=p.sigma_mu0_arcmin)
     metrics = _axis_metrics(res)

@@ -1,6 +1,9 @@
 """The transfer filter's state layout: slices, names and the optional state groups."""
 
 import numpy as np
+import pytest
+
+from conftest import align
 
 from sinsalign.transfer.states import MU, N_SCALE, group_columns, make_layout
 
@@ -24,3 +27,12 @@ def test_layout_without_extras_is_unchanged():
     assert layout.n == layout.n_scale_end == 17
     assert layout.names[MU] == ("mu_x", "mu_y", "mu_z")
     assert np.array_equal(np.arange(layout.n)[MU], [14, 15, 16])
+
+
+def test_mu_covariance_history_ends_in_the_final_covariance(weave_run):
+    res = align(weave_run)
+    np.testing.assert_allclose(res.P_mu[-1], res.P[MU, MU], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(np.sqrt(np.diagonal(res.P_mu, axis1=1, axis2=2)), res.sigma_mu,
+                               rtol=1e-12)
+    e = res.mu_error[-1]
+    assert res.nees_mu[-1] == pytest.approx(e @ np.linalg.solve(res.P[MU, MU], e), rel=1e-12)
