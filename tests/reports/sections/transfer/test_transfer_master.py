@@ -7,17 +7,7 @@ import pytest
 from scipy.stats import chi2
 
 from reports.sections.transfer.master import coverage_at, master_error_section, nees_band
-
-
-class _Data:
-    """Stands in for a campaign's data: one history table per run."""
-
-    def __init__(self, histories):
-        self.histories = histories
-
-    def table(self, run_id, name):
-        assert name == "history"
-        return self.histories[run_id]
+from test_transfer_common import Histories as _Data
 
 
 def _history(rng, scale, duration_s=600.0):
