@@ -16,7 +16,7 @@ from sinsalign.errors import InputError
 from sinsalign.units import ARCSEC
 
 
-def flexure_args(run_dir):
+def flexure_args(run_dir):  # noqa: F811  (a path here, not the fixture)
     """The run's flexure statistics as options (plain files carry none; the wing flexes)."""
     flex = json.loads((run_dir / "manifest.json").read_text())["inputs"]["scenario"][
         "sensors"]["flexure"]
