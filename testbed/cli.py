@@ -35,7 +35,7 @@ FLEXURE_HANDLING = ("none", "noise", "states")
 #: Transfer measurements (sinsalign.transfer.transfer_align).
 MEASUREMENTS = ("average", "sample")
 #: Built-in studies (testbed.campaigns.studies.STUDIES).
-STUDIES = ("static", "matching", "motion", "vibration", "filter-period", "flexure")
+STUDIES = ("static", "matching", "motion", "vibration", "filter-period", "flexure", "master-error")
 
 
 class _HelpFormatter(argparse.HelpFormatter):

@@ -239,7 +239,8 @@ def run_transfer_kind(p, rng):
     """One transfer alignment: fly (cached), synthesise the IMUs with a drawn seed, align."""
     from testbed.synth.run import synthesize_run
     from testbed.commands.master_accuracy import white_master_accuracy
-    from testbed.commands.transfer import inputs_from_products, run_transfer
+    from testbed.commands.transfer import run_transfer
+    from testbed.commands.transfer_inputs import inputs_from_products
 
     seed = int(rng.integers(0, 2**62))
     spec = scenario_spec(p, seed)

@@ -90,7 +90,8 @@ def test_light_flexure_nominal_vibration_matching_is_honest(scheme):
     from testbed.synth.run import synthesize_run
     from testbed.campaigns.kinds.base import toml_literal
     from testbed.campaigns.kinds.transfer import FLEXURE_PRESETS, VIBRATION_PRESETS
-    from testbed.commands.transfer import inputs_from_products, run_transfer
+    from testbed.commands.transfer import run_transfer
+    from testbed.commands.transfer_inputs import inputs_from_products
 
     spec = apply_overrides(load_scenario("wing-rock"), ["duration_s=60.0"])
     df = fly_truth(spec)

@@ -9,7 +9,7 @@ import pytest
 from sinsalign.io import ImuRecord
 from testbed.cli import main
 from sinsalign.errors import InputError
-from testbed.commands.transfer import flexure_model, onto_stamps
+from testbed.commands.transfer_inputs import flexure_model, onto_stamps
 from testbed.synth.run import synthetic_flight
 
 

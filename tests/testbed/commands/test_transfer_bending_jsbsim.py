@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from aircraft_scenarios import apply_overrides, load_scenario
-from testbed.commands.transfer import inputs_from_products, run_transfer
+from testbed.commands.transfer import run_transfer
+from testbed.commands.transfer_inputs import inputs_from_products
 from testbed.flight.simulate import fly_truth
 from testbed.synth.run import synthesize_run
 from sinsalign.units import MRAD

@@ -50,7 +50,8 @@ from sinsalign.units import ARCMIN, G0, UG
 from sinsalign.transfer.states import MU, NABLA
 from testbed.flight.simulate import fly_truth
 from testbed.synth.run import synthesize_run
-from testbed.commands.transfer import inputs_from_products, run_transfer
+from testbed.commands.transfer import run_transfer
+from testbed.commands.transfer_inputs import inputs_from_products
 
 pytestmark = pytest.mark.slow          # every test here flies JSBSim
 

@@ -9,7 +9,8 @@ import pytest
 from aircraft_scenarios import apply_overrides, load_scenario
 from test_cli_transfer import _transfer, run_dir  # noqa: F401  (the fly run fixture)
 from testbed.commands.master_accuracy import fly_master_accuracy, master_accuracy
-from testbed.commands.transfer import inputs_from_products, run_transfer
+from testbed.commands.transfer import run_transfer
+from testbed.commands.transfer_inputs import inputs_from_products
 from testbed.synth.master_ins import nav_errors
 from testbed.synth.run import synthesize_run, synthetic_flight
 from sinsalign.errors import InputError
