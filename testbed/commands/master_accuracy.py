@@ -107,6 +107,15 @@ def white_master_accuracy():
     return MasterAccuracy(0.0, np.zeros(3), np.zeros(3), 0.0, "white (former model)", FLY_WHITE)
 
 
+def as_white(accuracy):
+    """The same master statistics in the white-noise model (``tau_s = 0``, no error states,
+    their variance in R per filter period, no other white cover): what the former model
+    claims when told the master's true accuracy."""
+    return MasterAccuracy(accuracy.sigma_pos_m, accuracy.sigma_v_mps, accuracy.sigma_att_rad,
+                          0.0, f"{accuracy.source}, as white noise",
+                          (_MIN_WHITE_POS_M, _MIN_WHITE_V_MPS, 0.0))
+
+
 def fly_master_accuracy(grade_name, imu_errors, nav_master, master_imu):
     """The error model of a fly run's free-inertial master INS over its record.
 

@@ -64,8 +64,9 @@ class TransferParams(KindParams):
     ``history_step_s`` and ``flight_step_s`` thin the stored error history and flight picture.
     ``master_error`` is the filter's model of the master INS's error: ``"own"`` the
     Gauss-Markov states of the run's own master INS statistics, ``"white"`` the former
-    white-noise model (0.5 arcmin, 0.02 m/s, 1 m per filter period, no states), kept to show
-    what it claims on long records.
+    white-noise model (0.5 arcmin, 0.02 m/s, 1 m per filter period, no states) and
+    ``"white-own"`` that model told the run's own master statistics -- kept to show what
+    white noise claims on long records.
     """
 
     scenario: str = "wing-rock"
@@ -84,7 +85,7 @@ class TransferParams(KindParams):
     mu_arcmin: tuple[float, float, float] = (10.0, 20.0, 30.0)
     sigma_mu0_arcmin: float = Field(60.0, gt=0.0, le=600.0)
     imu_errors: bool = True
-    master_error: Literal["own", "white"] = "own"
+    master_error: Literal["own", "white", "white-own"] = "own"
     history_step_s: float = Field(0.5, gt=0.0, le=60.0)
     flight_step_s: float = Field(0.1, gt=0.0, le=60.0)
 
@@ -238,7 +239,7 @@ def _axis_metrics(res):
 def run_transfer_kind(p, rng):
     """One transfer alignment: fly (cached), synthesise the IMUs with a drawn seed, align."""
     from testbed.synth.run import synthesize_run
-    from testbed.commands.master_accuracy import white_master_accuracy
+    from testbed.commands.master_accuracy import as_white, white_master_accuracy
     from testbed.commands.transfer import run_transfer
     from testbed.commands.transfer_inputs import inputs_from_products
 
@@ -249,6 +250,8 @@ def run_transfer_kind(p, rng):
     inputs = inputs_from_products(products, spec)
     if p.master_error == "white":
         inputs.master_error = white_master_accuracy()
+    elif p.master_error == "white-own":
+        inputs.master_error = as_white(inputs.master_error)
     res = run_transfer(inputs, p.scheme, p.filter_period_s,
                        flexure_handling=p.flexure_handling, measurement=p.measurement,
                        sigma_mu0_arcmin=p.sigma_mu0_arcmin)
