@@ -179,17 +179,21 @@ def master_error_campaigns(quick):
     """Long records with the master INS's own errors: the master's error as Gauss-Markov
     states (the run's own master statistics) against the former white-noise model, with its
     former 0.5' / 2 cm/s / 1 m and told the master's own statistics, on the 600 s 737 wing
-    rock then S-turns (quick: 3 seeds, which cannot settle coverage)."""
+    rock then S-turns; a navigation-grade master and, to show what white noise claims of a
+    master that drifts, a tactical-grade one (quick: 3 seeds, which cannot settle coverage)."""
     return [parse_campaign({
         "name": "master-error-600s", "kind": "transfer",
         "description": "600 s 737 wing rock then S-turns, navigation-grade master INS with its "
                        "own errors, tactical slave, light flexure: the master's error as "
                        "Gauss-Markov states (own) vs the former white-noise model (white) and "
-                       "that model told the master's own statistics (white-own)",
+                       "that model told the master's own statistics (white-own); also with a "
+                       "tactical-grade master",
         "seed": 9600, "seeds": 3 if quick else 50,
         "fixed": {"scenario": "wing-rock-s-turn", "duration_s": 600.0, "history_step_s": 10.0,
                   "flight_step_s": 1.0},
-        "grid": [{"master_error": ["own", "white", "white-own"]}]}, "study master-error")]
+        "grid": [{"master_error": ["own", "white", "white-own"]},
+                 {"master_grade": ["tactical"], "master_error": ["own", "white", "white-own"]}]},
+        "study master-error")]
 
 
 STUDIES = {s.name: s for s in (

@@ -24,7 +24,7 @@ __all__ = ["FACTORS", "SETTLE_FACTOR", "value_text", "varying", "reference",
 #: the defaults of :class:`~testbed.campaigns.kinds.TransferParams`.
 FACTORS = {name: TransferParams.model_fields[name].default for name in (
     "scheme", "scenario", "vibration", "flexure", "flexure_handling", "filter_period_s",
-    "measurement", "slave_grade", "wing_rock_hz", "master_error")}
+    "measurement", "slave_grade", "master_grade", "wing_rock_hz", "master_error")}
 #: The settling time: the RMS |μ error| stays below this times its final level.
 SETTLE_FACTOR = 1.5
 
@@ -47,6 +47,8 @@ def value_text(factor, value):
         return f"rock {value:g} Hz"
     if factor == "master_error":
         return f"{value} master-error model"
+    if factor == "master_grade":
+        return f"{value}-grade master"
     return str(value)
 
 

@@ -68,27 +68,30 @@ def _verdict(nees, band):
 def master_error_section(data, ok):
     """Coverage and NEES per master-error model and check time; None unless the model varies
     or the histories lack the NEES."""
-    if varying(ok) != ["master_error"]:
+    factors = varying(ok)
+    if "master_error" not in factors or not set(factors) <= {"master_grade", "master_error"}:
         return None
     if "nees_mu" not in history(data, ok["run_id"].iloc[0]):
         return None
     rows, paragraphs = [], []
-    for model, g in ok.groupby("master_error", sort=False):
+    for (grade, model), g in ok.groupby(["master_grade", "master_error"], sort=False):
         for t_s in CHECK_TIMES_S:
             inside, nees, n = coverage_at(data, g, t_s)
             if n == 0:
                 continue
             band = nees_band(n)
-            rows.append({"master error model": model, "t [s]": f"{t_s:g}", "seeds": n,
+            rows.append({"master": grade, "master error model": model, "t [s]": f"{t_s:g}",
+                         "seeds": n,
                          **{f"inside 3σ {a} [%]": f"{100 * v:.0f}"
                             for a, v in zip(MU_AXES, inside)},
                          "mean NEES": f"{nees:.3g}",
                          "χ² 95 % band": f"{band[0]:.2f} – {band[1]:.2f}",
                          "verdict": _verdict(nees, band)})
-            last = (model, t_s, inside, nees, band, n)   # the latest time checked
-        model, t_s, inside, nees, band, n = last
+            last = (t_s, inside, nees, band, n)   # the latest time checked
+        t_s, inside, nees, band, n = last
         paragraphs.append(
-            f"Master error model '{model}', {n} seeds, at {t_s:g} s: "
+            f"{grade.capitalize()}-grade master, master-error model '{model}', {n} seeds, at "
+            f"{t_s:g} s: "
             f"{', '.join(f'{100 * v:.0f} %' for v in inside)} of the μ errors (x, y, z) inside "
             f"±3σ; mean NEES {nees:.3g} against the χ² 95 % band {band[0]:.2f} – {band[1]:.2f} "
             f"({_verdict(nees, band)}).")

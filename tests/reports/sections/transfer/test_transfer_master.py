@@ -34,7 +34,7 @@ def test_honest_and_overconfident_models_get_their_verdicts():
     runs += [(f"white{i}", "white", _history(rng, 3.0)) for i in range(50)]
     data = _Data({r: h for r, _, h in runs})
     ok = pd.DataFrame({"run_id": [r for r, _, _ in runs],
-                       "master_error": [m for _, m, _ in runs]})
+                       "master_error": [m for _, m, _ in runs], "master_grade": "navigation"})
     inside, nees, n = coverage_at(data, ok[ok.master_error == "own"], 300.0)
     assert n == 50 and np.all(inside >= 0.94)
     lo, hi = nees_band(50)
@@ -45,6 +45,7 @@ def test_honest_and_overconfident_models_get_their_verdicts():
     assert set(table[table["master error model"] == "own"]["verdict"]) == {"inside the band"}
     assert set(table[table["master error model"] == "white"]["verdict"]) == {
         "above the band: over-confident"}
+    assert section.paragraphs[0].startswith("Navigation-grade master, master-error model 'own'")
     assert "at 600 s" in section.paragraphs[0]
 
 
