@@ -10,6 +10,8 @@ misalignment, apply_misalignment
     ``phi`` of an estimated attitude, and the attitude a given ``phi`` makes.
 rotvec_to_dcm, dcm_to_rotvec, skew, orthonormalize
     Rotation-vector exponential and logarithm, ``[v x]``, the nearest rotation.
+wrap_pi
+    Angles (and angle differences: longitudes across +-180 deg, Euler angles) into [-pi, pi).
 
 Notes
 -----
@@ -31,6 +33,11 @@ scipy.spatial (0.2 s), which the JSBSim flight (:func:`dcm_to_euler`) does not n
 from __future__ import annotations
 
 import numpy as np
+
+
+def wrap_pi(angle):
+    """Angles [rad] wrapped into [-pi, pi), any shape."""
+    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def skew(v):

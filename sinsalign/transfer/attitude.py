@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sinsalign.rotations import dcm_to_euler, dcm_to_rotvec
+from sinsalign.rotations import dcm_to_euler, dcm_to_rotvec, wrap_pi
 from sinsalign.transfer.master_error import ATT, master_rows
 from sinsalign.transfer.noise import vib_sample_var
 from sinsalign.transfer.windows import Measurement, eye_stack, mean_samples, sample_lag
@@ -82,15 +82,11 @@ def euler_jacobian(C_bn):
                      np.stack([tp * sy, -tp * cy, o], -1)], axis=-2)
 
 
-def _wrap(angle):
-    return (angle + np.pi) % (2.0 * np.pi) - np.pi
-
-
 def attitude(seg, w0, w1, noise):
     """Euler-angle matching:
     ``z = euler(C_sn_hat) - euler(C_ref) = -M^-1 (phi - psi_m) + M^-1 C_ref da``."""
     C_ref = seg.C_mn @ seg.C_sm_hat
-    d = _wrap(np.stack(dcm_to_euler(seg.C_sn), -1) - np.stack(dcm_to_euler(C_ref), -1))
+    d = wrap_pi(np.stack(dcm_to_euler(seg.C_sn), -1) - np.stack(dcm_to_euler(C_ref), -1))
     Minv = euler_jacobian(C_ref)
     A = Minv @ C_ref
     z = mean_samples(d, w0, w1)

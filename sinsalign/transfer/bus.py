@@ -41,18 +41,13 @@ from scipy.spatial.transform import Rotation, RotationSpline
 
 from sinsalign import earth
 from sinsalign.errors import InputError
-from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
+from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm, wrap_pi
 from sinsalign.strapdown import NavSolution, increments_from_trajectory
 
 #: Largest bus interval the master's rates are interpolated over [s] (5 Hz).
 MAX_BUS_INTERVAL_S = 0.2
 #: Fewest bus samples a spline (and its half-rate check) is built from.
 MIN_BUS_SAMPLES = 8
-
-
-def wrap_pi(angle):
-    """Angles [rad] wrapped into [-pi, pi) (longitude differences across +-180 deg)."""
-    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def check_nav_stamps(t, what="master navigation"):

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from sinsalign import earth
-from sinsalign.rotations import skew
+from sinsalign.rotations import skew, wrap_pi
 from sinsalign.transfer.master_error import ATT, POS, VEL, master_rows
 from sinsalign.transfer.noise import mean_gm2_rate_var, vib_sample_var
 from sinsalign.transfer.windows import (Measurement, eye_stack, mean_samples, sample_lag,
@@ -73,7 +73,7 @@ def _displacement(seg, w0, w1):
 
 def position(seg, w0, w1, noise):
     """Horizontal position matching: ``z = [dL, dlambda] + D C_mn d - D dr_m`` [rad]."""
-    d = np.column_stack([seg.lat - seg.lat_ref, np.angle(np.exp(1j * (seg.lon - seg.lon_ref)))])
+    d = np.column_stack([seg.lat - seg.lat_ref, wrap_pi(seg.lon - seg.lon_ref)])
     z = mean_samples(d, w0, w1)
     lat = seg.lat_ref[w1]
     R_M, R_N = earth.radii(lat)

@@ -18,7 +18,8 @@ import numpy as np
 from sinsalign import earth
 from sinsalign.errors import InputError
 from sinsalign.rotations import rotvec_to_dcm
-from sinsalign.transfer.bus import BusMaster, wrap_pi
+from sinsalign.rotations import wrap_pi
+from sinsalign.transfer.bus import BusMaster
 
 
 def nav_at(nav, ts):

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from sinsalign import earth
+from sinsalign.rotations import wrap_pi
 from sinsalign.strapdown import NavSolution
 from sinsalign.units import ARCMIN, ARCSEC
 from testbed.synth.master_ins import nav_errors
@@ -51,7 +52,7 @@ def picture_series(tables, name):
         return df[c].to_numpy()[::step]
     return {
         "name": name, "t": col(tm, "t_s"),
-        "east": (truth.lon - truth.lon[0]) * (R_N + truth.h[0]) * np.cos(truth.lat[0]) / 1e3,
+        "east": wrap_pi(truth.lon - truth.lon[0]) * (R_N + truth.h[0]) * np.cos(truth.lat[0]) / 1e3,
         "north": (truth.lat - truth.lat[0]) * (R_M + truth.h[0]) / 1e3,
         "h": col(tm, "h_m"), "pitch": col(tm, "pitch_deg"), "roll": col(tm, "roll_deg"),
         "yaw": col(tm, "yaw_deg"), "load_factor": col(tm, "load_factor_g"),

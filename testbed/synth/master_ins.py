@@ -28,7 +28,7 @@ from sinsalign import earth
 from sinsalign.units import ARCSEC, G0
 from sinsalign.rotations import apply_misalignment, misalignment
 from sinsalign.strapdown import NavSolution, strapdown
-from sinsalign.transfer.bus import wrap_pi
+from sinsalign.rotations import wrap_pi
 
 __all__ = ["InitialErrorSigmas", "InitialErrors", "draw_initial_errors", "perturb",
            "BaroAiding", "BARO", "baro_heights", "baro_aided", "run_master_ins", "nav_errors"]

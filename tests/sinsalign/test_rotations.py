@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from sinsalign.rotations import (apply_misalignment, dcm_to_euler, dcm_to_rotvec, euler_to_dcm,
-                                 misalignment, orthonormalize, rotvec_to_dcm, skew)
+                                 misalignment, orthonormalize, rotvec_to_dcm, skew, wrap_pi)
 from sinsalign.units import ARCSEC, DEG
 
 ANGLES = np.radians([-170.0, -135.0, -90.0, -45.0, -10.0, 0.0, 10.0, 45.0, 90.0, 135.0, 170.0,
@@ -166,3 +166,10 @@ def test_orthonormalize_restores_rotation():
     R = orthonormalize(C)
     np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-14)
     assert np.linalg.det(R) == pytest.approx(1.0)
+
+
+def test_wrap_pi_takes_angles_into_the_half_open_circle():
+    a = np.array([np.pi, -np.pi, 3 * np.pi + 0.1, -0.1, 2 * np.pi - 1e-9])
+    w = wrap_pi(a)
+    np.testing.assert_allclose(w, [-np.pi, -np.pi, -np.pi + 0.1, -0.1, -1e-9], atol=1e-12)
+    assert np.all((w >= -np.pi) & (w < np.pi))

@@ -199,12 +199,13 @@ def _transfer_history(res, step_s):
 def _flight_table(products, step_s):
     """Flight picture data: track, height, attitude, load factor, flexure every step_s."""
     from sinsalign import earth
+    from sinsalign.rotations import wrap_pi
     tm = products.truth_master
     k = _thin(tm.t, step_s)
     R_M, R_N = earth.radii(tm.lat[0])
     table = pd.DataFrame({
         "t_s": tm.t[k],
-        "east_km": (tm.lon[k] - tm.lon[0]) * (R_N + tm.h[0]) * np.cos(tm.lat[0]) / 1e3,
+        "east_km": wrap_pi(tm.lon[k] - tm.lon[0]) * (R_N + tm.h[0]) * np.cos(tm.lat[0]) / 1e3,
         "north_km": (tm.lat[k] - tm.lat[0]) * (R_M + tm.h[0]) / 1e3,
         "h_m": tm.h[k], "load_factor_g": products.load_factor_g[k]})
     euler = tm.to_frame().iloc[k]

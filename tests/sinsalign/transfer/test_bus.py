@@ -12,7 +12,8 @@ from sinsalign.errors import InputError
 from sinsalign.rotations import dcm_to_rotvec
 from sinsalign.strapdown import NavSolution, increments_from_trajectory
 from sinsalign.transfer import SCHEMES, transfer_align
-from sinsalign.transfer.bus import BusMaster, wrap_pi
+from sinsalign.rotations import wrap_pi
+from sinsalign.transfer.bus import BusMaster
 from sinsalign.transfer.latency import LatencyModel
 from sinsalign.units import ARCMIN, ARCSEC
 
