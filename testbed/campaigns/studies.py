@@ -14,7 +14,7 @@ pylon, the scenario's own lever arm, flexure and vibration (:data:`FIGHTER_PYLON
 transfer study has a quick size (60 s flights, a few seeds -- the fighter's 2 and its
 wing rock only --, about a minute on two cores) and a full size (120 s flights, 20-30 seeds).
 ``master-error`` checks the filter's sigma on 600 s records against the master INS's own
-slowly varying errors (3 seeds quick, 50 full).
+slowly varying errors (2 seeds quick, 50 full).
 """
 
 from __future__ import annotations
@@ -180,7 +180,7 @@ def master_error_campaigns(quick):
     states (the run's own master statistics) against the former white-noise model, with its
     former 0.5' / 2 cm/s / 1 m and told the master's own statistics, on the 600 s 737 wing
     rock then S-turns; a navigation-grade master and, to show what white noise claims of a
-    master that drifts, a tactical-grade one (quick: 3 seeds, which cannot settle coverage)."""
+    master that drifts, a tactical-grade one (quick: 2 seeds, which cannot settle coverage)."""
     return [parse_campaign({
         "name": "master-error-600s", "kind": "transfer",
         "description": "600 s 737 wing rock then S-turns, navigation-grade master INS with its "
@@ -188,7 +188,7 @@ def master_error_campaigns(quick):
                        "Gauss-Markov states (own) vs the former white-noise model (white) and "
                        "that model told the master's own statistics (white-own); also with a "
                        "tactical-grade master",
-        "seed": 9600, "seeds": 3 if quick else 50,
+        "seed": 9600, "seeds": 2 if quick else 50,
         "fixed": {"scenario": "wing-rock-s-turn", "duration_s": 600.0, "history_step_s": 10.0,
                   "flight_step_s": 1.0},
         "grid": [{"master_error": ["own", "white", "white-own"]},
