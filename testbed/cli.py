@@ -150,7 +150,7 @@ def _cmd_campaign(args):
     from testbed.campaigns.runner import run_campaign_file
 
     result = run_campaign_file(args.campaign, args.out, workers=args.workers,
-                               cluster=args.cluster)
+                               cluster=args.cluster, reuse_older=args.reuse_older_results)
     print(f"{result.total} runs: {result.skipped} already done, {result.ok} ok, "
           f"{result.failed} failed")
     print(f"wrote {args.out}")
@@ -161,7 +161,7 @@ def _cmd_study(args):
     from testbed.campaigns.studies import run_study
 
     for path in run_study(args.name, args.out, quick=args.quick, workers=args.workers,
-                          cluster=args.cluster):
+                          cluster=args.cluster, reuse_older=args.reuse_older_results):
         print(f"wrote {path / 'report.html'} and {path / 'report.pdf'}")
     return 0
 
@@ -263,6 +263,9 @@ def _add_campaign_commands(sub):
                        help="local worker processes (default: all cores)")
         s.add_argument("--cluster", default=None, metavar="ADDR",
                        help="run on the Dask scheduler at ADDR (e.g. tcp://host:8786)")
+        s.add_argument("--reuse-older-results", action="store_true",
+                       help="keep stored runs made by other code (default: rerun them; the "
+                            "report names every code version of its runs)")
 
     s = sub.add_parser("campaign", help="run a campaign file (resumable)")
     s.add_argument("campaign", help="campaign TOML file")

@@ -1,8 +1,11 @@
-"""Provenance of a run directory: ``manifest.json`` (inputs, versions, git revision)."""
+"""Provenance of a run directory: ``manifest.json`` (inputs, versions, git revision), and the
+code stamp of every campaign run (:func:`code_stamp`)."""
 
 from __future__ import annotations
 
+import hashlib
 import subprocess
+from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
 
@@ -33,6 +36,31 @@ def git_revision():
                 "dirty": git("status", "--porcelain", "--untracked-files=no") != ""}
     except (OSError, subprocess.SubprocessError):
         return {"revision": None, "dirty": None}
+
+
+#: The packages whose sources make a run's result (the reports only read results).
+CODE_PACKAGES = ("sinsalign", "aircraft_scenarios", "testbed")
+
+
+@lru_cache(maxsize=1)
+def source_hash():
+    """SHA-256 (first 16 hex digits) of the sources that make results: every ``.py`` and
+    ``.toml`` file of :data:`CODE_PACKAGES`, by relative path and content. Two trees with the
+    same hash compute the same runs, whatever git says (an installed copy has no git)."""
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for package in CODE_PACKAGES:
+        for path in sorted((root / package).rglob("*")):
+            if path.suffix in (".py", ".toml") and path.is_file():
+                digest.update(str(path.relative_to(root)).encode() + b"\0")
+                digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
+
+
+@lru_cache(maxsize=1)
+def code_stamp():
+    """What made a result: the sources' hash and the git revision (with its dirty flag)."""
+    return {"source_hash": source_hash(), **git_revision()}
 
 
 def provenance():

@@ -11,7 +11,23 @@ from reports.tables import stats_table
 
 #: Index columns that are bookkeeping, not parameters or metrics.
 BOOKKEEPING = ("run_id", "point_id", "kind", "status", "error", "seed_index", "elapsed_s",
-               "worker")
+               "worker", "code_hash", "git_revision", "git_dirty")
+
+
+def code_text(index):
+    """Which code made the runs: one sentence, a warning when several versions are mixed."""
+    if "code_hash" not in index:
+        index = index.assign(code_hash=None, git_revision=None, git_dirty=None)
+    versions = []
+    for (code, rev, dirty), g in index.groupby(
+            [index["code_hash"].fillna("unknown"), index["git_revision"].fillna("unknown"),
+             index["git_dirty"].fillna(False)], sort=False):
+        versions.append(f"source hash {code} (git {str(rev)[:12]}"
+                        f"{', modified' if dirty else ''}): {len(g)} runs")
+    if len(versions) == 1:
+        return f"All runs were made by one code version, {versions[0].rsplit(':', 1)[0]}."
+    return (f"Warning: these runs were made by {len(versions)} different code versions, and "
+            f"their results are mixed here: {'; '.join(versions)}.")
 
 
 def point_labels(index, params):
@@ -37,7 +53,7 @@ def failed_section(data):
     failed = idx[idx["status"] != "ok"]
     text = [f"{len(idx) - len(failed)} of {data.meta['n_runs']} runs succeeded, "
             f"{len(failed)} failed, {data.meta['n_runs'] - len(idx)} not run yet; "
-            f"total compute time {idx['elapsed_s'].sum():.3g} s."]
+            f"total compute time {idx['elapsed_s'].sum():.3g} s.", code_text(idx)]
     if not len(failed):
         return Section(f"Runs of {name}", text)
     table = pd.DataFrame({"run": failed["run_id"],

@@ -55,7 +55,7 @@ from testbed.campaigns.kinds import RunOutput, get_kind
 from testbed.campaigns.spec import CampaignError, expand, load_campaign
 from testbed.campaigns.storage import (CAMPAIGN_FILE, RUNS_DIR, build_index, clean_leftovers,
                                        json_default, read_result, write_run)
-from testbed.manifest import provenance
+from testbed.manifest import code_stamp, provenance, source_hash
 
 
 @dataclass
@@ -71,6 +71,7 @@ class Outcome:
     tables: dict = field(default_factory=dict)
     error: str | None = None
     traceback: str | None = None
+    code: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -102,16 +103,17 @@ def execute(spec):
     """Compute one run (in a worker). Exceptions become a ``failed`` outcome."""
     kind = get_kind(spec.kind)
     worker = f"{socket.gethostname()}:{os.getpid()}"
+    code = code_stamp()                # the code this worker imported made the result
     t0 = time.perf_counter()
     try:
         out = kind.run(kind.params.model_validate(spec.params), spec.rng())
         _check_output(out)
     except Exception as exc:  # recorded, and the campaign carries on
         return Outcome(spec.run_id, "failed", time.perf_counter() - t0, worker,
-                       error=_one_line(exc), traceback=traceback.format_exc())
+                       error=_one_line(exc), traceback=traceback.format_exc(), code=code)
     metrics = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in out.metrics.items()}
     return Outcome(spec.run_id, "ok", time.perf_counter() - t0, worker, metrics,
-                   out.info, out.tables)
+                   out.info, out.tables, code=code)
 
 
 def _result_record(spec, outcome):
@@ -123,7 +125,7 @@ def _result_record(spec, outcome):
         "metrics": outcome.metrics, "info": outcome.info, "tables": sorted(outcome.tables),
         "elapsed_s": outcome.elapsed_s, "worker": outcome.worker,
         "finished_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "traceback": outcome.traceback,
+        "traceback": outcome.traceback, "code": outcome.code,
     }
 
 
@@ -244,7 +246,16 @@ def _prepare_dir(out, campaign, n_runs):
     clean_leftovers(out / RUNS_DIR)
 
 
-def run_campaign(campaign, out_dir, workers=None, cluster=None, progress=True):
+def _reusable(result, reuse_older):
+    """Whether a stored run stands: it succeeded, and the code that made it is today's
+    (:func:`testbed.manifest.source_hash`) unless ``reuse_older``."""
+    if (result or {}).get("status") != "ok":
+        return False
+    return reuse_older or (result.get("code") or {}).get("source_hash") == source_hash()
+
+
+def run_campaign(campaign, out_dir, workers=None, cluster=None, progress=True,
+                 reuse_older=False):
     """Run every missing or failed run of ``campaign`` into ``out_dir``.
 
     Parameters
@@ -258,6 +269,9 @@ def run_campaign(campaign, out_dir, workers=None, cluster=None, progress=True):
         Address of a Dask scheduler (``tcp://host:8786``): run there instead.
     progress : bool
         Show a tqdm progress bar with ETA on stderr.
+    reuse_older : bool
+        Keep stored runs made by other code (another source hash) instead of rerunning
+        them; the report then names every code version of its runs.
 
     Returns
     -------
@@ -271,7 +285,7 @@ def run_campaign(campaign, out_dir, workers=None, cluster=None, progress=True):
     specs = expand(campaign)
     _prepare_dir(out, campaign, len(specs))
     runs_dir = out / RUNS_DIR
-    todo = [s for s in specs if (read_result(runs_dir, s.run_id) or {}).get("status") != "ok"]
+    todo = [s for s in specs if not _reusable(read_result(runs_dir, s.run_id), reuse_older)]
     by_id = {s.run_id: s for s in todo}
     counts = {"ok": 0, "failed": 0}
     bar = tqdm(total=len(todo), desc=campaign.name, unit="run", disable=None if progress else True,
@@ -297,7 +311,8 @@ def run_campaign(campaign, out_dir, workers=None, cluster=None, progress=True):
                           index)
 
 
-def run_campaign_file(path, out_dir, workers=None, cluster=None, progress=True):
+def run_campaign_file(path, out_dir, workers=None, cluster=None, progress=True,
+                      reuse_older=False):
     """Load the campaign TOML file ``path`` and run it into ``out_dir``.
 
     What ``sins-testbed campaign`` does; the other parameters and the result are those of
@@ -309,4 +324,4 @@ def run_campaign_file(path, out_dir, workers=None, cluster=None, progress=True):
         A campaign file that cannot be read or is invalid (one line naming the field).
     """
     return run_campaign(load_campaign(path), out_dir, workers=workers, cluster=cluster,
-                        progress=progress)
+                        progress=progress, reuse_older=reuse_older)

@@ -101,6 +101,12 @@ def _param_value(value):
     return json.dumps(value) if isinstance(value, (list, dict)) else value
 
 
+def _code_columns(code):
+    """The index columns of a run's code stamp (None where a run predates the stamp)."""
+    return {"code_hash": code.get("source_hash"), "git_revision": code.get("revision"),
+            "git_dirty": code.get("dirty")}
+
+
 def build_index(out_dir, specs):
     """The campaign index from the run directories: one row per stored run of ``specs``.
 
@@ -118,7 +124,8 @@ def build_index(out_dir, specs):
             continue
         row = {"run_id": spec.run_id, "point_id": spec.point_id, "kind": spec.kind,
                "status": res["status"], "error": res["error"], "seed_index": spec.seed_index,
-               "elapsed_s": res["elapsed_s"], "worker": res["worker"]}
+               "elapsed_s": res["elapsed_s"], "worker": res["worker"],
+               **_code_columns(res.get("code") or {})}
         row.update({k: _param_value(v) for k, v in spec.params.items()})
         row.update(res["metrics"])
         rows.append(row)

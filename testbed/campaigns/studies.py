@@ -221,7 +221,8 @@ def get_study(name):
                          f"or 'all'") from None
 
 
-def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=True):
+def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=True,
+              reuse_older=False):
     """Run the study ``name`` (or ``'all'``) into ``out_dir`` and write its report(s).
 
     Returns
@@ -244,7 +245,7 @@ def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=T
                    sdir / STUDY_FILE, indent=1)
         for campaign in campaigns:
             run_campaign(campaign, sdir / campaign.name, workers=workers, cluster=cluster,
-                         progress=progress)
+                         progress=progress, reuse_older=reuse_older)
         write_report(sdir)
         written.append(sdir)
     if name == "all":

@@ -164,3 +164,36 @@ def test_campaign_file_runs_as_its_parsed_campaign(tmp_path):
     b = run_campaign(_probe_campaign(seeds=2), tmp_path / "b", workers=1, progress=False).index
     cols = ["run_id", "mean", "first"]
     pd.testing.assert_frame_equal(a[cols], b[cols], check_exact=True)
+
+
+def _stamp_as_older_code(out, run_ids):
+    """Rewrite stored results as if an older source tree had made them."""
+    for run_id in run_ids:
+        path = out / "runs" / run_id / "result.json"
+        record = json.loads(path.read_text())
+        record["code"] = {**record["code"], "source_hash": "0123456789abcdef"}
+        path.write_text(json.dumps(record))
+
+
+def test_runs_of_older_code_are_rerun_or_reused_only_on_request_and_then_named(tmp_path):
+    from reports.data import CampaignData
+    from reports.sections.generic import code_text
+    from testbed.manifest import source_hash
+
+    c = _probe_campaign(seeds=2)
+    first = run_campaign(c, tmp_path, workers=1, progress=False)
+    assert set(first.index["code_hash"]) == {source_hash()}
+    assert code_text(first.index).startswith("All runs were made by one code version")
+    # Half the runs come from older code: a resume reruns exactly those.
+    old = list(first.index["run_id"][:2])
+    _stamp_as_older_code(tmp_path, old)
+    again = run_campaign(c, tmp_path, workers=1, progress=False)
+    assert (again.skipped, again.ok) == (2, 2)
+    assert set(again.index["code_hash"]) == {source_hash()}
+    # On request the older runs are kept, and the report says the code is mixed.
+    _stamp_as_older_code(tmp_path, old)
+    kept = run_campaign(c, tmp_path, workers=1, progress=False, reuse_older=True)
+    assert (kept.skipped, kept.ok) == (4, 0)
+    text = code_text(CampaignData(tmp_path).index)
+    assert text.startswith("Warning: these runs were made by 2 different code versions")
+    assert "0123456789abcdef" in text and source_hash() in text
