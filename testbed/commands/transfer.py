@@ -31,12 +31,14 @@ from sinsalign.units import ARCMIN, DPH, UG
 from sinsalign.sensors import get_grade
 from sinsalign.transfer import TransferPriors, transfer_align
 from sinsalign.transfer.latency import LatencyModel, check_latency
+from sinsalign.transfer.schemes import SIZE
 
 from testbed.campaigns.storage import MU_AXES, PHI_AXES
 from testbed.commands.master_accuracy import master_accuracy
 from testbed.commands.transfer_inputs import (plain_numbers, bending_prior, broadband_vibration,
                                               bus_span, flexure_model, inputs_from_files,
                                               inputs_from_run_dir)
+from testbed.commands.transfer_picture import plot_transfer
 from testbed.manifest import write_manifest
 
 #: How flexure enters the filter: ignored, as correlated measurement noise, or as states.
@@ -140,7 +142,8 @@ def history_frame(result):
 
 
 def write_transfer(result, inputs, out_dir, options, notes=None):
-    """Write ``summary.json``, ``transfer_history.parquet`` and ``manifest.json``.
+    """Write ``summary.json``, ``transfer_history.parquet``, ``transfer.png`` and
+    ``manifest.json``.
 
     ``notes`` (dict) are added to the summary as they are.
     """
@@ -151,7 +154,13 @@ def write_transfer(result, inputs, out_dir, options, notes=None):
                # A whole number of IMU intervals; drop the rounding noise of the sum.
                "filter_period_s": round(result.filter_period_s, 9),
                **(notes or {})}
-    write_table(history_frame(result), out / "transfer_history.parquet")
+    history = history_frame(result)
+    write_table(history, out / "transfer_history.parquet")
+    where = inputs.source.get("scenario") or inputs.source.get("run_dir") or "user files"
+    plot_transfer(history, out / "transfer.png",
+                  f"transfer: {result.scheme}, model {result.model}, "
+                  f"T = {result.filter_period_s:.3g} s ({where})",
+                  sum(SIZE[c] for c in parse_scheme(result.scheme)))
     write_manifest(out, command="transfer", inputs={**inputs.source, **options,
                                                     "lever_arm_m": inputs.lever_arm_m.tolist(),
                                                     "slave_grade": inputs.slave_grade,

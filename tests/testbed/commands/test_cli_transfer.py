@@ -51,6 +51,9 @@ def test_transfer_on_a_fly_run_directory(run_dir, tmp_path, capsys):
     assert abs(s["mu_error_arcmin"][0]) < 3 and abs(s["mu_error_arcmin"][2]) < 3
     hist = pd.read_parquet(out / "transfer_history.parquet")
     assert len(hist) == 200 and "sigma_mu_y_arcmin" in hist
+    # The picture: a PNG of the error against the truth inside +-3 sigma.
+    png = (out / "transfer.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
 
 
 def test_files_give_the_same_result_as_the_run_directory(run_dir, tmp_path, capsys):
@@ -89,6 +92,7 @@ def test_plain_files_work_with_the_defaults_and_say_so(run_dir, tmp_path, capsys
     assert not (tmp_path / "p" / "summary.json").exists()
     code, out, err = _transfer(capsys, *files, "--accept-inconsistent")
     assert code == 0, err
+    assert (tmp_path / "p" / "transfer.png").stat().st_size > 20_000   # the estimate, no truth
     s = json.loads((tmp_path / "p" / "summary.json").read_text())
     assert s["flexure"] == "none" and "no flexure statistics" in s["flexure_note"]
     assert "no flexure statistics" in out
