@@ -50,7 +50,7 @@ from sinsalign.kalman import van_loan
 from sinsalign.rotations import dcm_to_rotvec, rotvec_to_dcm
 from sinsalign.transfer.states import MU
 from sinsalign.units import ARCSEC
-from sinsalign.transfer.windows import sandwich, window_spacing
+from sinsalign.transfer.windows import lag_weights, sandwich, window_spacing
 
 ATT, VEL, POS = "master_att_epoch", "master_vel_epoch", "master_pos_epoch"
 GROUP_STATES = {ATT: ("psi_m_E", "psi_m_N", "psi_m_U"),
@@ -137,11 +137,10 @@ def gm1_window(tau_s, n, dt):
     a, resid : ndarray, shape (m,)
         The regression gain and the residual variance ``c - a^2`` per unit variance.
     """
-    j = np.arange(np.max(n))
+    j, weight = lag_weights(n)
     rho = np.exp(-j[None, :] * dt[:, None] / tau_s)                  # (m, L)
     inside = j[None, :] < n[:, None]
     a = np.sum(rho * inside, axis=1) / n
-    weight = np.clip(n[:, None] - j, 0, None) * np.where(j == 0, 1.0, 2.0)
     c = np.sum(weight * rho, axis=1) / n**2
     return a, np.maximum(c - a**2, 0.0)
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from sinsalign.rotations import skew
 from sinsalign.transfer.master_error import MasterNoise, master_noise
-from sinsalign.transfer.windows import sum_increments, window_spacing
+from sinsalign.transfer.windows import lag_weights, sum_increments, window_spacing
 from sinsalign.vibration import Vibration
 
 
@@ -99,8 +99,7 @@ def mean_gm2_rate_var(sigma, beta, n, dt):
     -------
     ndarray, shape (m, 3)
     """
-    j = np.arange(np.max(n))
-    weight = np.clip(n[:, None] - j, 0, None) * np.where(j == 0, 1.0, 2.0)   # (m, L)
+    j, weight = lag_weights(n)                                              # (m, L)
     x = beta * (j[None, :, None] * dt[:, None, None])                      # (m, L, 3)
     R = (sigma * beta) ** 2 * np.exp(-x) * (1.0 - x)
     return np.einsum("ml,mli->mi", weight, R) / n[:, None] ** 2

@@ -114,6 +114,16 @@ def window_spacing(seg, w0, w1):
     return n, sum_increments(seg.dt, w0, w1) / n
 
 
+def lag_weights(n):
+    """Lags j (L,) and weights (m, L) of a window mean's variance from an autocovariance.
+
+    The mean of n samples of a stationary process with autocovariance R has the variance
+    ``sum_{|j| < n} (n - |j|) R(j dt) / n^2`` = ``sum_j weight[j] R(j dt) / n^2`` over j >= 0.
+    """
+    j = np.arange(np.max(n))
+    return j, np.clip(n[:, None] - j, 0, None) * np.where(j == 0, 1.0, 2.0)
+
+
 def sandwich(G, var):
     """``G diag(var) G^T`` for G (m, p, 3) and var (3,) or (m, 3)."""
     var = np.asarray(var)

@@ -37,6 +37,14 @@ def _transfer(capsys, *argv):
     return code, captured.out, captured.err
 
 
+def flexure_args(run_dir):  # noqa: F811  (a path here, not the fixture)
+    """The run's flexure statistics as options (plain files carry none; the wing flexes)."""
+    flex = json.loads((run_dir / "manifest.json").read_text())["inputs"]["scenario"][
+        "sensors"]["flexure"]
+    return ["--flexure-sigma-arcmin", ",".join(map(str, flex["sigma_arcmin"])),
+            "--flexure-tau-s", ",".join(map(str, flex["tau_s"]))]
+
+
 def test_transfer_on_a_fly_run_directory(run_dir, tmp_path, capsys):
     out = tmp_path / "t"
     code, _, err = _transfer(capsys, str(run_dir), "--scheme", "velocity+attitude",
@@ -59,12 +67,8 @@ def test_transfer_on_a_fly_run_directory(run_dir, tmp_path, capsys):
 def test_files_give_the_same_result_as_the_run_directory(run_dir, tmp_path, capsys):
     # Plain files carry no vibration, flexure, bending nor master INS statistics: give both
     # the run's flexure and the same others.
-    flex = json.loads((run_dir / "manifest.json").read_text())["inputs"]["scenario"][
-        "sensors"]["flexure"]
     args = ["--scheme", "attitude", "--filter-period-s", "0.2", "--flexure", "noise",
-            "--flexure-sigma-arcmin", ",".join(map(str, flex["sigma_arcmin"])),
-            "--flexure-tau-s", ",".join(map(str, flex["tau_s"])),
-            "--flexure-bending-mrad-per-g", "1,1,1",
+            *flexure_args(run_dir), "--flexure-bending-mrad-per-g", "1,1,1",
             "--vibration-accel-rms-mps2", "0", "--vibration-rate-rms-dps", "0",
             "--master-accuracy", "0.3,0.01,6"]
     assert _transfer(capsys, str(run_dir), *args, "--out", str(tmp_path / "a"))[0] == 0

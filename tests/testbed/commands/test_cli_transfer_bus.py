@@ -5,8 +5,7 @@ import shutil
 
 import numpy as np
 import pytest
-from test_cli_transfer import run_dir  # noqa: F401  (the analytic run directory fixture)
-from test_transfer_master_accuracy import flexure_args
+from test_cli_transfer import flexure_args, run_dir  # noqa: F401  (run_dir: a fixture)
 
 from aircraft_scenarios import apply_overrides, load_scenario
 from sinsalign.errors import InputError

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from aircraft_scenarios import apply_overrides, load_scenario
-from test_cli_transfer import _transfer, run_dir  # noqa: F401  (the fly run fixture)
+from test_cli_transfer import _transfer, flexure_args, run_dir  # noqa: F401  (the fly run fixture)
 from testbed.commands.master_accuracy import fly_master_accuracy, master_accuracy
 from testbed.commands.transfer import run_transfer
 from testbed.commands.transfer_inputs import inputs_from_products
@@ -15,14 +15,6 @@ from testbed.synth.master_ins import nav_errors
 from testbed.synth.run import synthesize_run, synthetic_flight
 from sinsalign.errors import InputError
 from sinsalign.units import ARCSEC
-
-
-def flexure_args(run_dir):  # noqa: F811  (a path here, not the fixture)
-    """The run's flexure statistics as options (plain files carry none; the wing flexes)."""
-    flex = json.loads((run_dir / "manifest.json").read_text())["inputs"]["scenario"][
-        "sensors"]["flexure"]
-    return ["--flexure-sigma-arcmin", ",".join(map(str, flex["sigma_arcmin"])),
-            "--flexure-tau-s", ",".join(map(str, flex["tau_s"]))]
 
 
 def _files(run_dir):  # noqa: F811
