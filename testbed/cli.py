@@ -24,6 +24,8 @@ EXIT_BAD_INPUT = 2
 METHODS = ("coarse", "pi", "kf")
 #: IMU grades (sinsalign.sensors.GRADES).
 GRADES = ("navigation", "tactical", "mems")
+#: How --grade options show their choices: a preset or a grade file (sinsalign.sensors.grade_file).
+GRADE_METAVAR = "{" + ",".join(GRADES) + "}|FILE.toml"
 #: Normal-gravity models (sinsalign.earth.gravity_n).
 GRAVITY_MODELS = ("j2", "somigliana")
 #: Matching schemes (sinsalign.transfer.SCHEMES).
@@ -58,6 +60,14 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _grade(text):
+    """A --grade value: a preset name or the path of a grade file (read when it is used)."""
+    if text in GRADES or text.lower().endswith(".toml"):
+        return text
+    raise argparse.ArgumentTypeError(f"invalid grade {text!r} (choose from "
+                                     f"{', '.join(GRADES)} or a grade file FILE.toml)")
 
 
 def _cmd_list(args):
@@ -99,6 +109,15 @@ def _cmd_align(args):
     print(json.dumps({k: summary[k] for k in ("method", "pitch_deg", "roll_deg", "yaw_deg")
                       if k in summary}))
     print(f"wrote {args.out}")
+    return 0
+
+
+def _cmd_allan(args):
+    from testbed.commands.allan import run_allan, summary_lines
+
+    summary = run_allan(args.imu, args.out, base_grade=args.base_grade)
+    print("\n".join(summary_lines(summary)))
+    print(f"wrote {args.out} (grade file: {summary['grade']})")
     return 0
 
 
@@ -183,7 +202,7 @@ def _add_align(sub):
     s.add_argument("--h-m", type=float, default=None,
                    help="height above the ellipsoid [m] (default: 0, said in the output)")
     s.add_argument("--method", required=True, choices=METHODS, help="alignment method")
-    s.add_argument("--grade", default="navigation", choices=GRADES,
+    s.add_argument("--grade", default="navigation", type=_grade, metavar=GRADE_METAVAR,
                    help="the filter's sensor model")
     s.add_argument("--gravity", default="j2", choices=GRAVITY_MODELS,
                    help="normal gravity the record was made with (somigliana: as PSINS and "
@@ -194,6 +213,18 @@ def _add_align(sub):
                    help="velocity jitter of the base [m/s] (kf only; default: estimated)")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_align)
+
+
+def _add_allan(sub):
+    s = sub.add_parser("allan", help="noise of a static IMU record by the Allan deviation, "
+                                     "and a grade file of it")
+    s.add_argument("imu", help="IMU file (.csv or .parquet; other formats: `import`), a "
+                               "static record at uniform intervals")
+    s.add_argument("--base-grade", default="tactical", type=_grade, metavar=GRADE_METAVAR,
+                   help="where the grade file's fields the record cannot give come from "
+                        "(turn-on biases, scale factors, non-orthogonality, unidentified terms)")
+    s.add_argument("--out", required=True, help="output directory")
+    s.set_defaults(func=_cmd_allan)
 
 
 def _add_transfer(sub):
@@ -209,9 +240,9 @@ def _add_transfer(sub):
     s.add_argument("--scheme", required=True, choices=SCHEMES, metavar="SCHEME",
                    help=f"matching scheme: {', '.join(SCHEMES)}")
     s.add_argument("--filter-period-s", type=float, required=True, help="filter period [s]")
-    s.add_argument("--grade", default=None, choices=GRADES,
+    s.add_argument("--grade", default=None, type=_grade, metavar=GRADE_METAVAR,
                    help="slave IMU grade of the filter model (default: the run's, or tactical)")
-    s.add_argument("--master-grade", default="navigation", choices=GRADES,
+    s.add_argument("--master-grade", default="navigation", type=_grade, metavar=GRADE_METAVAR,
                    help="master IMU grade")
     s.add_argument("--flexure", choices=FLEXURE_HANDLING, default=None,
                    help="flexure as measurement noise, as states, or ignored (default: noise "
@@ -295,6 +326,7 @@ def build_parser():
     s.set_defaults(func=_cmd_list)
     _add_align(sub)
     _add_transfer(sub)
+    _add_allan(sub)
 
     s = sub.add_parser("fly", help="fly a scenario and synthesise its IMU data")
     s.add_argument("scenario", help="TOML file or built-in name (see `list`)")

@@ -179,12 +179,13 @@ GRADES = {
 
 
 def get_grade(name):
-    """The preset called ``name``.
+    """The preset called ``name``, or the grade in the file ``name`` when it ends in ``.toml``.
 
     Parameters
     ----------
     name : str
-        One of the keys of :data:`GRADES`.
+        One of the keys of :data:`GRADES`, or the path of a grade file
+        (:func:`sinsalign.sensors.grade_file.read_grade`).
 
     Returns
     -------
@@ -193,10 +194,14 @@ def get_grade(name):
     Raises
     ------
     InputError
-        An unknown name; the message lists the choices.
+        An unknown name (the message lists the choices) or a bad grade file.
     """
+    if str(name).lower().endswith(".toml"):
+        from sinsalign.sensors.grade_file import read_grade   # it imports this module
+
+        return read_grade(name)
     try:
         return GRADES[name]
     except (KeyError, TypeError):
         raise InputError(f"unknown IMU grade {name!r}; use one of "
-                         f"{', '.join(map(repr, GRADES))}") from None
+                         f"{', '.join(map(repr, GRADES))} or a grade file FILE.toml") from None

@@ -40,9 +40,9 @@ def run_observability(p, rng):
     from sinsalign.static.observability import static_base_analysis, two_position_analysis
     from sinsalign.static.priors import AlignmentPriors
     from sinsalign.units import ARCMIN
-    from sinsalign.sensors import GRADES
+    from sinsalign.sensors import get_grade
 
-    priors = AlignmentPriors.from_grade(GRADES[p.grade])
+    priors = AlignmentPriors.from_grade(get_grade(p.grade))
     lat, att = np.radians(p.lat_deg), np.radians(p.attitude_deg)
     if p.case == "static":
         res = static_base_analysis(lat, att, priors, p.duration_s, p.filter_period_s)

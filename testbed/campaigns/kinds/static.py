@@ -118,13 +118,13 @@ def run_static(p, rng):
     from sinsalign.static.priors import AlignmentPriors
     from sinsalign.units import ARCMIN, DPH
     from sinsalign.rotations import euler_to_dcm, misalignment
-    from sinsalign.sensors import GRADES, corrupt
+    from sinsalign.sensors import corrupt, get_grade
     from sinsalign.units import UG
     from sinsalign.strapdown import increments_from_trajectory
 
     truth = _static_truth(p)
     t, dtheta, dv = increments_from_trajectory(truth)
-    grade = GRADES[p.grade]
+    grade = get_grade(p.grade)
     errors = grade.draw(rng)
     dtheta, dv = corrupt(t, dtheta, dv, errors, grade, rng)
     site = (np.radians(p.lat_deg), np.radians(p.lon_deg), p.h_m)

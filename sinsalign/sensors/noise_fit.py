@@ -1,0 +1,188 @@
+"""The noise terms of an Allan deviation curve: quantisation, white noise, flicker, random walk.
+
+Public names
+------------
+TERMS
+    The terms of the model, with their Allan-variance shapes.
+Coefficient
+    One fitted coefficient with its 95 % interval, or the reason it is not identifiable.
+fit_noise
+    Fit the model to an :class:`sinsalign.sensors.allan.AllanCurve`.
+gm_allan_peak
+    Where and how high the Allan deviation of a first-order Gauss-Markov process peaks.
+
+Notes
+-----
+The model of the Allan variance (IEEE Std 952, annex C) is the sum of independent terms::
+
+    sigma^2(tau) = 3 Q^2 / tau^2  +  N^2 / tau  +  (2 ln 2 / pi) B^2  +  K^2 tau / 3
+
+Q quantisation [rad, m/s], N white noise (angle / velocity random walk) [rad/sqrt(s),
+m/s/sqrt(s)], B flicker (bias instability) [rad/s, m/s^2], K random walk of the rate
+[rad/s/sqrt(s), m/s^2/sqrt(s)]. N is the slope -1/2 line read at tau = 1 s, K the slope
++1/2 line read at tau = 3 s, B the flat part divided by sqrt(2 ln 2 / pi) = 0.664.
+
+Fit: non-negative weighted least squares of the model on the Allan variances, weights
+``dof / (2 model^2)`` (the variance of a chi-square variance estimate), iterated from
+the measured values to the model's.
+
+Interval of a coefficient: at the cluster time tau* where the term dominates (share of
+the fitted variance >= :data:`DOMINANCE`) with the narrowest interval, the Allan
+variance's chi-square interval (its relative size, applied to the fitted model) less the
+other terms' fitted variance, divided by the term's shape. A term with no such tau, or
+whose lower bound is zero, is not identifiable in the record; then only a 95 % upper bound
+is given: the tightest over the cluster times of the variance the interval leaves for it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Term name -> Allan-variance shape g(tau) per unit coefficient^2.
+TERMS = {
+    "quantisation": lambda tau: 3.0 / tau**2,
+    "white": lambda tau: 1.0 / tau,
+    "flicker": lambda tau: np.full_like(tau, 2.0 * np.log(2.0) / np.pi),
+    "random_walk": lambda tau: tau / 3.0,
+}
+#: A term is read where it holds at least this share of the fitted Allan variance.
+DOMINANCE = 0.5
+#: Reweighting passes of the least-squares fit.
+ITERATIONS = 8
+
+
+@dataclass(frozen=True)
+class Coefficient:
+    """One noise coefficient in SI (units: :data:`TERMS` notes).
+
+    Attributes
+    ----------
+    value : float or None
+        The fitted value; None when not identifiable.
+    lo, hi : float
+        Its 95 % interval; for a term not identifiable, lo = 0 and hi the upper bound.
+    tau_s : float
+        The cluster time the interval was read at [s].
+    note : str
+        Empty, or why the term is not identifiable.
+    """
+
+    value: float | None
+    lo: float
+    hi: float
+    tau_s: float
+    note: str = ""
+
+    @property
+    def identified(self):
+        return self.value is not None
+
+    def scaled(self, factor):
+        """The same coefficient in another unit (multiplied by ``factor``)."""
+        value = None if self.value is None else self.value * factor
+        return Coefficient(value, self.lo * factor, self.hi * factor, self.tau_s, self.note)
+
+
+@dataclass(frozen=True)
+class NoiseFit:
+    """The fitted model of one curve.
+
+    Attributes
+    ----------
+    coefficients : dict
+        :data:`TERMS` name -> :class:`Coefficient`.
+    fitted : dict
+        :data:`TERMS` name -> fitted coefficient (>= 0, possibly not identifiable).
+    """
+
+    coefficients: dict
+    fitted: dict
+
+    def variance(self, tau_s, terms=tuple(TERMS)):
+        """The fitted Allan variance at ``tau_s`` (array) from ``terms``."""
+        tau_s = np.asarray(tau_s, dtype=float)
+        return sum(self.fitted[k]**2 * TERMS[k](tau_s) for k in terms)
+
+    def floor(self, curve):
+        """The lowest fitted Allan deviation over the curve's cluster times and its tau [s]."""
+        adev = np.sqrt(self.variance(curve.tau_s))
+        i = int(np.argmin(adev))
+        return float(adev[i]), float(curve.tau_s[i])
+
+
+def _weighted_nnls(shapes, variance, dof):
+    """Coefficients^2 (p,) minimising the weighted misfit; shapes (m, p), variance (m,)."""
+    from scipy.optimize import nnls
+
+    scale = np.linalg.norm(shapes, axis=0)
+    model = variance
+    for _ in range(ITERATIONS):
+        w = np.sqrt(dof / 2.0) / model
+        x, _ = nnls(shapes / scale * w[:, None], variance * w)
+        model = np.maximum(shapes @ (x / scale), variance * 1e-6)
+    return x / scale
+
+
+def fit_noise(curve):
+    """The noise terms of one Allan deviation curve.
+
+    Parameters
+    ----------
+    curve : sinsalign.sensors.allan.AllanCurve
+
+    Returns
+    -------
+    NoiseFit
+    """
+    tau = curve.tau_s
+    shapes = np.column_stack([TERMS[k](tau) for k in TERMS])
+    c2 = _weighted_nnls(shapes, curve.adev**2, curve.dof)
+    parts = shapes * c2                                 # (m, p) variance of each term
+    model = parts.sum(axis=1)
+    # Relative chi-square bounds of the Allan variance, applied to the model.
+    rel_lo, rel_hi = (curve.lo / curve.adev)**2, (curve.hi / curve.adev)**2
+    coefficients = {}
+    for j, name in enumerate(TERMS):
+        share = parts[:, j] / model
+        other = model - parts[:, j]
+        lo2 = (model * rel_lo - other) / shapes[:, j]
+        hi2 = (model * rel_hi - other) / shapes[:, j]
+        ok = np.flatnonzero((share >= DOMINANCE) & (lo2 > 0))
+        if ok.size:
+            i = ok[np.argmin((hi2[ok] - lo2[ok]) / c2[j])]
+            coefficients[name] = Coefficient(float(np.sqrt(c2[j])), float(np.sqrt(lo2[i])),
+                                             float(np.sqrt(hi2[i])), float(tau[i]))
+        else:
+            i = int(np.argmin(hi2))
+            coefficients[name] = Coefficient(
+                None, 0.0, float(np.sqrt(max(hi2[i], 0.0))), float(tau[i]),
+                f"not identifiable in a record of {curve.duration_s:.6g} s")
+    return NoiseFit(coefficients, {k: float(np.sqrt(v)) for k, v in zip(TERMS, c2)})
+
+
+def gm_allan_peak():
+    """The peak of a first-order Gauss-Markov rate's Allan deviation.
+
+    With stationary sigma s and correlation time T, the integral's variance over tau is
+    ``D(tau) = 2 s^2 T (tau - T (1 - exp(-tau/T)))`` and the Allan variance
+    ``(4 D(tau) - D(2 tau)) / (2 tau^2)``.
+
+    Returns
+    -------
+    tau_over_T, adev_over_sigma : float
+        The cluster time of the peak in correlation times (about 1.89) and its value in
+        sigmas (about 0.62).
+    """
+    from scipy.optimize import minimize_scalar
+
+    def d(u):                                           # D / (s^2 T^2) at u = tau / T
+        return 2.0 * (u - (1.0 - np.exp(-u)))
+
+    def negative_avar(log_u):
+        u = np.exp(log_u)
+        return -(4.0 * d(u) - d(2.0 * u)) / (2.0 * u**2)
+
+    res = minimize_scalar(negative_avar, bracket=(-1.0, 0.5, 2.0))
+    return float(np.exp(res.x)), float(np.sqrt(-res.fun))
