@@ -66,7 +66,7 @@ def _grade(text):
     """A --grade value: a preset name or the path of a grade file (read when it is used)."""
     if text in GRADES or text.lower().endswith(".toml"):
         return text
-    raise argparse.ArgumentTypeError(f"invalid grade {text!r} (choose from "
+    raise argparse.ArgumentTypeError(f"invalid choice: {text!r} (choose from "
                                      f"{', '.join(GRADES)} or a grade file FILE.toml)")
 
 

@@ -20,11 +20,11 @@ force) whose integral ``x`` (the running sum of the increments) is sampled at
     sigma^2(tau) = sum_k (x_{k+2m} - 2 x_{k+m} + x_k)^2 / (2 tau^2 (n - 2m + 1))
 
 computed by ``allantools.oadev`` (phase data: the integral). Its confidence interval is
-the chi-square interval with ``K - 1`` degrees of freedom, ``K = floor(n / m)`` the number
-of independent (non-overlapping) clusters: for white, flicker and random-walk rate noise
-this is at most the overlapping estimator's equivalent degrees of freedom (Howe's
-approximations: about 1.5 K, 1.25 K and K), so the interval does not understate the
-uncertainty.
+the chi-square interval with the equivalent degrees of freedom of the overlapping
+estimator (NIST SP 1065, table 5, after Howe) for white, flicker and random-walk rate
+noise, whichever is smallest: the curve's noise type is what is being identified, so the
+interval takes the widest. For ``K = n / m`` clusters these are about ``1.5 K`` (less at
+m = 1, 2), ``1.25 K`` and ``K``.
 """
 
 from __future__ import annotations
@@ -60,7 +60,9 @@ class AllanCurve:
     lo, hi : ndarray, shape (m,)
         Its 95 % confidence interval [same unit].
     dof : ndarray, shape (m,)
-        Degrees of freedom of the interval, ``K - 1`` with K independent clusters.
+        Equivalent degrees of freedom of the interval (:func:`equivalent_dof`).
+    dt_s : float
+        The sample interval [s].
     duration_s : float
         Length of the record [s].
     """
@@ -70,7 +72,12 @@ class AllanCurve:
     lo: np.ndarray
     hi: np.ndarray
     dof: np.ndarray
+    dt_s: float
     duration_s: float
+
+    def cluster_size(self):
+        """Samples per cluster, m (ints, shape (m,))."""
+        return np.round(self.tau_s / self.dt_s).astype(int)
 
 
 def cluster_sizes(n, per_decade=TAUS_PER_DECADE):
@@ -78,6 +85,29 @@ def cluster_sizes(n, per_decade=TAUS_PER_DECADE):
     top = np.log10(n // 2)
     m = np.unique(np.round(np.logspace(0.0, top, int(np.ceil(top * per_decade)) + 1)))
     return m.astype(int)
+
+
+def equivalent_dof(n_phase, m):
+    """The smallest of the overlapping estimator's equivalent degrees of freedom for white,
+    flicker and random-walk rate noise (NIST SP 1065, table 5).
+
+    Parameters
+    ----------
+    n_phase : int
+        Points of the integral (increments + 1).
+    m : ndarray, shape (k,)
+        Cluster sizes (2 m < n_phase).
+
+    Returns
+    -------
+    ndarray, shape (k,)
+    """
+    N, m = float(n_phase), np.asarray(m, dtype=float)
+    white = (3.0 * (N - 1.0) / (2.0 * m) - 2.0 * (N - 2.0) / N) * 4.0 * m**2 / (4.0 * m**2 + 5.0)
+    flicker = np.where(m == 1, 2.0 * (N - 2.0)**2 / (2.3 * N - 4.9),
+                       5.0 * N**2 / (4.0 * m * (N + 3.0 * m)))
+    walk = (N - 2.0) / (m * (N - 3.0)**2) * ((N - 1.0)**2 - 3.0 * m * (N - 1.0) + 4.0 * m**2)
+    return np.minimum(np.minimum(white, flicker), walk)
 
 
 def chi2_interval(adev, dof, confidence=CONFIDENCE):
@@ -115,9 +145,9 @@ def allan_deviation(increments, dt_s, per_decade=TAUS_PER_DECADE):
     x = np.concatenate([[0.0], np.cumsum(increments)])
     # Phase data: the integral itself, so the rate is never formed by division.
     tau, adev, _, _ = allantools.oadev(x, rate=1.0 / dt_s, data_type="phase", taus=m * dt_s)
-    dof = np.floor(n / np.round(tau / dt_s)) - 1.0
+    dof = equivalent_dof(n + 1, np.round(tau / dt_s))
     lo, hi = chi2_interval(adev, dof)
-    return AllanCurve(tau, adev, lo, hi, dof, n * dt_s)
+    return AllanCurve(tau, adev, lo, hi, dof, dt_s, n * dt_s)
 
 
 def uniform_interval(t, what="IMU record"):

@@ -22,16 +22,27 @@ m/s/sqrt(s)], B flicker (bias instability) [rad/s, m/s^2], K random walk of the 
 [rad/s/sqrt(s), m/s^2/sqrt(s)]. N is the slope -1/2 line read at tau = 1 s, K the slope
 +1/2 line read at tau = 3 s, B the flat part divided by sqrt(2 ln 2 / pi) = 0.664.
 
-Fit: non-negative weighted least squares of the model on the Allan variances, weights
-``dof / (2 model^2)`` (the variance of a chi-square variance estimate), iterated from
-the measured values to the model's.
+Fit: non-negative weighted least squares of the model on the Allan variances of clusters
+of at least :data:`FIT_MIN_SAMPLES` samples, weights ``dof / (2 model^2)`` (the variance
+of a chi-square variance estimate), iterated from the measured values to the model's;
+then the terms that dominate at no cluster time are dropped and the rest refitted.
+The shortest clusters are left out because there the curve shows the sampling and the
+sensor's output filter rather than the model (sampled flicker noise, for one, has a 44 %
+larger Allan variance at one sample than at many).
 
-Interval of a coefficient: at the cluster time tau* where the term dominates (share of
-the fitted variance >= :data:`DOMINANCE`) with the narrowest interval, the Allan
-variance's chi-square interval (its relative size, applied to the fitted model) less the
-other terms' fitted variance, divided by the term's shape. A term with no such tau, or
-whose lower bound is zero, is not identifiable in the record; then only a 95 % upper bound
-is given: the tightest over the cluster times of the variance the interval leaves for it.
+Value and interval of a coefficient: read at one cluster time tau*, where the term
+dominates (its share of the fitted variance is at least :data:`DOMINANCE`) and the
+interval is narrowest relative to the value: the measured Allan variance, and its
+chi-square interval, less the other terms' fitted variance, divided by the term's shape
+(so N is the slope -1/2 line through the curve there, read at 1 s). The other terms'
+variance there is taken as known to +-:data:`OTHER_TOLERANCE` (the interval's ends take
+its far side): the terms are idealisations (sampled flicker noise has 8 % more Allan
+variance at three samples than the model) and the fit trades them against each other. Reading at one tau,
+not taking the least-squares value, keeps value and interval consistent: the fit's
+points are strongly correlated, and its value of a term can be pulled by the misfit of
+the others by more than the interval at tau* allows. A term with no such tau, or whose
+lower bound is zero, is not identifiable in the record; then only a 95 % upper bound is
+given: the tightest over the cluster times of the variance the interval leaves for it.
 """
 
 from __future__ import annotations
@@ -49,6 +60,10 @@ TERMS = {
 }
 #: A term is read where it holds at least this share of the fitted Allan variance.
 DOMINANCE = 0.5
+#: Relative uncertainty of the other terms' fitted variance where a term is read.
+OTHER_TOLERANCE = 0.2
+#: The fit uses clusters of at least this many samples.
+FIT_MIN_SAMPLES = 3
 #: Reweighting passes of the least-squares fit.
 ITERATIONS = 8
 
@@ -136,23 +151,35 @@ def fit_noise(curve):
     -------
     NoiseFit
     """
-    tau = curve.tau_s
+    use = curve.cluster_size() >= FIT_MIN_SAMPLES
+    tau, adev = curve.tau_s[use], curve.adev[use]
     shapes = np.column_stack([TERMS[k](tau) for k in TERMS])
-    c2 = _weighted_nnls(shapes, curve.adev**2, curve.dof)
-    parts = shapes * c2                                 # (m, p) variance of each term
+    # Terms that dominate nowhere are dropped and the rest refitted: a non-negative fit
+    # gives noise a small positive share of every term, which would bias the read values
+    # low (by 1.4 % for white noise alone, 12000 samples).
+    kept = np.ones(len(TERMS), dtype=bool)
+    for _ in range(len(TERMS)):
+        c2 = np.zeros(len(TERMS))
+        c2[kept] = _weighted_nnls(shapes[:, kept], adev**2, curve.dof[use])
+        parts = shapes * c2                             # (m, p) variance of each term
+        dominant = np.any(parts >= DOMINANCE * parts.sum(axis=1, keepdims=True), axis=0)
+        if np.array_equal(dominant, kept) or not dominant.any():
+            break
+        kept = dominant
     model = parts.sum(axis=1)
-    # Relative chi-square bounds of the Allan variance, applied to the model.
-    rel_lo, rel_hi = (curve.lo / curve.adev)**2, (curve.hi / curve.adev)**2
     coefficients = {}
     for j, name in enumerate(TERMS):
         share = parts[:, j] / model
         other = model - parts[:, j]
-        lo2 = (model * rel_lo - other) / shapes[:, j]
-        hi2 = (model * rel_hi - other) / shapes[:, j]
+        # The measured variance, and its interval, less the other terms' fitted share
+        # (known to +-OTHER_TOLERANCE: the interval's ends take the far side of it).
+        read2 = (adev**2 - other) / shapes[:, j]
+        lo2 = (curve.lo[use]**2 - (1.0 + OTHER_TOLERANCE) * other) / shapes[:, j]
+        hi2 = (curve.hi[use]**2 - (1.0 - OTHER_TOLERANCE) * other) / shapes[:, j]
         ok = np.flatnonzero((share >= DOMINANCE) & (lo2 > 0))
         if ok.size:
-            i = ok[np.argmin((hi2[ok] - lo2[ok]) / c2[j])]
-            coefficients[name] = Coefficient(float(np.sqrt(c2[j])), float(np.sqrt(lo2[i])),
+            i = ok[np.argmin((hi2[ok] - lo2[ok]) / read2[ok])]
+            coefficients[name] = Coefficient(float(np.sqrt(read2[i])), float(np.sqrt(lo2[i])),
                                              float(np.sqrt(hi2[i])), float(tau[i]))
         else:
             i = int(np.argmin(hi2))

@@ -113,7 +113,7 @@ def grade_from_noise(fits, curves, base, name):
     """
     changes, sources = {}, {}
     tau_ratio, peak_ratio = gm_allan_peak()
-    flicker_level = np.sqrt(TERMS["flicker"](np.ones(1))[0])      # 0.664
+    flicker_level = float(np.sqrt(TERMS["flicker"](np.ones(1))[0]))      # 0.664
     duration = max(c.duration_s for c in curves.values())
     for sensor in ("gyro", "accel"):
         axes = [s for s in fits if _sensor(s) == sensor]
@@ -136,7 +136,7 @@ def grade_from_noise(fits, curves, base, name):
         if found:
             b, axis = max(found)
             _, tau_min = fits[axis].floor(curves[axis])
-            changes[field] = flicker_level * b / peak_ratio * factor
+            changes[field] = float(flicker_level * b / peak_ratio * factor)
             changes[corr_field] = tau_min / tau_ratio
             note = (f"fitted ({axis}): the Gauss-Markov bias whose Allan deviation peaks at "
                     f"the flat part, {flicker_level:.3f} B, at {tau_min:.4g} s")
