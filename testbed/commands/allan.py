@@ -61,12 +61,18 @@ def plot_allan(curves, fits, png_path, title):
             ax.loglog(c.tau_s, c.adev * factor, color=colour, lw=1.2, label=name)
             ax.loglog(c.tau_s, np.sqrt(fit.variance(c.tau_s)) * factor, color=colour, lw=0.8,
                       ls=":")
-            for term in TERMS:
-                if fit.coefficients[term].identified:
+            for term, shape in TERMS.items():
+                coef = fit.coefficients[term]
+                if coef.identified:
                     ax.loglog(c.tau_s, np.sqrt(fit.variance(c.tau_s, (term,))) * factor,
                               color=colour, lw=0.7, ls="--")
+                    # Where the coefficient was read: its term's deviation there.
+                    tau = np.array([coef.tau_s])
+                    ax.loglog(tau, coef.value * np.sqrt(shape(tau)) * factor, "o",
+                              color=colour, ms=4)
         ax.set(xlabel="cluster time τ [s]", ylabel=f"Allan deviation [{label}]",
-               title=f"{sensor}: measured (band: 95 %), fitted (dotted), terms (dashed)")
+               title=f"{sensor}: measured (band: 95 %), fitted (dotted), terms (dashed; "
+                     f"o: read there)")
         ax.title.set_fontsize(9)
         lo = min(np.min(curves[s].lo[curves[s].lo > 0]) for s in SERIES if s.startswith(sensor))
         hi = max(np.max(curves[s].hi) for s in SERIES if s.startswith(sensor))

@@ -68,7 +68,7 @@ def test_white_noise_intervals_cover_the_truth():
     assert coverage.min() >= 0.915, coverage
     assert coverage.mean() >= 0.95
     assert np.mean(n_hits) >= 0.915
-    # Read at 3 samples: 1.8 % standard deviation, so the mean of 300 is within 0.3 %.
+    # Read at 3 samples: 1.7 % standard deviation, so the mean of 300 is within 0.3 %.
     assert abs(np.mean(n_errors)) < 0.003 and np.std(n_errors) < 0.025
 
 

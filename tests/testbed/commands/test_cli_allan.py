@@ -185,3 +185,16 @@ def test_a_partial_grade_file_takes_the_rest_from_its_base(tmp_path):
     assert grade == sensors.GRADES["mems"].scaled(name="mine", arw_deg_rth=0.05)
     with pytest.raises(InputError, match="does not exist"):
         sensors.get_grade(str(tmp_path / "none.toml"))
+
+
+def test_scenarios_and_static_campaign_runs_take_grade_files(tmp_path):
+    from aircraft_scenarios.sensors import Sensors
+    from testbed.campaigns.kinds.static import StaticParams, run_static
+
+    path = tmp_path / "mems.toml"
+    write_grade(sensors.GRADES["mems"], path)
+    assert Sensors(slave_grade=str(path)).slave_grade == str(path)
+    by_file, by_name = (run_static(StaticParams(method="coarse", grade=g, duration_s=30.0),
+                                   np.random.default_rng(4)).metrics
+                        for g in (str(path), "mems"))
+    assert pd.Series(by_file).equals(pd.Series(by_name))    # NaN (not computed) alike
