@@ -145,7 +145,9 @@ def allan_deviation(increments, dt_s, per_decade=TAUS_PER_DECADE):
     x = np.concatenate([[0.0], np.cumsum(increments)])
     # Phase data: the integral itself, so the rate is never formed by division.
     tau, adev, _, _ = allantools.oadev(x, rate=1.0 / dt_s, data_type="phase", taus=m * dt_s)
-    dof = equivalent_dof(n + 1, np.round(tau / dt_s))
+    m = np.round(tau / dt_s)
+    tau = m * dt_s                # allantools returns m / rate, a few ulps off
+    dof = equivalent_dof(n + 1, m)
     lo, hi = chi2_interval(adev, dof)
     return AllanCurve(tau, adev, lo, hi, dof, dt_s, n * dt_s)
 

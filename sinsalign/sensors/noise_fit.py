@@ -25,7 +25,8 @@ m/s/sqrt(s)], B flicker (bias instability) [rad/s, m/s^2], K random walk of the 
 Fit: non-negative weighted least squares of the model on the Allan variances of clusters
 of at least :data:`FIT_MIN_SAMPLES` samples, weights ``dof / (2 model^2)`` (the variance
 of a chi-square variance estimate), iterated from the measured values to the model's;
-then the terms that dominate at no cluster time are dropped and the rest refitted.
+then the terms smaller at every cluster time than the width of the Allan variance's
+interval are dropped and the rest refitted (:func:`_significant_fit`).
 The shortest clusters are left out because there the curve shows the sampling and the
 sensor's output filter rather than the model (sampled flicker noise, for one, has a 44 %
 larger Allan variance at one sample than at many).
@@ -35,9 +36,10 @@ dominates (its share of the fitted variance is at least :data:`DOMINANCE`) and t
 interval is narrowest relative to the value: the measured Allan variance, and its
 chi-square interval, less the other terms' fitted variance, divided by the term's shape
 (so N is the slope -1/2 line through the curve there, read at 1 s). The other terms'
-variance there is taken as known to +-:data:`OTHER_TOLERANCE` (the interval's ends take
-its far side): the terms are idealisations (sampled flicker noise has 8 % more Allan
-variance at three samples than the model) and the fit trades them against each other. Reading at one tau,
+variance there widens the interval: known to +-:data:`OTHER_TOLERANCE` for a term that
+dominates somewhere (the terms are idealisations: sampled flicker noise has 8 % more
+Allan variance at three samples than the model; and the fit trades them against each
+other), to +-100 % for one that does not. Reading at one tau,
 not taking the least-squares value, keeps value and interval consistent: the fit's
 points are strongly correlated, and its value of a term can be pulled by the misfit of
 the others by more than the interval at tau* allows. A term with no such tau, or whose
@@ -152,31 +154,23 @@ def fit_noise(curve):
     NoiseFit
     """
     use = curve.cluster_size() >= FIT_MIN_SAMPLES
-    tau, adev = curve.tau_s[use], curve.adev[use]
+    tau, adev, lo, hi = curve.tau_s[use], curve.adev[use], curve.lo[use], curve.hi[use]
     shapes = np.column_stack([TERMS[k](tau) for k in TERMS])
-    # Terms that dominate nowhere are dropped and the rest refitted: a non-negative fit
-    # gives noise a small positive share of every term, which would bias the read values
-    # low (by 1.4 % for white noise alone, 12000 samples).
-    kept = np.ones(len(TERMS), dtype=bool)
-    for _ in range(len(TERMS)):
-        c2 = np.zeros(len(TERMS))
-        c2[kept] = _weighted_nnls(shapes[:, kept], adev**2, curve.dof[use])
-        parts = shapes * c2                             # (m, p) variance of each term
-        dominant = np.any(parts >= DOMINANCE * parts.sum(axis=1, keepdims=True), axis=0)
-        if np.array_equal(dominant, kept) or not dominant.any():
-            break
-        kept = dominant
-    model = parts.sum(axis=1)
+    c2 = _significant_fit(shapes, adev, lo, hi, curve.dof[use])
+    parts = shapes * c2                                 # (m, p) variance of each term
+    share = parts / parts.sum(axis=1, keepdims=True)
+    # Where a term is read, the others' variance is known to +-OTHER_TOLERANCE if they
+    # dominate somewhere, otherwise (significant, nowhere dominant) to +-100 %.
+    tolerance = np.where(np.any(share >= DOMINANCE, axis=0), OTHER_TOLERANCE, 1.0)
     coefficients = {}
     for j, name in enumerate(TERMS):
-        share = parts[:, j] / model
-        other = model - parts[:, j]
-        # The measured variance, and its interval, less the other terms' fitted share
-        # (known to +-OTHER_TOLERANCE: the interval's ends take the far side of it).
+        others = np.arange(len(TERMS)) != j
+        other, slack = parts[:, others].sum(axis=1), parts[:, others] @ tolerance[others]
+        # The measured variance, and its interval widened by the slack, less the others.
         read2 = (adev**2 - other) / shapes[:, j]
-        lo2 = (curve.lo[use]**2 - (1.0 + OTHER_TOLERANCE) * other) / shapes[:, j]
-        hi2 = (curve.hi[use]**2 - (1.0 - OTHER_TOLERANCE) * other) / shapes[:, j]
-        ok = np.flatnonzero((share >= DOMINANCE) & (lo2 > 0))
+        lo2 = (lo**2 - other - slack) / shapes[:, j]
+        hi2 = (hi**2 - other + slack) / shapes[:, j]
+        ok = np.flatnonzero((share[:, j] >= DOMINANCE) & (lo2 > 0))
         if ok.size:
             i = ok[np.argmin((hi2[ok] - lo2[ok]) / read2[ok])]
             coefficients[name] = Coefficient(float(np.sqrt(read2[i])), float(np.sqrt(lo2[i])),
@@ -187,6 +181,28 @@ def fit_noise(curve):
                 None, 0.0, float(np.sqrt(max(hi2[i], 0.0))), float(tau[i]),
                 f"not identifiable in a record of {curve.duration_s:.6g} s")
     return NoiseFit(coefficients, {k: float(np.sqrt(v)) for k, v in zip(TERMS, c2)})
+
+
+def _significant_fit(shapes, adev, lo, hi, dof):
+    """Coefficients^2 (p,) of the terms that matter somewhere, 0 for the others.
+
+    Terms smaller everywhere than the width of the Allan variance's interval are dropped
+    and the rest refitted: a non-negative fit gives noise a small positive share of every
+    term, which would bias the read values low (by 1.4 % for white noise alone, 12000
+    samples). A term that is significant but nowhere dominant stays: it is not
+    identifiable, yet its share must be taken from the others (quantisation at a few
+    samples, in a navigation-grade record).
+    """
+    width = hi**2 - lo**2
+    kept = np.ones(shapes.shape[1], dtype=bool)
+    for _ in range(shapes.shape[1]):
+        c2 = np.zeros(shapes.shape[1])
+        c2[kept] = _weighted_nnls(shapes[:, kept], adev**2, dof)
+        significant = np.any(shapes * c2 > width[:, None], axis=0)
+        if np.array_equal(significant, kept) or not significant.any():
+            break
+        kept = significant
+    return c2
 
 
 def gm_allan_peak():

@@ -138,6 +138,29 @@ def test_grade_of_the_synthetic_record(synthetic_fit):
     assert "not in the Allan deviation" in sources["accel_scale_ppm"]
 
 
+def test_quantisation_is_taken_out_of_a_navigation_grade_record():
+    """Pulse quantisation as the project synthesises it (sinsalign.sensors.corrupt): at a few
+    samples it is half of a navigation-grade gyro's Allan variance; ARW and VRW read
+    without it (they would be 40 % high on the gyros otherwise)."""
+    from sinsalign.sensors import ImuErrors, corrupt
+
+    grade = GRADES["navigation"].scaled(gyro_bias_instability_dph=0.0,
+                                        accel_bias_instability_ug=0.0)
+    n, dt = 60_000, 0.01
+    t = dt * np.arange(1, n + 1)
+    # Static inputs (Earth rate, g) sweep the quantiser through many pulses per sample.
+    dth = np.tile([5e-5, 3e-5, 4e-5], (n, 1)) * dt
+    dv = np.tile([0.3, -0.2, 9.79], (n, 1)) * dt
+    dth, dv = corrupt(t, dth, dv, ImuErrors(), grade, np.random.default_rng(11))
+    table = noise_table(fit_curves(imu_allan(ImuRecord(t, dth, dv))))
+    for axis in "xyz":
+        arw, vrw = table[f"gyro_{axis}"]["arw_deg_rth"], table[f"accel_{axis}"]["vrw_mps_rth"]
+        assert arw["value"] == pytest.approx(grade.arw_deg_rth, rel=0.10)
+        assert arw["lo"] <= grade.arw_deg_rth <= arw["hi"]
+        assert vrw["value"] == pytest.approx(grade.vrw_mps_rts * 60.0, rel=0.10)
+        assert vrw["lo"] <= grade.vrw_mps_rts * 60.0 <= vrw["hi"]
+
+
 def _white_record(n, dt=0.01, seed=3):
     rng = np.random.default_rng(seed)
     t = dt * np.arange(1, n + 1)

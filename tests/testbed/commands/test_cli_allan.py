@@ -15,6 +15,9 @@ from sinsalign.sensors.grade_file import read_grade, write_grade
 from sinsalign.strapdown import increments_from_trajectory
 from testbed.cli import main
 
+from test_cli_align import _run
+from test_cli_transfer import run_dir  # noqa: F401  (the 20 s fly run fixture)
+
 LAT_DEG = 34.0
 #: White noise only: what a 120 s record can identify, and what the fit must find.
 GRADE = sensors.GRADES["tactical"].scaled(
@@ -41,12 +44,6 @@ def allan_out(static_imu, tmp_path_factory):
     out = tmp_path_factory.mktemp("allan") / "a"
     assert main(["allan", str(static_imu), "--out", str(out)]) == 0
     return out
-
-
-def _run(capsys, *argv):
-    code = main(list(argv))
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def test_allan_writes_its_files(allan_out):
@@ -102,25 +99,7 @@ def test_align_takes_the_grade_file(allan_out, static_imu, tmp_path, capsys):
         assert by_file[key] == by_name[key], key
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    """A 20 s wing-rock fly run on an analytic flight (no JSBSim), as test_cli_transfer's."""
-    import testbed.flight.simulate
-    from testbed.synth.run import synthetic_flight
-
-    def analytic(spec, progress=None):
-        df = synthetic_flight(duration_s=spec.duration_s, rate_hz=spec.rate_hz, rock_deg=20.0)
-        df.attrs["jsbsim_version"] = "synthetic"
-        return df
-
-    out = tmp_path_factory.mktemp("fly") / "wing-rock"
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(testbed.flight.simulate, "fly_truth", analytic)
-        assert main(["fly", "wing-rock", "--out", str(out), "--set", "duration_s=20"]) == 0
-    return out
-
-
-def test_transfer_takes_grade_files(allan_out, run_dir, tmp_path, capsys):
+def test_transfer_takes_grade_files(allan_out, run_dir, tmp_path, capsys):  # noqa: F811
     args = ["transfer", str(run_dir), "--scheme", "velocity+attitude", "--filter-period-s", "0.2"]
     code, _, err = _run(capsys, *args, "--grade", str(allan_out / "grade.toml"),
                         "--out", str(tmp_path / "f"))
