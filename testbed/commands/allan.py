@@ -128,14 +128,19 @@ def run_allan(imu_path, out_dir, base_grade="tactical"):
 
 
 def summary_lines(summary):
-    """One line per series: each coefficient with its 95 % interval, or why it has none."""
+    """One line per coefficient, its three axes: value [95 % interval], or why there is none."""
     lines = []
-    for name, row in summary["noise"].items():
-        parts = []
-        for key, c in row.items():
-            if c["value"] is None:
-                parts.append(f"{key} {c['note']} (95 % upper bound {c['hi']:.3g})")
+    for sensor in ("gyro", "accel"):
+        rows = {axis: summary["noise"][f"{sensor}_{axis}"] for axis in "xyz"}
+        for key in rows["x"]:
+            cells = [rows[axis][key] for axis in "xyz"]
+            if all(c["value"] is None for c in cells):
+                bounds = ", ".join(f"{axis} {c['hi']:.3g}" for axis, c in zip("xyz", cells))
+                text = f"{cells[0]['note']} (95 % upper bounds {bounds})"
             else:
-                parts.append(f"{key} {c['value']:.4g} [{c['lo']:.4g}, {c['hi']:.4g}]")
-        lines.append(f"{name}: " + ", ".join(parts))
+                text = "   ".join(
+                    f"{axis} {c['value']:.4g} [{c['lo']:.4g}, {c['hi']:.4g}]"
+                    if c["value"] is not None else f"{axis} not identifiable (< {c['hi']:.3g})"
+                    for axis, c in zip("xyz", cells))
+            lines.append(f"{sensor:5s} {key:21s} {text}")
     return lines

@@ -70,6 +70,17 @@ def test_allan_finds_the_white_noise_and_says_what_it_cannot(allan_out):
             assert gyro[key]["note"] == "not identifiable in a record of 120 s"
 
 
+def test_the_printed_summary_says_what_is_not_identifiable(allan_out):
+    from testbed.commands.allan import summary_lines
+
+    lines = summary_lines(json.loads((allan_out / "summary.json").read_text()))
+    assert len(lines) == 8
+    rrw = next(line for line in lines if "rrw_dph_rth" in line)
+    assert rrw.startswith("gyro  rrw_dph_rth") and "not identifiable in a record of 120 s" in rrw
+    arw = next(line for line in lines if "arw_deg_rth" in line)
+    assert all(f"{axis} 0.09" in arw or f"{axis} 0.1" in arw for axis in "xyz"), arw
+
+
 def test_the_grade_file_round_trips_and_takes_the_rest_from_the_base(allan_out):
     s = json.loads((allan_out / "summary.json").read_text())
     grade = read_grade(allan_out / "grade.toml")
