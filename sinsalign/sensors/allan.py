@@ -184,7 +184,8 @@ def imu_allan(imu, what="IMU record"):
     Raises
     ------
     InputError
-        Fewer than :data:`MIN_SAMPLES` samples, or non-uniform stamps.
+        Fewer than :data:`MIN_SAMPLES` samples, non-uniform stamps, or a series without
+        noise (constant increments).
     """
     n = len(imu)
     if n < MIN_SAMPLES:
@@ -193,4 +194,12 @@ def imu_allan(imu, what="IMU record"):
     # The first stamp ends an interval whose start is unknown: the intervals are the diffs.
     dt = uniform_interval(imu.t, what)
     data = np.hstack([imu.dtheta, imu.dv])
-    return {name: allan_deviation(data[:, i], dt) for i, name in enumerate(SERIES)}
+    curves = {}
+    for i, name in enumerate(SERIES):
+        curves[name] = allan_deviation(data[:, i], dt)
+        # Constant increments (a dead or saturated channel) leave only the integral's
+        # rounding, or nothing, to analyse.
+        if np.ptp(data[:, i]) == 0 or not np.all(curves[name].adev > 0):
+            raise InputError(f"{what}: {name} has no noise to analyse (its increments are "
+                             f"constant or repeat exactly: a dead or saturated channel?)")
+    return curves

@@ -134,6 +134,8 @@ def _bad_record(static_imu, kind, tmp_path):
         df.loc[500, "dv_x_mps"] = np.nan
     elif kind == "stamps":
         df.loc[700:, "t_s"] += 0.004
+    elif kind == "dead channel":
+        df["dtheta_y_rad"] = 1e-6
     path = tmp_path / "bad.csv"
     df.to_csv(path, index=False)
     return path
@@ -143,6 +145,7 @@ def _bad_record(static_imu, kind, tmp_path):
     ("short", "has 999 samples; the Allan deviation needs at least 1000"),
     ("nan", "dv_x_mps has NaN or infinite values (1 rows, first at row 500)"),
     ("stamps", "stamps are not uniform at row 700"),
+    ("dead channel", "gyro_y has no noise to analyse"),
 ])
 def test_bad_records_are_one_line(static_imu, tmp_path, capsys, kind, message):
     path = _bad_record(static_imu, kind, tmp_path)
