@@ -34,6 +34,8 @@ SCHEMES = ("position", "velocity", "angular-rate", "acceleration", "attitude",
 FLEXURE_HANDLING = ("none", "noise", "states")
 #: Transfer measurements (sinsalign.transfer.transfer_align).
 MEASUREMENTS = ("average", "sample")
+#: Recorded-data formats of ``import`` (sinsalign.formats.FORMATS).
+IMPORT_FORMATS = ("psins-imu", "psins-mat", "ulog", "csv")
 #: Built-in studies (testbed.campaigns.studies.STUDIES).
 STUDIES = ("static", "matching", "motion", "vibration", "filter-period", "flexure", "master-error")
 
@@ -144,6 +146,67 @@ def _cmd_transfer(args):
             print(summary[note])
     print(f"wrote {args.out}")
     return 0
+
+
+def _cmd_import(args):
+    from sinsalign.formats import ImportOptions
+    from testbed.commands.import_record import run_import
+
+    options = ImportOptions(axes=args.axes, start_s=args.start_s, end_s=args.end_s,
+                            jitter_tolerance=args.jitter_tolerance,
+                            gyro_range_dps=args.gyro_range_dps, accel_range_g=args.accel_range_g)
+    names = ("imu_var", "nav_var", "topic", "multi_id", "time_col", "time_unit", "gyro_cols",
+             "gyro_unit", "accel_cols", "accel_unit")
+    given = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
+    manifest = run_import(args.input, args.format, args.out, options,
+                          overwrite=args.overwrite, **given)
+    print(json.dumps(manifest["record"]))
+    site = manifest.get("site")
+    if site:
+        print(f"site from the file: --lat-deg {site['lat_deg']:.8g} --lon-deg "
+              f"{site['lon_deg']:.8g} --h-m {site['h_m']:.6g}")
+    print(f"wrote {args.out}")
+    return 0
+
+
+def _add_import(sub):
+    s = sub.add_parser("import", help="convert a recorded IMU file (PSINS, PX4 ULog, CSV) into "
+                                      "the project's tables")
+    s.add_argument("input", help="the recorded file")
+    s.add_argument("--format", required=True, choices=IMPORT_FORMATS,
+                   help="file format (docs/formats.md)")
+    s.add_argument("--out", required=True, help="output directory (imu.parquet, nav.parquet, "
+                                                "manifest.json)")
+    s.add_argument("--overwrite", action="store_true", help="replace a non-empty directory")
+    s.add_argument("--axes", default=None, metavar="XYZ",
+                   help="where the file's x, y, z axes point, letters F/B R/L U/D, e.g. FRD "
+                        "(default: the format's convention: RFU for PSINS and csv, FRD for ulog)")
+    s.add_argument("--start-s", type=float, default=None, help="keep samples from this stamp [s]")
+    s.add_argument("--end-s", type=float, default=None, help="keep samples up to this stamp [s]")
+    s.add_argument("--jitter-tolerance", type=float, default=0.25,
+                   help="accepted stamp jitter about the nominal grid [sampling intervals]")
+    s.add_argument("--gyro-range-dps", type=float, default=None,
+                   help="gyro full-scale range [deg/s]: samples at it are refused as saturated")
+    s.add_argument("--accel-range-g", type=float, default=None,
+                   help="accelerometer full-scale range [g]: samples at it are refused")
+    s.add_argument("--imu-var", default=None, help="psins-mat: the IMU array [wm vm t] (e.g. "
+                                                   "imu or trj.imu; default: the only one)")
+    s.add_argument("--nav-var", default=None, help="psins-mat: the navigation array "
+                                                   "[att vn lat lon h t] (default: the only one)")
+    s.add_argument("--topic", default=None, choices=("vehicle_imu", "sensor_combined"),
+                   help="ulog: the IMU topic (default: vehicle_imu when logged)")
+    s.add_argument("--multi-id", type=int, default=None,
+                   help="ulog: the topic's instance (default 0)")
+    s.add_argument("--time-col", default=None, help="csv: the time column")
+    s.add_argument("--time-unit", default=None, choices=("s", "ms", "us"), help="csv: its unit")
+    s.add_argument("--gyro-cols", default=None, metavar="X,Y,Z", help="csv: gyro columns")
+    s.add_argument("--gyro-unit", default=None, choices=("deg/s", "rad/s", "deg", "rad"),
+                   help="csv: gyro unit, rates (deg/s, rad/s) or increments (deg, rad)")
+    s.add_argument("--accel-cols", default=None, metavar="X,Y,Z",
+                   help="csv: accelerometer columns")
+    s.add_argument("--accel-unit", default=None, choices=("g", "m/s^2", "m/s"),
+                   help="csv: accelerometer unit, rates (g, m/s^2) or increments (m/s)")
+    s.set_defaults(func=_cmd_import)
 
 
 def _cmd_campaign(args):
@@ -295,6 +358,7 @@ def build_parser():
     s.set_defaults(func=_cmd_list)
     _add_align(sub)
     _add_transfer(sub)
+    _add_import(sub)
 
     s = sub.add_parser("fly", help="fly a scenario and synthesise its IMU data")
     s.add_argument("scenario", help="TOML file or built-in name (see `list`)")
