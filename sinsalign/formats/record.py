@@ -91,7 +91,7 @@ def window(t_s, options, where):
 
 
 def build_imu(t_s, gyro, accel, rows, where, options, *, rates, default_axes,
-              nominal_dt_s=None, grid_start_s=None, quantum_file=None):
+              nominal_dt_s=None, grid_start_s=None, quantum_file=None, clipped=None):
     """Clean, integrate and map a recorded IMU onto the project's IMU record.
 
     Parameters
@@ -105,14 +105,17 @@ def build_imu(t_s, gyro, accel, rows, where, options, *, rates, default_axes,
     where : str
         How a row is named in messages (``"FILE line"``).
     options : ImportOptions
-    rates : bool
-        Whether the samples are rates (integrated over the nominal interval) or increments.
+    rates : bool or (bool, bool)
+        Whether the samples (gyro, accelerometer) are rates (integrated over the nominal
+        interval) or increments.
     default_axes : str
         The format's axis convention (when ``options.axes`` is not given).
     nominal_dt_s, grid_start_s : float, optional
         Declared interval and grid start (see :func:`hygiene.clean_stamps`).
     quantum_file : ndarray, shape (6,), optional
         Declared quantum per increment (gyro x, y, z [rad], accel x, y, z [m/s]), file axes.
+    clipped : ndarray of bool, shape (n,), optional
+        The logger's clipping (saturation) flag of each sample.
 
     Returns
     -------
@@ -122,6 +125,8 @@ def build_imu(t_s, gyro, accel, rows, where, options, *, rates, default_axes,
     rows = np.asarray(rows)
     idx = window(t_s, options, where)
     t, gyro, accel, rows = (np.asarray(a)[idx] for a in (t_s, gyro, accel, rows))
+    if clipped is not None:
+        clipped = np.asarray(clipped, dtype=bool)[idx]
     for name, a in (("stamps", t), ("gyro", gyro), ("accelerometer", accel)):
         bad = np.flatnonzero(~np.isfinite(a).reshape(len(t), -1).all(axis=1))
         if bad.size:
@@ -134,9 +139,13 @@ def build_imu(t_s, gyro, accel, rows, where, options, *, rates, default_axes,
     gyro, accel, rows = gyro[k], accel[k], rows[k]
     dt = stamps.dt_s
     M = axis_matrix(options.axes or default_axes)
-    scale = dt if rates else 1.0
-    dtheta, dv = (gyro * scale) @ M.T, (accel * scale) @ M.T
+    gyro_rates, accel_rates = (rates, rates) if np.ndim(rates) == 0 else rates
+    dtheta = (gyro * (dt if gyro_rates else 1.0)) @ M.T
+    dv = (accel * (dt if accel_rates else 1.0)) @ M.T
     actions = {"stamps": stamps.actions}
+    if clipped is not None:
+        actions["clipping"] = hygiene.check_saturation(
+            dtheta / dt, rows, where, "IMU", flagged=clipped[k], unit_scale=DEG, unit="deg/s")
     actions["gyro_saturation"] = hygiene.check_saturation(
         dtheta / dt, rows, where, "gyro", options.gyro_range_dps, unit_scale=DEG, unit="deg/s")
     actions["accel_saturation"] = hygiene.check_saturation(
