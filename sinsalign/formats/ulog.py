@@ -2,7 +2,8 @@
 
 IMU: ``vehicle_imu`` (the delta angles [rad] and delta velocities [m/s] PX4 integrates, stamped
 with ``timestamp_sample``; its ``delta_*_clipping`` flags mark saturation), or, when it is not
-logged or ``--topic sensor_combined`` is asked for, ``sensor_combined``'s mean rates
+logged at a rate as high as sensor_combined (PX4's default logger keeps it at 2 Hz) or
+``--topic sensor_combined`` is asked for, ``sensor_combined``'s mean rates
 ``gyro_rad`` [rad/s] and specific forces ``accelerometer_m_s2`` [m/s^2] times their
 ``*_integral_dt`` [us]. Stamps are microseconds of the flight controller's clock.
 
@@ -65,11 +66,25 @@ def _field(data, name, path, topic):
     return np.asarray(data[name], dtype=float)
 
 
+def _default_topic(ulog, multi_id):
+    """vehicle_imu, unless the logger kept fewer of its messages than of sensor_combined's
+    (PX4's default logger profile keeps vehicle_imu at 2 Hz: every 0.5 s one 4 ms increment,
+    the rest lost)."""
+    sizes = {}
+    for topic in TOPICS:
+        data = _dataset(ulog, topic, multi_id)
+        if data is not None and len(data["timestamp"]) >= 2:
+            t = np.asarray(data["timestamp"], dtype=float)
+            sizes[topic] = np.median(np.diff(t))
+    if not sizes:
+        return "vehicle_imu"
+    return min(sizes, key=lambda k: (sizes[k], TOPICS.index(k)))
+
+
 def _imu_samples(ulog, path, topic, multi_id):
     """(t [s], dtheta [rad], dv [m/s] (n, 3) FRD, clipping flags (n,) or None, notes)."""
     if topic is None:
-        topic = "vehicle_imu" if _dataset(ulog, "vehicle_imu", multi_id) is not None \
-            else "sensor_combined"
+        topic = _default_topic(ulog, multi_id)
     data = _dataset(ulog, topic, multi_id)
     if data is None:
         logged = sorted({d.name for d in ulog.data_list})

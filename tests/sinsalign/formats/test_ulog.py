@@ -109,3 +109,23 @@ def test_amsl_height_is_said_and_a_broken_file_refused(tmp_path, static_incremen
     (tmp_path / "b.ulg").write_bytes(b"not a log at all, not at all")
     with pytest.raises(InputError, match="not a readable ULog"):
         read_record(tmp_path / "b.ulg", "ulog")
+
+
+def test_a_log_px4_wrote_its_attitude_levels_its_own_specific_force():
+    """tests/data/px4_events.ulg (pyulog's sample_px4_events.ulg, a PX4 SITL log standing on
+    the ground): its vehicle_imu is logged at 2 Hz, so sensor_combined is read; PX4's own
+    attitude, mapped to ENU/RFU, turns the imported specific force to the vertical (measured
+    0.054 deg): a wrong quaternion order or axis sign would tilt it by degrees."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "data" / "px4_events.ulg"
+    rec = read_record(path, "ulog")
+    assert rec.info["conversions"]["imu"]["topic"] == "sensor_combined"
+    imu, nav = rec.imu, rec.nav
+    assert len(imu) == 7783 and rec.info["hygiene"]["stamps"]["interval_s"] == pytest.approx(
+        0.004, rel=1e-4)
+    k = np.searchsorted(nav.t, imu.t).clip(0, len(nav.t) - 1)
+    f_n = np.einsum("nij,nj->ni", nav.C_bn[k], imu.dv / imu.dt[:, None]).mean(axis=0)
+    assert np.degrees(np.arctan2(np.hypot(f_n[0], f_n[1]), f_n[2])) < 0.15
+    assert 9.77 < f_n[2] < 9.80
+    assert rec.info["site"]["lat_deg"] == pytest.approx(47.397742, abs=1e-6)

@@ -47,7 +47,7 @@ def test_real_record_imports_and_aligns_with_each_method(tmp_path, capsys):
     for method in ("coarse", "pi"):
         for key, sig in (("pitch_deg", sigma_kf[0]), ("roll_deg", sigma_kf[1]),
                          ("heading_deg", sigma_kf[2])):
-            assert abs(s[method][key] - s["kf"][key]) * 60 < 3 * sig + 0.05, (method, key)
+            assert abs(s[method][key] - s["kf"][key]) * 60 < 3 * sig, (method, key)
     assert abs(s["kf"]["heading_deg"] - 90.6) * 60 < 3 * sigma_kf[2]
 
 
@@ -111,3 +111,10 @@ def test_errors_are_one_line(tmp_path, capsys):
     code, _, err = _run(capsys, "import", str(RECORD), "--format", "psins-imu", "--axes", "FRU",
                         "--out", str(tmp_path / "o2"))
     assert code == 2 and "right-handed" in err
+
+
+def test_the_parsers_format_list_is_the_librarys():
+    from sinsalign.formats import FORMATS
+    from testbed.cli import IMPORT_FORMATS
+
+    assert IMPORT_FORMATS == FORMATS
