@@ -93,7 +93,9 @@ def read_csv_record(path, options, time_col=None, time_unit=None, gyro_cols=None
             "units": {"time": time_unit or "s", "gyro": gyro_unit, "accel": accel_unit},
             "conversions": {
                 "time": f"* {t_scale:g} -> s",
-                "gyro": f"* {g_scale:.12g} -> {'rad/s, times the nominal interval' if g_rate else 'rad'}",
-                "accel": f"* {a_scale:.12g} -> {'m/s^2, times the nominal interval' if a_rate else 'm/s'}"},
+                "gyro": f"* {g_scale:.12g} -> " + ("rad/s, times the nominal interval"
+                                                   if g_rate else "rad"),
+                "accel": f"* {a_scale:.12g} -> " + ("m/s^2, times the nominal interval"
+                                                    if a_rate else "m/s")},
             "hygiene": actions}
     return Imported(imu, None, info)

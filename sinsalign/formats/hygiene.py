@@ -86,6 +86,8 @@ def clean_stamps(t_s, values, rows, where, nominal_dt_s=None, grid_start_s=None,
     rows = np.asarray(rows)
     if len(t) < 2:
         raise InputError(f"{where}s: {len(t)} samples; at least 2 are needed")
+    if not jitter_tolerance > 0:
+        raise InputError(f"--jitter-tolerance must be > 0, got {jitter_tolerance}")
     d = np.diff(t)
     back = np.flatnonzero(d < 0)
     if back.size:

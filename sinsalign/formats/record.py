@@ -123,15 +123,16 @@ def build_imu(t_s, gyro, accel, rows, where, options, *, rates, default_axes,
         The record and the hygiene and conversion actions.
     """
     rows = np.asarray(rows)
+    # Before the window: a NaN stamp would fall out of any window unseen.
+    for name, a in (("stamp", t_s), ("gyro", gyro), ("accelerometer", accel)):
+        bad = np.flatnonzero(~np.isfinite(a).reshape(len(rows), -1).all(axis=1))
+        if bad.size:
+            raise InputError(f"{where} {rows[bad[0]]}: a non-numeric or non-finite {name} "
+                             f"value ({bad.size} rows in all)")
     idx = window(t_s, options, where)
     t, gyro, accel, rows = (np.asarray(a)[idx] for a in (t_s, gyro, accel, rows))
     if clipped is not None:
         clipped = np.asarray(clipped, dtype=bool)[idx]
-    for name, a in (("stamps", t), ("gyro", gyro), ("accelerometer", accel)):
-        bad = np.flatnonzero(~np.isfinite(a).reshape(len(t), -1).all(axis=1))
-        if bad.size:
-            raise InputError(f"{where} {rows[bad[0]]}: a non-numeric or non-finite {name} "
-                             f"value ({bad.size} rows in all)")
     stamps = hygiene.clean_stamps(t, np.column_stack([gyro, accel]), rows, where,
                                   nominal_dt_s=nominal_dt_s, grid_start_s=grid_start_s,
                                   jitter_tolerance=options.jitter_tolerance)

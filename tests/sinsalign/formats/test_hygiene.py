@@ -124,3 +124,15 @@ def test_declared_interval_and_grid(record):
     assert np.allclose(st.t_s, t, atol=1e-12)
     assert st.actions["interval_source"] == "declared"
     assert st.actions["jitter_max_s"] == pytest.approx(1e-4, rel=1e-6)
+
+
+def test_a_nan_stamp_is_refused_even_outside_the_window(tmp_path, record):
+    t, dtheta, dv = record
+    t = t.copy()
+    t[10] = np.nan
+    path = _csv(tmp_path / "n.csv", t, dtheta, dv)
+    with pytest.raises(InputError, match=r"n\.csv line 12: column t holds"):
+        _read(path, start_s=101.0)
+    st_t = 100.0 + 0.01 * np.arange(1, 201)
+    with pytest.raises(InputError, match="--jitter-tolerance must be > 0"):
+        clean_stamps(st_t, dtheta, np.arange(1, 201), "f row", jitter_tolerance=0)

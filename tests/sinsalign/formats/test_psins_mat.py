@@ -40,7 +40,7 @@ def test_imu_and_nav_round_trip_exactly(tmp_path, arrays):
 def test_struct_fields_and_several_arrays(tmp_path, arrays):
     imu, avp = arrays
     savemat(tmp_path / "s.mat", {"trj": {"imu": imu, "avp": avp}, "imu2": imu[:100]})
-    with pytest.raises(InputError, match=r"several IMU .*\(imu2, trj\.imu\): name one with --imu-var"):
+    with pytest.raises(InputError, match=r"several IMU .*\(imu2, trj\.imu\): name one with"):
         read_record(tmp_path / "s.mat", "psins-mat")
     rec = read_record(tmp_path / "s.mat", "psins-mat", imu_var="trj.imu")
     assert len(rec.imu) == 500 and rec.info["nav_var"] == "trj.avp"
@@ -62,7 +62,8 @@ def test_axis_map_turns_the_attitude_with_the_increments(tmp_path, arrays):
     w_n_plain = plain.nav.C_bn[k] @ plain.imu.dtheta[k]
     w_n_flu = flu.nav.C_bn[k] @ flu.imu.dtheta[k]
     assert np.allclose(w_n_plain, w_n_flu, rtol=0, atol=1e-18)
-    assert np.allclose(flu.imu.dtheta[:, 0], -imu[:, 1]) and np.allclose(flu.imu.dtheta[:, 1], imu[:, 0])
+    assert np.allclose(flu.imu.dtheta[:, 0], -imu[:, 1])
+    assert np.allclose(flu.imu.dtheta[:, 1], imu[:, 0])
 
 
 def test_not_a_mat_file_and_no_imu_array(tmp_path):
@@ -72,3 +73,12 @@ def test_not_a_mat_file_and_no_imu_array(tmp_path):
     savemat(tmp_path / "y.mat", {"a": np.zeros((5, 3))})
     with pytest.raises(InputError, match="no array of 7 columns"):
         read_record(tmp_path / "y.mat", "psins-mat")
+
+
+def test_a_nan_stamp_is_refused_naming_the_row_even_with_a_window(tmp_path, arrays):
+    imu, _ = arrays
+    imu = imu.copy()
+    imu[20, 6] = np.nan
+    savemat(tmp_path / "n.mat", {"imu": imu})
+    with pytest.raises(InputError, match=r"n\.mat imu row 21: a non-numeric or non-finite stamp"):
+        read_record(tmp_path / "n.mat", "psins-mat", ImportOptions(start_s=12.0))

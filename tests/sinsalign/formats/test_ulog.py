@@ -105,7 +105,8 @@ def test_amsl_height_is_said_and_a_broken_file_refused(tmp_path, static_incremen
     write_ulog(tmp_path / "h.ulg", {"vehicle_imu": (IMU_FIELDS, rows),
                                     **_nav_topics(alt_ellipsoid=False)})
     rec = read_record(tmp_path / "h.ulg", "ulog")
-    assert np.allclose(rec.nav.h, 488.0) and "ABOVE MEAN SEA LEVEL" in rec.info["conversions"]["nav"]
+    assert np.allclose(rec.nav.h, 488.0)
+    assert "ABOVE MEAN SEA LEVEL" in rec.info["conversions"]["nav"]
     (tmp_path / "b.ulg").write_bytes(b"not a log at all, not at all")
     with pytest.raises(InputError, match="not a readable ULog"):
         read_record(tmp_path / "b.ulg", "ulog")

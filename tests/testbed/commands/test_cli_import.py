@@ -5,12 +5,12 @@ import json
 from pathlib import Path
 
 import numpy as np
-import pytest
 from scipy.io import savemat
 
 from sinsalign.io import read_imu, read_nav
+from sinsalign.rotations import dcm_to_euler
 from testbed.cli import main
-from testbed.synth.run import synthetic_flight
+from test_cli_transfer import run_dir  # noqa: F401  (the 20 s wing-rock fly run fixture)
 
 RECORD = Path(__file__).resolve().parents[2] / "data" / "lasergyro.imu"
 
@@ -51,27 +51,10 @@ def test_real_record_imports_and_aligns_with_each_method(tmp_path, capsys):
     assert abs(s["kf"]["heading_deg"] - 90.6) * 60 < 3 * sigma_kf[2]
 
 
-@pytest.fixture(scope="module")
-def fly_run(tmp_path_factory):
-    """A 20 s wing-rock fly run on an analytic flight (no JSBSim)."""
-    import testbed.flight.simulate
-
-    def analytic(spec, progress=None):
-        df = synthetic_flight(duration_s=spec.duration_s, rate_hz=spec.rate_hz, rock_deg=20.0)
-        df.attrs["jsbsim_version"] = "synthetic"
-        return df
-
-    out = tmp_path_factory.mktemp("fly") / "wing-rock"
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(testbed.flight.simulate, "fly_truth", analytic)
-        assert main(["fly", "wing-rock", "--out", str(out), "--set", "duration_s=20"]) == 0
-    return out
-
-
-def test_a_fly_runs_files_through_psins_mat_transfer_alike(fly_run, tmp_path, capsys):
+def test_fly_files_via_psins_mat_transfer_alike(run_dir, tmp_path, capsys):  # noqa: F811
+    fly_run = run_dir
     imu = read_imu(fly_run / "imu_slave.parquet")
     nav = read_nav(fly_run / "nav_master.parquet")
-    from sinsalign.rotations import dcm_to_euler
 
     avp = np.column_stack([np.column_stack(dcm_to_euler(nav.C_bn)), nav.v_n, nav.lat, nav.lon,
                            nav.h, nav.t])
