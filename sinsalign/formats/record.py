@@ -123,6 +123,7 @@ def build_imu(t_s, gyro, accel, rows, where, options, *, rates, default_axes,
         The record and the hygiene and conversion actions.
     """
     rows = np.asarray(rows)
+    M = axis_matrix(options.axes or default_axes)
     # Before the window: a NaN stamp would fall out of any window unseen.
     for name, a in (("stamp", t_s), ("gyro", gyro), ("accelerometer", accel)):
         bad = np.flatnonzero(~np.isfinite(a).reshape(len(rows), -1).all(axis=1))
@@ -139,7 +140,6 @@ def build_imu(t_s, gyro, accel, rows, where, options, *, rates, default_axes,
     k = stamps.keep
     gyro, accel, rows = gyro[k], accel[k], rows[k]
     dt = stamps.dt_s
-    M = axis_matrix(options.axes or default_axes)
     gyro_rates, accel_rates = (rates, rates) if np.ndim(rates) == 0 else rates
     dtheta = (gyro * (dt if gyro_rates else 1.0)) @ M.T
     dv = (accel * (dt if accel_rates else 1.0)) @ M.T

@@ -11,6 +11,7 @@ takes ``imu.parquet``; ``transfer`` takes ``imu.parquet`` as a slave or master I
 from __future__ import annotations
 
 import hashlib
+from importlib import metadata
 from pathlib import Path
 
 from sinsalign.errors import InputError
@@ -60,6 +61,8 @@ def run_import(path, fmt, out_dir, options, overwrite=False, **format_options):
               "options": {k: v for k, v in vars(options).items()},
               "format_options": format_options}
     source = {"file": path.name, "sha256": file_sha256(path), "bytes": path.stat().st_size}
+    if fmt == "ulog":   # the one reader that is a library of its own
+        source["pyulog"] = metadata.version("pyulog")
     imu = record.imu
     summary = {"n_samples": len(imu), "t_start_s": float(imu.t0), "t_end_s": float(imu.t[-1]),
                "interval_s": float(imu.dt[1])}

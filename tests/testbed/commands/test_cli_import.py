@@ -101,3 +101,17 @@ def test_the_parsers_format_list_is_the_librarys():
     from testbed.cli import IMPORT_FORMATS
 
     assert IMPORT_FORMATS == FORMATS
+
+
+def test_a_ulog_imports_with_its_navigation(tmp_path, capsys):
+    out = tmp_path / "px4"
+    code, text, err = _run(capsys, "import", str(RECORD.with_name("px4_events.ulg")),
+                           "--format", "ulog", "--out", str(out))
+    assert code == 0, err
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["files"] == ["imu.parquet", "nav.parquet"]
+    assert manifest["source"]["pyulog"] and manifest["conversions"]["imu"]["topic"] == \
+        "sensor_combined"
+    nav = read_nav(out / "nav.parquet")
+    assert len(nav.t) > 100 and abs(np.degrees(nav.lat[0]) - 47.397742) < 1e-6
+    assert "--lat-deg 47.397742" in text
