@@ -43,8 +43,11 @@ other), to +-100 % for one that does not. Reading at one tau,
 not taking the least-squares value, keeps value and interval consistent: the fit's
 points are strongly correlated, and its value of a term can be pulled by the misfit of
 the others by more than the interval at tau* allows. A term with no such tau, or whose
-lower bound is zero, is not identifiable in the record; then only a 95 % upper bound is
-given: the tightest over the cluster times of the variance the interval leaves for it.
+lower bound is zero, or whose read line exceeds the measured curve at some cluster time
+(beyond its interval, 95 % jointly over the cluster times; no term alone can exceed the
+curve: the model does not fit the record there), is not identifiable in the
+record; then only a 95 % upper bound is given: the upper end of the Allan variance's
+interval taken as the term's alone, at the cluster time where that is tightest.
 """
 
 from __future__ import annotations
@@ -52,6 +55,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from sinsalign.sensors.allan import CONFIDENCE, chi2_interval
 
 #: Term name -> Allan-variance shape g(tau) per unit coefficient^2.
 TERMS = {
@@ -162,6 +167,7 @@ def fit_noise(curve):
     # Where a term is read, the others' variance is known to +-OTHER_TOLERANCE if they
     # dominate somewhere, otherwise (significant, nowhere dominant) to +-100 %.
     tolerance = np.where(np.any(share >= DOMINANCE, axis=0), OTHER_TOLERANCE, 1.0)
+    _, joint_hi = chi2_interval(adev, curve.dof[use], 1.0 - (1.0 - CONFIDENCE) / len(tau))
     coefficients = {}
     for j, name in enumerate(TERMS):
         others = np.arange(len(TERMS)) != j
@@ -170,16 +176,26 @@ def fit_noise(curve):
         read2 = (adev**2 - other) / shapes[:, j]
         lo2 = (lo**2 - other - slack) / shapes[:, j]
         hi2 = (hi**2 - other + slack) / shapes[:, j]
+        note = f"not identifiable in a record of {curve.duration_s:.6g} s"
         ok = np.flatnonzero((share[:, j] >= DOMINANCE) & (lo2 > 0))
         if ok.size:
             i = ok[np.argmin((hi2[ok] - lo2[ok]) / read2[ok])]
-            coefficients[name] = Coefficient(float(np.sqrt(read2[i])), float(np.sqrt(lo2[i])),
-                                             float(np.sqrt(hi2[i])), float(tau[i]))
-        else:
-            i = int(np.argmin(hi2))
-            coefficients[name] = Coefficient(
-                None, 0.0, float(np.sqrt(max(hi2[i], 0.0))), float(tau[i]),
-                f"not identifiable in a record of {curve.duration_s:.6g} s")
+            # No term alone can exceed what was measured: where the read line does, the
+            # model does not fit the record (base motion, a vibration bump). Tested at every
+            # cluster time at once, so with a Bonferroni interval (95 % jointly).
+            over = np.flatnonzero(read2[i] * shapes[:, j] > joint_hi**2)
+            if not over.size:
+                coefficients[name] = Coefficient(float(np.sqrt(read2[i])),
+                                                 float(np.sqrt(lo2[i])),
+                                                 float(np.sqrt(hi2[i])), float(tau[i]))
+                continue
+            note += (f" (read at {tau[i]:.4g} s, it would exceed the measured Allan deviation "
+                     f"at {tau[over[0]]:.4g} s: the model does not fit the record)")
+        # The upper bound: the whole measured variance taken as this term's, tightest tau.
+        bound2 = hi**2 / shapes[:, j]
+        i = int(np.argmin(bound2))
+        coefficients[name] = Coefficient(None, 0.0, float(np.sqrt(bound2[i])), float(tau[i]),
+                                         note)
     return NoiseFit(coefficients, {k: float(np.sqrt(v)) for k, v in zip(TERMS, c2)})
 
 

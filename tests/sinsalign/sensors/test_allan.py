@@ -161,6 +161,20 @@ def test_quantisation_is_taken_out_of_a_navigation_grade_record():
         assert vrw["lo"] <= grade.vrw_mps_rts * 60.0 <= vrw["hi"]
 
 
+def test_a_swaying_base_is_not_read_as_sensor_noise():
+    """A 2 Hz, 0.1 mrad angular sway over white noise: at a few samples the curve is the sway,
+    and a white-noise line read there would exceed the curve at one period (where a sinusoid
+    averages out). Nothing is identified; the upper bounds hold the truth."""
+    dt, n, density = 0.01, 100_000, 1e-5
+    angle = 1e-4 * np.sin(2.0 * np.pi * dt * np.arange(n + 1) / 0.5 + 0.3)
+    inc = np.diff(angle) + np.random.default_rng(0).normal(0.0, 1.0, n) * density * np.sqrt(dt)
+    fit = fit_noise(allan_deviation(inc, dt))
+    white = fit.coefficients["white"]
+    assert white.value is None and "the model does not fit the record" in white.note
+    assert density <= white.hi
+    assert not any(c.identified for c in fit.coefficients.values())
+
+
 def _white_record(n, dt=0.01, seed=3):
     rng = np.random.default_rng(seed)
     t = dt * np.arange(1, n + 1)
