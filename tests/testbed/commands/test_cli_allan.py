@@ -191,3 +191,27 @@ def test_scenarios_and_static_campaign_runs_take_grade_files(tmp_path):
                                    np.random.default_rng(4)).metrics
                         for g in (str(path), "mems"))
     assert pd.Series(by_file).equals(pd.Series(by_name))    # NaN (not computed) alike
+
+
+def test_the_vendored_laser_gyro_record(tmp_path):
+    """The real record (tests/data/lasergyro.imu, PSINS): the van's motion dominates the gyro
+    curves up to about 100 s, and allan says so rather than reading it as sensor noise; its
+    grade file drives the Kalman alignment."""
+    from pathlib import Path
+
+    from sinsalign.formats import read_record
+
+    record = Path(__file__).resolve().parents[2] / "data" / "lasergyro.imu"
+    path = tmp_path / "lg.parquet"
+    write_table(read_record(record, "psins-imu").imu.to_frame(), path)
+    out = tmp_path / "allan"
+    assert main(["allan", str(path), "--base-grade", "navigation", "--out", str(out)]) == 0
+    noise = json.loads((out / "summary.json").read_text())["noise"]
+    for axis in "xy":
+        c = noise[f"gyro_{axis}"]["bias_instability_dph"]
+        assert c["value"] is None and "the model does not fit the record" in c["note"], c
+    assert main(["align", str(path), "--lat-deg", "34.246048", "--lon-deg", "108.909664",
+                 "--h-m", "380", "--method", "kf", "--grade", str(out / "grade.toml"),
+                 "--out", str(tmp_path / "kf")]) == 0
+    summary = json.loads((tmp_path / "kf" / "summary.json").read_text())
+    assert summary["grade"] == str(out / "grade.toml")
