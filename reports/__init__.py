@@ -1,21 +1,25 @@
 """Study reports from stored campaign results: one HTML file and one PDF, same content.
 
 ``write_report(DIR)`` reads a study or campaign directory (see
-:mod:`testbed.campaigns.runner`), builds the sections of each campaign with the builder
-registered for its run kind in :data:`SECTION_BUILDERS` (falling back to a
-per-metric statistics table) and writes ``DIR/report.html`` and
-``DIR/report.pdf``. A ``study all`` directory gets one report of all its studies.
-Nothing here flies or simulates anything.
+:mod:`testbed.campaigns.runner`), opens with the study's findings (the builder
+registered for its name in :data:`FINDINGS`), builds the sections of each campaign
+with the builder registered for its run kind in :data:`SECTION_BUILDERS` (falling
+back to a per-metric statistics table) and writes ``DIR/report.html``,
+``DIR/report.pdf`` and the raw data of its tables in ``DIR/tables/``. A ``study all``
+directory gets one report of all its studies, one part per study. Nothing here flies
+or simulates anything.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 
 from reports.data import load, study_dirs
-from reports.document import Report, Section
+from reports.document import Report, arrange, figures_of
 from reports.sections.generic import failed_section, generic_sections
 from reports.sections.static import observability_sections, static_sections
 from reports.sections.transfer import transfer_sections
@@ -24,49 +28,55 @@ from reports.sections.transfer import transfer_sections
 SECTION_BUILDERS = {"static": static_sections, "observability": observability_sections,
                     "transfer": transfer_sections}
 
+#: Study name (``study.json`` "study") -> function(list of CampaignData) -> the study's
+#: findings Section (or None): the question, the answer with its 95 % CIs, the figures
+#: that show it. It opens the study's report.
+FINDINGS: dict[str, Callable] = {}
+
 
 def build_report(directory):
-    """The :class:`~reports.document.Report` of a study, campaign or ``study all`` directory."""
+    """The :class:`~reports.document.Report` of a study, campaign or ``study all`` directory.
+
+    Its sections are in reading order (the findings, the body, the appendix); sections
+    with neither paragraphs nor items are left out.
+    """
     studies = study_dirs(directory)
     if studies:
-        return _combined([build_report(d) for d in studies])
+        parts = [build_report(d) for d in studies]
+        return Report(f"sins-testbed studies ({len(parts)})", parts[0].subtitle, [], parts)
     title, meta, campaigns = load(directory)
     sections = []
+    findings = FINDINGS.get(meta.get("study"))
+    if findings is not None:
+        section = findings(campaigns)
+        if section is not None:
+            sections.append(replace(section, kind="findings"))
     for data in campaigns:
         sections += SECTION_BUILDERS.get(data.kind, generic_sections)(data)
-    sections += [failed_section(data) for data in campaigns]
+    # Run counts, failures and code versions: provenance, read after the results.
+    sections += [replace(failed_section(data), kind="appendix") for data in campaigns]
     git = meta.get("git", {})
     subtitle = (f"sins-testbed {meta.get('versions', {}).get('sins-testbed')}, git "
                 f"{(git.get('revision') or 'unknown')[:12]}"
                 + (" (modified)" if git.get("dirty") else ""))
-    return Report(title, subtitle, sections)
-
-
-def _combined(reports):
-    """One report of several studies: each study opens with a section listing its contents."""
-    sections = []
-    for rep in reports:
-        contents = "; ".join(s.title for s in rep.sections)
-        sections.append(Section(f"Study: {rep.title}", [f"Contents: {contents}."]))
-        sections += rep.sections
-    return Report(f"sins-testbed studies ({len(reports)})", reports[0].subtitle, sections)
+    return Report(title, subtitle, arrange(sections))
 
 
 def write_report(directory):
-    """Write ``report.html`` and ``report.pdf`` into ``directory``; returns both paths."""
-    from reports.html import write_html
+    """Write ``report.html``, ``report.pdf`` and ``tables/`` into ``directory``; returns the
+    paths of the HTML and the PDF."""
+    from reports.html import page, write_html
     from reports.pdf import write_pdf
 
     d = Path(directory)
-    # Every figure stays open until both files are written (a combined report has ~100).
+    # Every figure stays open until it is drawn (a combined report has ~100).
     with plt.rc_context({"figure.max_open_warning": 0}):
         report = build_report(d)
     try:
-        html = write_html(report, d / "report.html")
-        pdf = write_pdf(report, d / "report.pdf")
+        view = page(report)   # every figure drawn once, for both files
+        html = write_html(report, d / "report.html", view)
+        pdf = write_pdf(report, d / "report.pdf", view)
     finally:
-        for section in report.sections:
-            for item in section.items:
-                if hasattr(item, "figure"):
-                    plt.close(item.figure)
+        for item in figures_of(report):
+            plt.close(item.figure)
     return html, pdf

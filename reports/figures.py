@@ -12,13 +12,20 @@ import numpy as np  # noqa: E402
 from testbed.campaigns.storage import MU_AXES  # noqa: E402
 
 COLORS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-#: Size of one figure [inch]: fits an A4 page with margins.
-FIGSIZE = (8.0, 6.0)
+#: Size of one figure [inch]: the text width of an A4 page, drawn at its own size, so
+#: 8 pt in a figure reads as 8 pt on paper.
+FIGSIZE = (6.5, 4.5)
+#: Text sizes [pt] for figures drawn at FIGSIZE; lines of a path are merged when they
+#: deviate by less than half a pixel (lighter SVG, no visible change).
+STYLE = {"font.size": 8.0, "axes.titlesize": 8.5, "axes.labelsize": 8.0,
+         "xtick.labelsize": 7.0, "ytick.labelsize": 7.0, "legend.fontsize": 7.0,
+         "figure.titlesize": 9.5, "path.simplify": True, "path.simplify_threshold": 0.5}
+plt.rcParams.update(STYLE)
 
 
 def _tall(n_panels):
-    """Figure size for n stacked panels: the A4 width, up to 2.6 inch per panel."""
-    return (FIGSIZE[0], min(10.5, max(FIGSIZE[1], 1.0 + 2.6 * n_panels)))
+    """Figure size for n stacked panels: the A4 width, up to 2.1 inch per panel."""
+    return (FIGSIZE[0], min(9.0, max(FIGSIZE[1], 0.9 + 2.1 * n_panels)))
 
 
 def envelopes(title, t, panels, xlabel="time since start [s]"):
@@ -62,7 +69,7 @@ def envelopes(title, t, panels, xlabel="time since start [s]"):
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=7, loc="upper right", ncol=2 if len(panel["curves"]) > 2 else 1)
     axes[-1, 0].set_xlabel(xlabel)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
@@ -98,9 +105,9 @@ def boxes(title, panels):
             ax.plot(np.full(len(values), i), values, ".", color=COLORS[0], alpha=0.5, ms=3)
         ax.axhline(0.0, color="0.5", lw=0.8)
         ax.set_ylabel(panel["ylabel"])
-        ax.set_title(panel["title"], fontsize=9)
+        ax.set_title(panel["title"])
         ax.grid(True, axis="y", alpha=0.3)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
@@ -122,8 +129,8 @@ def grouped_bars(title, names, series, ylabel, log=True):
     ax.set_ylabel(ylabel)
     ax.set_xlabel("state")
     ax.grid(True, axis="y", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.suptitle(title, fontsize=11)
+    ax.legend()
+    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
@@ -138,9 +145,9 @@ def histories(title, panels, xlabel="time since start [s]"):
             ax.set_yscale("log")
         ax.set_ylabel(panel["ylabel"])
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend()
     axes[-1, 0].set_xlabel(xlabel)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
@@ -168,11 +175,11 @@ def log_norms(title, panels, xlabel="time since start [s]"):
                         ha="right", va="bottom", color="0.3")
         ax.set_yscale("log")
         ax.set_ylabel(panel["ylabel"])
-        ax.set_title(panel["title"], fontsize=9)
+        ax.set_title(panel["title"])
         ax.grid(True, which="both", alpha=0.25)
     axes[0, 0].legend(fontsize=6.5, ncol=3, loc="upper right")
     axes[-1, 0].set_xlabel(xlabel)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
@@ -213,7 +220,7 @@ def versus(title, panels, xlabel, xlog=False):
         ax.grid(True, which="both", alpha=0.25)
     axes[0, 0].legend(fontsize=6.5, ncol=2)
     axes[-1, 0].set_xlabel(xlabel)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
@@ -228,7 +235,7 @@ def flight(title, table):
         load_factor_g, theta_flex_{x,y,z}_arcmin`` (the ``transfer`` run's
         ``flight`` table).
     """
-    fig, ax = plt.subplots(3, 2, figsize=FIGSIZE)
+    fig, ax = plt.subplots(3, 2, figsize=_tall(3))
     t = table["t_s"]
     ax[0, 0].plot(table["east_km"], table["north_km"])
     ax[0, 0].plot(table["east_km"][:1], table["north_km"][:1], "o", label="start")
@@ -255,6 +262,6 @@ def flight(title, table):
     for a in ax.flat:
         a.grid(True, alpha=0.3)
         a.title.set_fontsize(9)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title)
     fig.tight_layout()
     return fig

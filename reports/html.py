@@ -1,47 +1,124 @@
-"""The report as one self-contained HTML file: Jinja2 template, figures inline as PNG."""
+"""The report as one self-contained HTML file: Jinja2 template, figures inline as SVG.
+
+The same HTML is the source of the PDF (:mod:`reports.pdf`): its print style sheet
+lays out A4 pages with a running header, page numbers and a table of contents
+with page numbers.
+"""
 
 from __future__ import annotations
 
 import base64
 import io
+import textwrap
 from pathlib import Path
 
 import jinja2
+import matplotlib.pyplot as plt
 
-from reports.document import Table
+from reports.document import Table, export_tables, outline
 from sinsalign.io import atomic_path
 
 TEMPLATES = Path(__file__).with_name("templates")
-DPI = 110
+#: Tables with more columns than this are set in a smaller font.
+WIDE_COLUMNS = 7
+#: Longer cells wrap: a column is given at most this many characters of width.
+CELL_CHARS = 28
+#: SVG output: text as text (small files, searchable, fonts embedded by the PDF renderer;
+#: path simplification is part of the figures' style, reports.figures.STYLE).
+SVG_STYLE = {"svg.fonttype": "none"}
 
 
-def _png(fig):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
+def fit_title(fig):
+    """Wrap a suptitle wider than the figure onto several lines and lay the figure out
+    again, so no title is cut at the figure's edge."""
+    title = getattr(fig, "_suptitle", None)
+    if title is None or not title.get_text():
+        return
+    renderer = fig.canvas.get_renderer()
+    width = title.get_window_extent(renderer).width
+    room = 0.96 * fig.bbox.width
+    if width <= room:
+        return
+    text = title.get_text().replace("\n", " ")
+    chars = max(20, int(len(text) * room / width))
+    title.set_text(textwrap.fill(text, chars))
+    if fig.get_layout_engine() is None:
+        fig.tight_layout()
 
 
-def _item(item):
+def svg(fig, salt):
+    """The figure as an ``<svg>`` element; ``salt`` makes its element ids unique in the
+    page (several figures share one HTML document) and repeatable."""
+    fit_title(fig)
+    buf = io.StringIO()
+    with plt.rc_context({**SVG_STYLE, "svg.hashsalt": salt}):
+        fig.savefig(buf, format="svg", metadata={"Date": None})
+    text = buf.getvalue()
+    return text[text.index("<svg"):]
+
+
+def column_widths(frame):
+    """Column widths [% of the table] from the text they hold: the longest cell (up to
+    :data:`CELL_CHARS`, longer ones wrap) or the header's longest word. Given to the
+    table as a fixed layout, they make every table fit the page width, and WeasyPrint
+    need not measure every cell to choose them."""
+    chars = []
+    for col in frame.columns:
+        cells = frame[col].astype(str)
+        longest = int(cells.str.len().max()) if len(cells) else 0
+        word = max((len(w) for w in str(col).split()), default=1)
+        chars.append(max(3, word, min(longest, CELL_CHARS)))
+    total = sum(chars)
+    return [round(100 * c / total, 2) for c in chars]
+
+
+def _block(block):
+    item = block.item
     if isinstance(item, Table):
-        return {"kind": "table", "title": item.title, "note": item.note,
-                "columns": list(item.frame.columns),
-                "rows": item.frame.astype(str).values.tolist()}
-    return {"kind": "figure", "title": item.title, "caption": item.caption,
-            "png": _png(item.figure)}
+        return {"kind": "table", "number": block.number, "title": item.title,
+                "note": item.note, "file": block.file,
+                "n_data": None if item.data is None else len(item.data),
+                "columns": [str(c) for c in item.frame.columns],
+                "widths": column_widths(item.frame),
+                "rows": item.frame.astype(str).values.tolist(),
+                "wide": len(item.frame.columns) > WIDE_COLUMNS}
+    return {"kind": "figure", "number": block.number, "title": item.title,
+            "caption": item.caption, "svg": svg(item.figure, f"fig{block.number}")}
 
 
-def render_html(report):
-    """The HTML text of a :class:`~reports.document.Report` (autoescaped)."""
+def page(report):
+    """The template's view of a :class:`~reports.document.Report`: its outline with every
+    figure drawn as SVG (once, for both the HTML and the PDF)."""
+    headings = [{"id": h.id, "title": h.title, "level": h.level, "kind": h.kind,
+                 "role": h.role, "subtitle": h.subtitle, "paragraphs": h.paragraphs,
+                 "blocks": [_block(b) for b in h.blocks]} for h in outline(report)]
+    return {"title": report.title, "subtitle": report.subtitle, "headings": headings}
+
+
+def _data_uri(svg_text):
+    return "data:image/svg+xml;base64," + base64.b64encode(svg_text.encode()).decode("ascii")
+
+
+def render_html(view, inline=True):
+    """The HTML text (autoescaped) of a :func:`page` view.
+
+    ``inline``: figures as inline ``<svg>`` elements (the HTML file); otherwise as
+    SVG images (the PDF's source: WeasyPrint then draws each figure without running the
+    page's CSS cascade over every SVG element, which halves its time).
+    """
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES),
                              autoescape=True, undefined=jinja2.StrictUndefined)
-    sections = [{"title": s.title, "paragraphs": s.paragraphs,
-                 "blocks": [_item(i) for i in s.items]} for s in report.sections]
-    return env.get_template("report.html.j2").render(
-        report={"title": report.title, "subtitle": report.subtitle, "sections": sections})
+    env.filters["data_uri"] = _data_uri
+    return env.get_template("report.html.j2").render(report=view, inline=inline)
 
 
-def write_html(report, path):
-    """Write the report's HTML to ``path`` (whole or not at all); returns the path."""
+def write_html(report, path, view=None):
+    """Write the report's HTML to ``path`` (whole or not at all) and the raw data of its
+    tables beside it (``tables/``); returns the path. ``view`` is its :func:`page` when
+    the caller has it already."""
+    view = page(report) if view is None else view
+    text = render_html(view)
     with atomic_path(path) as tmp:
-        tmp.write_text(render_html(report), encoding="utf-8")
+        tmp.write_text(text, encoding="utf-8")
+    export_tables(outline(report), Path(path).parent)
     return Path(path)
