@@ -1,9 +1,11 @@
-"""Reports: statistics, computed conclusions, failed runs listed, HTML and PDF written."""
+"""Reports: statistics, computed conclusions, failed runs listed, HTML and PDF written;
+the structure: findings first, no empty section, one part per study of a combined report."""
 
-import base64
 import json
+import os
 import re
 from html import unescape
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 
@@ -11,11 +13,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from reports import build_report, write_report
+from reports import FINDINGS, SECTION_BUILDERS, build_report, write_report
+from reports.document import KINDS, Section, figures_of
 from reports.tables import stats
 from testbed.campaigns.spec import parse_campaign
 from testbed.cli import main
 from testbed.campaigns.runner import run_campaign
+
+#: A directory of stored studies (e.g. the quick ones) to check the report structure on.
+STORED = os.environ.get("SINS_QUICK_STUDIES")
 
 
 def test_stats_of_known_values():
@@ -76,19 +82,58 @@ def test_failed_runs_are_listed_with_their_message(study_dir):
     assert "2 of 4 runs succeeded, 2 failed" in html
 
 
-def test_html_is_self_contained_and_pdf_has_every_figure(study_dir):
+def test_html_is_self_contained_with_every_figure_numbered(study_dir):
     html = (study_dir / "report.html").read_text()
-    images = re.findall(r'src="data:image/png;base64,([^"]+)"', html)
     report = build_report(study_dir)
-    n_fig = sum(hasattr(i, "figure") for s in report.sections for i in s.items)
+    n_fig = len(figures_of(report))
     plt.close("all")
-    assert len(images) == n_fig >= 6
-    assert all(base64.b64decode(img)[:8] == b"\x89PNG\r\n\x1a\n" for img in images)
-    assert "http" not in html.split("<body>")[1]  # nothing fetched from elsewhere
-    pdf = (study_dir / "report.pdf").read_bytes()
-    assert pdf.startswith(b"%PDF")
-    # One page per figure plus at least one text page.
-    assert len(re.findall(rb"/Type /Page\b", pdf)) > n_fig
+    assert html.count("<svg") == n_fig >= 6 and "<img" not in html
+    assert [int(k) for k in re.findall(r"Figure (\d+)\. ", html)] == list(range(1, n_fig + 1))
+    # Nothing fetched from elsewhere (the SVG namespaces are names, not downloads).
+    assert not re.search(r'(src|href)="https?:', html)
+    assert (study_dir / "report.pdf").read_bytes().startswith(b"%PDF")
+
+
+def test_sections_come_in_reading_order_and_none_is_empty(study_dir):
+    report = build_report(study_dir)
+    plt.close("all")
+    kinds = [s.kind for s in report.sections]
+    assert kinds == sorted(kinds, key=KINDS.index) and "appendix" in kinds
+    assert all(s.paragraphs or s.items for s in report.sections)
+    # The run counts and failures are provenance: the appendix.
+    assert {s.title for s in report.sections if s.kind == "appendix"} == {
+        "Runs of static-small", "Runs of obs", "Runs of probe"}
+
+
+def test_the_registered_findings_open_the_study(study_dir, monkeypatch):
+    seen = []
+
+    def findings(campaigns):
+        seen.append([c.spec["name"] for c in campaigns])
+        return Section("Findings: t", ["Question (course notes 7.2): ..."])
+
+    monkeypatch.setitem(FINDINGS, "t", findings)
+    monkeypatch.setitem(SECTION_BUILDERS, "probe",
+                        lambda data: [Section("Nothing here"), Section("Late", ["x"])])
+    report = build_report(study_dir)
+    plt.close("all")
+    assert seen == [["static-small", "obs", "probe"]]
+    assert (report.sections[0].title, report.sections[0].kind) == ("Findings: t", "findings")
+    titles = [s.title for s in report.sections]
+    assert "Nothing here" not in titles and "Late" in titles   # an empty section is dropped
+    monkeypatch.setitem(FINDINGS, "t", lambda campaigns: None)
+    assert build_report(study_dir).sections[0].kind != "findings"
+    plt.close("all")
+
+
+@pytest.mark.skipif(not STORED, reason="set SINS_QUICK_STUDIES to a directory of stored "
+                                       "quick studies (one sub-directory per study)")
+@pytest.mark.parametrize("name", sorted(p.parent.name for p in
+                                        Path(STORED or ".").glob("*/study.json")))
+def test_stored_studies_have_no_empty_section(name):
+    report = build_report(Path(STORED) / name)
+    plt.close("all")
+    assert report.sections and all(s.paragraphs or s.items for s in report.sections)
 
 
 def test_every_figure_axis_has_a_label_and_data(study_dir):
@@ -132,8 +177,9 @@ def test_study_all_directory_gets_one_report_of_every_study(study_dir, tmp_path)
     html, pdf = write_report(tmp_path)
     text = html.read_text()
     single = (study_dir / "report.html").read_text()
-    # Each study's sections appear once per study, after a heading naming it.
-    assert text.count("<h2>Study: Test study") == 2
-    section = "<h2>Static alignment: conclusions"
-    assert section in single and text.count(section) == 2 * single.count(section)
+    # Each study is a part headed by its title, with its sections one level down.
+    assert text.count('<h2 class="part" id="p1">Test study (quick size)</h2>') == 1
+    assert text.count('>Test study (quick size)</h2>') == 2
+    assert single.count("<h2>Static alignment: conclusions") == 1
+    assert text.count("<h3>Static alignment: conclusions") == 2
     assert pdf.stat().st_size > 1.5 * (study_dir / "report.pdf").stat().st_size
