@@ -154,6 +154,17 @@ def outline(report):
     return headings
 
 
+def flat(data):
+    """``data`` as a plain table for CSV and Parquet: a meaningful index (not the default
+    0..n-1) becomes columns, and column names become strings ("a / b" for a pair of
+    levels), as Parquet requires."""
+    if not isinstance(data.index, pd.RangeIndex) or data.index.name is not None:
+        data = data.reset_index()
+    names = [" / ".join(str(x) for x in c if str(x)) if isinstance(c, tuple) else str(c)
+             for c in data.columns]
+    return data.set_axis(names, axis=1)
+
+
 def export_tables(headings, directory):
     """Save the raw data of every numbered table of ``outline(...)`` as
     ``directory/tables/<NN>-<slug>.csv`` and ``.parquet``; returns the paths.
@@ -171,8 +182,9 @@ def export_tables(headings, directory):
             if b.file is None:
                 continue
             stem = tmp / Path(b.file).name
-            b.item.data.to_csv(stem.with_suffix(".csv"), index=False)
-            b.item.data.to_parquet(stem.with_suffix(".parquet"), index=False)
+            data = flat(b.item.data)
+            data.to_csv(stem.with_suffix(".csv"), index=False)
+            data.to_parquet(stem.with_suffix(".parquet"), index=False)
             paths += [final / f"{stem.name}.csv", final / f"{stem.name}.parquet"]
     shutil.rmtree(final, ignore_errors=True)
     if paths:

@@ -72,6 +72,19 @@ def column_widths(frame):
     return [round(100 * c / total, 2) for c in chars]
 
 
+def _is_number(text):
+    try:
+        float(text.replace("−", "-"))
+    except ValueError:
+        return text in ("-", "", "never")
+    return True
+
+
+def text_columns(frame):
+    """Whether each column holds text (set flush left) rather than numbers (flush right)."""
+    return [not all(_is_number(str(v)) for v in frame[c]) for c in frame.columns]
+
+
 def _block(block):
     item = block.item
     if isinstance(item, Table):
@@ -79,7 +92,7 @@ def _block(block):
                 "note": item.note, "file": block.file,
                 "n_data": None if item.data is None else len(item.data),
                 "columns": [str(c) for c in item.frame.columns],
-                "widths": column_widths(item.frame),
+                "widths": column_widths(item.frame), "text": text_columns(item.frame),
                 "rows": item.frame.astype(str).values.tolist(),
                 "wide": len(item.frame.columns) > WIDE_COLUMNS}
     return {"kind": "figure", "number": block.number, "title": item.title,

@@ -11,8 +11,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from reports.document import Figure, Report, Section, Table, arrange, outline
-from reports.html import column_widths, page, render_html, svg, write_html
+from reports.document import Figure, Report, Section, Table, arrange, flat, outline
+from reports.html import column_widths, page, render_html, svg, text_columns, write_html
 from reports.pdf import write_pdf
 from reports.tables import formatted, rms
 
@@ -88,6 +88,16 @@ def test_tables_are_exported_whole_and_named_in_their_note(tmp_path):
     assert not (tmp_path / "tables").exists()
 
 
+def test_an_indexed_table_keeps_its_index_and_level_names():
+    frame = pd.DataFrame({"scheme": ["v", "v", "a"], "level": ["low", "high", "low"],
+                          "rms": [1.0, 2.0, 3.0]})
+    pivot = frame.pivot_table(index="scheme", columns="level", values=["rms"])
+    out = flat(pivot)
+    assert list(out.columns) == ["scheme", "rms / high", "rms / low"]
+    assert out["rms / low"].tolist() == [3.0, 1.0] and out["scheme"].tolist() == ["a", "v"]
+    assert flat(frame).equals(frame)
+
+
 def test_pdf_is_a4_vector_with_page_numbers_and_a_contents_page(tmp_path):
     path = write_pdf(_report(), tmp_path / "report.pdf")
     pdf = path.read_bytes()
@@ -154,6 +164,12 @@ def test_a_long_figure_title_is_wrapped_to_the_figure_width():
 def test_column_widths_follow_the_text_and_cap_long_cells():
     frame = pd.DataFrame({"configuration": ["x" * 100], "n": ["3"]})
     assert column_widths(frame) == pytest.approx([100 * 28 / 31, 100 * 3 / 31], abs=0.01)
+
+
+def test_text_columns_are_told_from_number_columns():
+    frame = pd.DataFrame({"item": ["a", "b"], "value": ["1.5", "-"], "n": ["3", "1e+03"],
+                          "mixed": ["2", "two"]})
+    assert text_columns(frame) == [True, False, False, True]
 
 
 def test_a_failed_write_keeps_the_old_file(tmp_path):
