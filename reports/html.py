@@ -14,6 +14,7 @@ from pathlib import Path
 
 import jinja2
 import matplotlib.pyplot as plt
+from matplotlib.layout_engine import ConstrainedLayoutEngine
 
 from reports.document import Table, export_tables, outline
 from sinsalign.io import atomic_path
@@ -42,7 +43,7 @@ def fit_title(fig):
     text = title.get_text().replace("\n", " ")
     chars = max(20, int(len(text) * room / width))
     title.set_text(textwrap.fill(text, chars))
-    if fig.get_layout_engine() is None:
+    if not isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine):  # that one adapts
         fig.tight_layout()
 
 

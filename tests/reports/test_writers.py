@@ -152,12 +152,18 @@ def test_a_combined_report_has_a_part_per_study_and_numbers_through():
     plt.close("all")
 
 
-def test_a_long_figure_title_is_wrapped_to_the_figure_width():
-    fig = _figure("a title far longer than the width of the figure allows, " * 3)
+def test_a_long_figure_title_is_wrapped_to_the_figure_width_above_the_panels():
+    fig, axes = plt.subplots(3, 2, figsize=(6.5, 7.2))
+    for ax in axes.flat:
+        ax.plot([0.0, 1.0])
+        ax.set_title("panel")
+    fig.suptitle("a title far longer than the width of the figure allows, " * 3)
+    fig.tight_layout()
     svg(fig, "x")
     renderer = fig.canvas.get_renderer()
-    assert fig._suptitle.get_text().count("\n") >= 1
-    assert fig._suptitle.get_window_extent(renderer).width <= fig.bbox.width
+    title = fig._suptitle.get_window_extent(renderer)
+    assert fig._suptitle.get_text().count("\n") >= 1 and title.width <= fig.bbox.width
+    assert all(title.y0 >= ax.get_tightbbox(renderer).y1 for ax in axes.flat)
     plt.close(fig)
 
 
