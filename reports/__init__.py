@@ -17,12 +17,14 @@ import matplotlib.pyplot as plt
 from reports.data import load, study_dirs
 from reports.document import Report, Section
 from reports.sections.generic import failed_section, generic_sections
-from reports.sections.static import observability_sections, static_sections
+from reports.sections.static import observability_sections, static_findings, static_sections
 from reports.sections.transfer import transfer_sections
 
 #: Run kind -> function(CampaignData) -> list of Section.
 SECTION_BUILDERS = {"static": static_sections, "observability": observability_sections,
                     "transfer": transfer_sections}
+#: Study name -> function(list of CampaignData) -> findings Section or None (the first page).
+FINDINGS = {"static": static_findings}
 
 
 def build_report(directory):
@@ -31,7 +33,8 @@ def build_report(directory):
     if studies:
         return _combined([build_report(d) for d in studies])
     title, meta, campaigns = load(directory)
-    sections = []
+    findings = FINDINGS.get(meta.get("study"), lambda _: None)(campaigns)
+    sections = [findings] if findings else []
     for data in campaigns:
         sections += SECTION_BUILDERS.get(data.kind, generic_sections)(data)
     sections += [failed_section(data) for data in campaigns]

@@ -258,3 +258,121 @@ def flight(title, table):
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     return fig
+
+
+#: Width of a figure on the A4 text width [inch].
+TEXT_WIDTH_IN = 6.5
+
+
+def intervals(title, categories, panels):
+    """Estimates with their confidence intervals per category, one subplot per panel.
+
+    Parameters
+    ----------
+    title : str
+    categories : list of str
+        The x-axis labels (e.g. alignment methods).
+    panels : list of dict
+        ``ylabel``; ``series``: list of ``(label, marker, values)`` with ``values`` an
+        array of shape (len(categories), 3) of (estimate, lo, hi), NaN where the
+        category has none (lo = hi = estimate: no interval bar); ``lines``: list of
+        ``(label, level)`` drawn dashed; optional ``log`` (default True).
+    """
+    fig, axes = plt.subplots(1, len(panels), figsize=(TEXT_WIDTH_IN, 3.6), squeeze=False)
+    x = np.arange(len(categories))
+    for ax, panel in zip(axes[0], panels):
+        n = len(panel["series"])
+        for i, (label, marker, values) in enumerate(panel["series"]):
+            v = np.asarray(values, dtype=float).reshape(len(categories), 3)
+            dx = (i - (n - 1) / 2) * 0.18
+            err = np.abs(v[:, 1:].T - v[:, 0])
+            ax.errorbar(x + dx, v[:, 0], yerr=np.where(np.isfinite(err), err, 0.0),
+                        fmt=marker, ms=4, capsize=2, lw=0.9, color=COLORS[i % len(COLORS)],
+                        label=label)
+        for j, (label, level) in enumerate(panel.get("lines", [])):
+            ax.axhline(level, color="0.3", lw=0.9, ls=("--", ":")[j % 2], label=label)
+        if panel.get("log", True):
+            ax.set_yscale("log")
+        ax.set_xticks(x, categories, rotation=40, ha="right", fontsize=7)
+        ax.set_ylabel(panel["ylabel"], fontsize=8)
+        ax.tick_params(axis="y", labelsize=7)
+        ax.grid(True, which="both", axis="y", alpha=0.25)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=6.5, ncol=len(labels), loc="upper center",
+               bbox_to_anchor=(0.5, 0.93), frameon=False)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.88))
+    return fig
+
+
+def reached_share(title, panels, t_end_s, xlabel="time since start [s]"):
+    """Share of seeds that have reached an accuracy and stay within it, against time.
+
+    A seed that never gets there within the record never counts, so a curve that ends
+    below 1 shows the seeds "not within the record".
+
+    Parameters
+    ----------
+    title : str
+    panels : list of dict
+        ``title``; ``curves``: list of ``(label, times)`` with ``times`` shape (n_seeds,)
+        [s], NaN or inf: not within the record.
+    t_end_s : float
+        Record length [s]: where the curves end.
+    """
+    fig, axes = plt.subplots(1, len(panels), figsize=(TEXT_WIDTH_IN, 3.3), sharey=True,
+                             squeeze=False)
+    for ax, panel in zip(axes[0], panels):
+        for i, (label, times) in enumerate(panel["curves"]):
+            t = np.asarray(times, dtype=float)
+            within = np.sort(t[np.isfinite(t)])
+            steps = np.r_[0.0, within, t_end_s]
+            share = np.r_[0.0, np.arange(1, len(within) + 1), len(within)] / len(t)
+            ax.step(steps, share, where="post", color=COLORS[i % len(COLORS)], lw=1.2,
+                    label=f"{label} ({len(within)}/{len(t)})")
+        ax.set_xlim(0.0, t_end_s)
+        ax.set_ylim(-0.03, 1.03)
+        ax.set_title(panel["title"], fontsize=8)
+        ax.set_xlabel(xlabel, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(True, alpha=0.25)
+        ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.25), frameon=False)
+    axes[0, 0].set_ylabel("share of seeds within, to the end", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def degree_bars(title, names, panels):
+    """Degrees of observability per state, one log-scale subplot per degree.
+
+    Parameters
+    ----------
+    names : list of str
+        State names.
+    panels : list of dict
+        ``ylabel``; ``series``: dict case -> values (len(names),); NaN, zero or negative
+        values (unobservable) are marked with an 'x' at the bottom of the axis.
+    """
+    fig, axes = plt.subplots(len(panels), 1, figsize=(TEXT_WIDTH_IN, 4.2), sharex=True,
+                             squeeze=False)
+    x = np.arange(len(names))
+    for ax, panel in zip(axes[:, 0], panels):
+        width = 0.8 / len(panel["series"])
+        for i, (label, values) in enumerate(panel["series"].items()):
+            v = np.asarray(values, dtype=float)
+            pos = x + (i - (len(panel["series"]) - 1) / 2) * width
+            hidden = ~(v > 0)
+            ax.bar(pos, np.where(hidden, np.nan, v), width, color=COLORS[i], label=label)
+            ax.plot(pos[hidden], np.full(hidden.sum(), 0.04), "x", color=COLORS[i],
+                    transform=ax.get_xaxis_transform())
+        ax.set_yscale("log")
+        ax.set_ylabel(panel["ylabel"], fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(True, axis="y", which="both", alpha=0.25)
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), fontsize=7, ncol=4,
+               loc="upper center", bbox_to_anchor=(0.5, 0.94), frameon=False)
+    axes[-1, 0].set_xticks(x, names, rotation=45, ha="right")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.92))
+    return fig

@@ -60,7 +60,7 @@ def static_campaigns(quick):
         "seed": 7201,
         "seeds": seeds,
         "fixed": {"duration_s": duration_s, "lat_deg": 34.0, "lon_deg": 108.0, "h_m": 400.0,
-                  "attitude_deg": [1.0, -2.0, 30.0], "conv_tol_arcmin": [0.1, 0.1, 2.0]},
+                  "attitude_deg": [1.0, -2.0, 30.0]},
         "grid": [
             {"method": ["coarse", "pi", "kf"], "grade": ["navigation", "tactical"]},
             {"method": ["kf"], "passes": [3]},

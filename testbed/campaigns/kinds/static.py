@@ -16,6 +16,7 @@ import pandas as pd
 from pydantic import Field, model_validator
 
 from sinsalign.convergence import time_within
+from sinsalign.units import ARCMIN, MRAD
 from aircraft_scenarios.base import GradeName
 from testbed.campaigns.kinds.base import KindParams, RunOutput
 from testbed.campaigns.storage import PHI_AXES
@@ -25,6 +26,10 @@ SWAY_AMPLITUDE_DEG = (0.1, 0.1, 0.02)
 SWAY_PERIOD_S = (7.0, 5.0, 11.0)
 #: Length of the 180 deg heading turn of a two-position alignment, centred mid-record [s].
 TURN_S = 20.0
+#: Fixed accuracies of the time-to-accuracy metrics (:func:`accuracy_times`) [arcmin].
+ACCURACIES_ARCMIN = {"1arcmin": 1.0, "1mrad": MRAD / ARCMIN}
+#: The floor accuracy of :func:`accuracy_times`: this multiple of the run's physical limit.
+LIMIT_MULTIPLE = 2.0
 
 
 class StaticParams(KindParams):
@@ -42,8 +47,6 @@ class StaticParams(KindParams):
     two_position: bool = False
     passes: int = Field(1, ge=1, le=9)
     filter_period_s: float | None = Field(None, gt=0.0, le=10.0)
-    #: A Kalman axis has converged once it stays this close to its target [arcmin].
-    conv_tol_arcmin: tuple[float, float, float] = (0.1, 0.1, 1.0)
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -62,8 +65,6 @@ class StaticParams(KindParams):
             raise ValueError("filter_period_s is shorter than the IMU interval 1/rate_hz")
         if self.duration_s * self.rate_hz < 100:
             raise ValueError("duration_s * rate_hz must give at least 100 IMU samples")
-        if any(not v > 0 for v in self.conv_tol_arcmin):
-            raise ValueError("conv_tol_arcmin values must be > 0")
         return self
 
 
@@ -97,7 +98,6 @@ def _limit(p, errors, C_bn):
 def _kf_history(p, truth, res):
     """Attitude error and filter sigma at every filter step [arcmin], as a table."""
     from sinsalign.static.kf import PHI
-    from sinsalign.units import ARCMIN
     from sinsalign.rotations import misalignment
 
     k = np.rint((res.t - truth.t[0]) * p.rate_hz).astype(int)
@@ -116,7 +116,7 @@ def run_static(p, rng):
     from sinsalign.static import coarse, pi as pi_align
     from sinsalign.static.kf import fine_align, limit_deviation_sigma
     from sinsalign.static.priors import AlignmentPriors
-    from sinsalign.units import ARCMIN, DPH
+    from sinsalign.units import DPH
     from sinsalign.rotations import euler_to_dcm, misalignment
     from sinsalign.sensors import GRADES, corrupt
     from sinsalign.units import UG
@@ -157,7 +157,8 @@ def run_static(p, rng):
         metrics[f"dev_sigma_{a}_arcmin"] = float(dev_sigma[i])
         metrics[f"eps_{a}_dph"] = float(eps_n[i] / DPH)
         metrics[f"nabla_{a}_ug"] = float(nabla_n[i] / UG)
-    metrics.update(_convergence(p, tables.get("history"), phi, limit))
+    if "history" in tables:
+        metrics.update(accuracy_times(tables["history"], limit))
     dev = phi - limit
     metrics["nees_dev"] = float(np.sum((dev / dev_sigma) ** 2))
     info = {"grade": asdict(grade),
@@ -166,20 +167,36 @@ def run_static(p, rng):
     return RunOutput(metrics, info, tables)
 
 
-def _convergence(p, history, phi, limit):
-    """Convergence time of each axis in the first forward pass [s] (kf only): from when
-    the error [arcmin] stays within ``p.conv_tol_arcmin`` of its target to the end."""
-    out = {f"t_conv_{a}_s": np.nan for a in PHI_AXES}
-    if history is None:
-        return out
+def accuracy_times(history, limit_arcmin):
+    """Times to reach and stay within fixed accuracies, per axis, in the first forward pass.
+
+    A fixed accuracy cannot flatter: a run that settles early at a poor level is not
+    within it at all. ``t_1arcmin_{a}_s`` and ``t_1mrad_{a}_s``: from when ``|phi_a|`` stays
+    within 1 arcmin, 1 mrad; ``t_2limit_{a}_s``: within :data:`LIMIT_MULTIPLE` times the
+    run's own physical limit ``|limit_a|`` (single position; NaN for two-position, which
+    has no static floor). NaN also means "not within the record".
+
+    Parameters
+    ----------
+    history : DataFrame
+        :func:`_kf_history` of the run: ``t_s`` [s], ``pass``, ``phi_{E,N,U}_arcmin``.
+    limit_arcmin : array_like, shape (3,)
+        The run's physical limit [arcmin]; NaN for two-position.
+
+    Returns
+    -------
+    dict of str -> float
+        The times [s] since the record's start.
+    """
     first = history[history["pass"] == 0]
     t = first["t_s"].to_numpy()
-    for i, a in enumerate(PHI_AXES):
-        err = first[f"phi_{a}_arcmin"].to_numpy()
-        # Single position: converge onto the physical limit; two-position: onto the end value.
-        target = limit[i] if np.isfinite(limit[i]) else err[-1]
-        ok = np.abs(err - target) <= p.conv_tol_arcmin[i]
-        out[f"t_conv_{a}_s"] = time_within(t, ok)
+    err = np.abs(first[[f"phi_{a}_arcmin" for a in PHI_AXES]].to_numpy())
+    limit = np.asarray(limit_arcmin, dtype=float)
+    bounds = {name: np.full(3, value) for name, value in ACCURACIES_ARCMIN.items()}
+    bounds["2limit"] = LIMIT_MULTIPLE * np.abs(limit)
+    out = {}
+    for name, bound in bounds.items():
+        times = time_within(t, err <= bound)
+        times[~np.isfinite(bound)] = np.nan
+        out.update({f"t_{name}_{a}_s": float(v) for a, v in zip(PHI_AXES, times)})
     return out
-
-

@@ -1,12 +1,10 @@
 """Campaign files: grid expansion, seeds, stable run ids, one-line errors; the static run kind."""
 
 import numpy as np
-import pandas as pd
 import pytest
 from scipy.stats import chi2
 
 from testbed.campaigns.kinds import KINDS, StaticParams
-from testbed.campaigns.kinds.static import _convergence
 from testbed.campaigns.spec import CampaignError, expand, load_campaign, parse_campaign
 from testbed.cli import main
 
@@ -81,24 +79,6 @@ def test_campaign_file_errors_through_the_cli(tmp_path, capsys):
     assert "invalid TOML" in capsys.readouterr().err
     with pytest.raises(CampaignError, match="not found"):
         load_campaign(tmp_path / "missing.toml")
-
-
-def test_convergence_time_is_the_last_entry_into_the_band():
-    t = np.arange(6.0)
-    err = np.array([5.0, 0.5, 3.0, 0.9, -0.2, 0.1])
-    # First forward pass only: the second pass (far outside the band) does not count.
-    history = pd.DataFrame({"t_s": np.r_[t, t], "pass": np.repeat([0, 1], 6),
-                            "phi_E_arcmin": np.r_[err, 9 * err],
-                            "phi_N_arcmin": np.r_[err[:-1], 2.0, 9 * err],
-                            "phi_U_arcmin": np.r_[np.zeros(6), 9 * err]})
-    p = StaticParams(method="kf", conv_tol_arcmin=(1.0, 1.0, 1.0))
-    out = _convergence(p, history, None, np.zeros(3))
-    assert out["t_conv_E_s"] == 3.0
-    assert np.isnan(out["t_conv_N_s"])
-    assert out["t_conv_U_s"] == 0.0
-    # No physical limit (two-position): the band is around the end value.
-    shifted = history.assign(phi_E_arcmin=history["phi_E_arcmin"] + 10.0)
-    assert _convergence(p, shifted, None, np.full(3, np.nan))["t_conv_E_s"] == 3.0
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,364 @@
+"""The static study's findings page (course notes 7.2): the question, the answer with its
+95 % confidence intervals, and the figures that show it.
+
+Every number is computed from the stored runs (:mod:`reports.stats`): RMS over seeds with
+chi-square intervals, medians of times with order-statistic intervals, ratios between
+methods paired by ``seed_index`` (the same seed draws the same instrument and noise for
+every method). The answer is given for the navigation grade; the tactical grade gets one
+sentence, since its east gyro bias leaves no heading to find.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from reports import figures
+from reports.document import Figure, Section
+from reports.sections.static.common import TO_UNIT, select
+from reports.stats import NEAR, Estimate, mean_ci, median_ci, paired, ratio_ci, rms_ci, verdict
+from reports.tables import rms
+from testbed.campaigns.kinds.static import LIMIT_MULTIPLE
+from testbed.campaigns.storage import PHI_AXES
+
+QUESTION = (
+    "Question (course notes 7.2): on a static base, how close do the coarse "
+    "(inertial-frame, i0), parameter-identification (PI) and Kalman-filter alignments come to "
+    "the physical limit that the instrument's biases set -- level φE = −∇N/g, φN = ∇E/g, "
+    "heading φU = −εE/(Ωie cos L) (+ tan L ∇E/g) --, how long does the Kalman filter take to "
+    "reach and stay within fixed accuracies, what do a two-position alignment and "
+    "forward-backward reprocessing add, and which states does the static velocity "
+    "measurement leave unobservable?")
+
+#: "Reaches the limit": the RMS deviation from the limit is at most this share of the
+#: limit's own RMS, so that the error's RMS, sqrt(limit^2 + deviation^2), stays within the
+#: equivalence margin NEAR of the floor.
+REACH = float(np.sqrt(NEAR**2 - 1.0))
+#: Symbols of the shown units (level arcsec, heading arcmin).
+SYMBOL = {"E": "″", "N": "″", "U": "′"}
+#: The methods of the findings figure: (name, configuration of :func:`select`).
+METHODS = (("coarse", {"method": "coarse"}), ("PI", {"method": "pi"}),
+           ("Kalman", {"method": "kf"}), ("Kalman, 3 passes", {"method": "kf", "passes": 3}),
+           ("two-position", {"method": "kf", "two_position": True}),
+           ("two-position, 3 passes", {"method": "kf", "two_position": True, "passes": 3}))
+#: Accuracies of the time-to-accuracy metrics: (column tag, text).
+ACCURACIES = (("1arcmin", "1′"), ("1mrad", "1 mrad"),
+              ("2limit", f"{LIMIT_MULTIPLE:g}× the run's own limit"))
+REACH_WORDS = {"supported": "reaches the limit", "refuted": "does not reach the limit",
+               "inconclusive": "inconclusive whether it reaches the limit"}
+
+
+def scaled(est, k):
+    """``est / k``: a change of unit, the interval scales with it."""
+    return Estimate(est.value / k, est.lo / k, est.hi / k, est.n)
+
+
+def rms_ratio(a, b):
+    """Ratio of the RMS over seeds of ``a`` to that of ``b`` with a conservative interval.
+
+    The bounds divide the bounds of the two chi-square intervals (:func:`rms_ci`) crosswise,
+    so the interval misses the true ratio only when one of the two intervals misses its RMS:
+    coverage at least 1 - 2 (1 - LEVEL) / 2 = LEVEL, whether or not ``a`` and ``b`` are
+    independent. Unlike a ratio of per-seed values it does not blow up on a seed whose ``b``
+    happens to be near zero (a physical limit near zero).
+
+    Parameters
+    ----------
+    a, b : array_like, shape (n,)
+        Zero-mean errors over seeds (NaN entries dropped), one unit.
+
+    Returns
+    -------
+    Estimate
+    """
+    ra, rb = rms_ci(a), rms_ci(b)
+    if not (ra.n and rb.n and rb.lo > 0):
+        return Estimate(np.nan, np.nan, np.nan, 0)
+    return Estimate(ra.value / rb.value, ra.lo / rb.hi, ra.hi / rb.lo, min(ra.n, rb.n))
+
+
+def reach_verdict(dev, limit):
+    """Whether a method reaches the physical limit on one axis.
+
+    Parameters
+    ----------
+    dev, limit : array_like, shape (n,)
+        Per seed, the final error minus the physical limit, and the limit [one unit].
+
+    Returns
+    -------
+    (Estimate, Estimate, str)
+        The RMS deviation, the ratio of its RMS to the limit's (:func:`rms_ratio`), and the
+        verdict on "the ratio is at most :data:`REACH`" (supported / refuted / inconclusive).
+    """
+    ratio = rms_ratio(dev, limit)
+    return rms_ci(dev), ratio, verdict(scaled(ratio, REACH), "below")
+
+
+def _runs(ok, grade="navigation"):
+    """name -> runs (seed order) of each method of :data:`METHODS` the campaign ran."""
+    out = {name: select(ok, grade=grade, **kw) for name, kw in METHODS}
+    return {k: v for k, v in out.items() if v is not None}
+
+
+def _pair(a_rows, b_rows, column):
+    """``column`` of two configurations, paired by seed."""
+    both = pd.concat([a_rows.assign(side="a"), b_rows.assign(side="b")])
+    return paired(both, "side", "a", "b", column)
+
+
+def compare(a_rows, b_rows, column):
+    """Paired ratio of the absolute values of ``column``: ``a`` over ``b``."""
+    a, b = _pair(a_rows, b_rows, column)
+    return ratio_ci(np.abs(a), np.abs(b))
+
+
+def _show(est, axis, digits=2):
+    return scaled(est, 1.0 / TO_UNIT[axis]).text(SYMBOL[axis], digits)
+
+
+# --- the answer ---------------------------------------------------------------------
+
+def _limit_paragraph(runs, axes, what):
+    ref = runs["Kalman"]
+    parts = []
+    for a in axes:
+        methods = []
+        for name in ("Kalman", "PI", "coarse"):
+            if name in runs:
+                est, ratio, word = reach_verdict(runs[name][f"dev_{a}_arcmin"],
+                                                 runs[name][f"limit_{a}_arcmin"])
+                methods.append(f"{name} {_show(est, a)}, {ratio.text(digits=2)} times the "
+                               f"limit: {REACH_WORDS[word]}")
+        parts.append(f"On φ{a} the limit is {_show(rms_ci(ref[f'limit_{a}_arcmin']), a)} RMS; "
+                     "the final error departs from it by (RMS, then ratio to the limit's RMS) "
+                     + "; ".join(methods) + ".")
+    return f"{what} -- " + " ".join(parts)
+
+
+def _sigma_sentence(runs):
+    """How well the Kalman filter's and PI's σ cover their heading deviation."""
+    kf = runs["Kalman"]
+    nees = mean_ci(kf["nees_dev"])
+    honest = ("consistent with an honest σ" if nees.contains(3.0) else
+              "its σ is too small for the deviation" if nees.lo > 3.0 else
+              "its σ is larger than the deviation (pessimistic)")
+    out = (f"The Kalman filter's own σ of the heading deviation is "
+           f"{rms(kf['dev_sigma_U_arcmin']):.2g}′ RMS; the normalised squared deviation "
+           f"(3 axes) averages {nees.text(digits=2)} against 3 for an honest σ: {honest}.")
+    if "PI" in runs:
+        pi = runs["PI"]
+        out += (f" PI's σ (the least-squares fit covariance, which ignores the bias floor) is "
+                f"{rms(pi['sigma_U_arcmin']):.2g}′ RMS against an error of "
+                f"{rms(pi['phi_U_arcmin']):.2g}′ RMS.")
+    return out
+
+
+def _claim(text, est, claim):
+    """"<claim>: ratio R (95 % CI ...), <verdict>", noting an equivalence the verdict hides."""
+    out = f"{text}: ratio {est.text(digits=2)}, {verdict(est, claim)}"
+    if claim != "near" and verdict(est, claim) != "supported" and verdict(est, "near") == \
+            "supported":
+        out += f" (the same within {NEAR:g}×)"
+    return out
+
+
+def _comparison_paragraph(ok, runs):
+    kf = runs["Kalman"]
+    claims = []
+    for name in ("PI", "coarse"):
+        if name in runs:
+            claims.append(_claim(f"the Kalman filter is more accurate than {name}",
+                                 compare(kf, runs[name], "phi_U_arcmin"), "below"))
+    if "Kalman, 3 passes" in runs:
+        claims.append(_claim("3 forward-backward passes are more accurate than one",
+                             compare(runs["Kalman, 3 passes"], kf, "phi_U_arcmin"), "below"))
+    if "two-position" in runs:
+        two = runs["two-position"]
+        claims.append(_claim("the two-position alignment is more accurate than the "
+                             "single-position one", compare(two, kf, "phi_U_arcmin"), "below"))
+        a, limit = _pair(two, kf, "phi_U_arcmin")[0], _pair(two, kf, "limit_U_arcmin")[1]
+        claims.append(_claim("it beats the static floor (its RMS error over the RMS of the "
+                             "same instruments' single-position limit)", rms_ratio(a, limit),
+                             "below"))
+    sway = select(ok, "kf", sway=True)
+    if sway is not None:
+        claims.append(_claim(f"base sway leaves the Kalman filter as accurate (within "
+                             f"{NEAR:g}×)", compare(sway, kf, "phi_U_arcmin"), "near"))
+    if not claims:
+        return None
+    return ("Heading error |φU| of paired seeds (ratio of the geometric means, 95 % CI; "
+            "verdict on the claim): " + "; ".join(claims) + ".")
+
+
+def level_times(rows, tag):
+    """Per seed, the time [s] both level axes are within an accuracy (the later one)."""
+    # NaN (not within the record) on either axis propagates.
+    return rows[[f"t_{tag}_E_s", f"t_{tag}_N_s"]].to_numpy(dtype=float).max(axis=1)
+
+
+def _times_paragraph(ok, runs):
+    kf = runs["Kalman"]
+    record = float(kf["duration_s"].max())
+    parts = []
+    for tag, text in ACCURACIES:
+        lev, head = median_ci(level_times(kf, tag)), median_ci(kf[f"t_{tag}_U_s"])
+        parts.append(f"{text}: level {lev.text('s', 3)}, heading {head.text('s', 3)} "
+                     f"({int(kf[f't_{tag}_U_s'].notna().sum())}/{len(kf)} seeds)")
+    out = ("Time for the Kalman filter's error (first forward pass) to reach and stay within "
+           "a fixed accuracy, median over seeds (95 % CI; a seed that never gets there is "
+           f"'not within the record' of {record:g} s and ranks last) -- " + "; ".join(parts)
+           + ".")
+    two = runs.get("two-position")
+    if two is not None:
+        est = ratio_ci(*_pair(two, kf, "t_1mrad_U_s"), censor=record)
+        out += (f" The two-position heading is within 1 mrad after "
+                f"{median_ci(two['t_1mrad_U_s']).text('s', 3)} "
+                f"({int(two['t_1mrad_U_s'].notna().sum())}/{len(two)} seeds); "
+                + _claim("it gets there sooner than the single-position one (times censored "
+                         "at the record length)", est, "below") + ".")
+    return out
+
+
+def _tactical_sentence(ok):
+    runs = _runs(ok, "tactical")
+    if "Kalman" not in runs:
+        return None
+    kf = runs["Kalman"]
+    floor = rms(kf["limit_U_arcmin"]) / 60.0
+    lev = [reach_verdict(kf[f"dev_{a}_arcmin"], kf[f"limit_{a}_arcmin"]) for a in "EN"]
+    return (f"Tactical grade ({len(kf)} seeds): its east gyro bias sets a heading limit of "
+            f"{floor:.2g} deg RMS -- far outside the small-angle error model, so no heading "
+            f"can be self-aligned (Kalman heading error {rms(kf['phi_U_arcmin']) / 60:.2g} deg "
+            f"RMS); the Kalman filter's level deviation from the limit is "
+            f"{_show(lev[0][0], 'E')} on φE ({lev[0][1].text(digits=2)} times the limit: "
+            f"{REACH_WORDS[lev[0][2]]}) and {_show(lev[1][0], 'N')} on φN "
+            f"({lev[1][1].text(digits=2)} times: {REACH_WORDS[lev[1][2]]}).")
+
+
+def _observability_sentence(obs):
+    ok = obs.ok
+    if not len(ok):
+        return None
+    parts = []
+    for _, row in ok.iterrows():
+        states = obs.table(row["run_id"], "states")
+        hidden = list(states.loc[~states["observable"], "state"])
+        parts.append(f"{row['case']}: rank {row['rank']} of {row['n_states']}"
+                     + (f", unobservable {', '.join(hidden)}" if hidden else ", all observable")
+                     + f", heading σ0/σend {row['eta_phi_U']:.3g}")
+    return ("Observability of the real filter's model (deterministic, "
+            f"{ok['duration_s'].iloc[0]:g} s): " + "; ".join(parts) + ".")
+
+
+# --- the figures --------------------------------------------------------------------
+
+def _rms_values(x, k):
+    est = rms_ci(x)
+    return [est.value * k, est.lo * k, est.hi * k] if est.n else [np.nan] * 3
+
+
+def limit_figure(runs):
+    """Final error, deviation from the limit and σ per axis and method (RMS over seeds)."""
+    names = list(runs)
+    ref = runs["Kalman"]
+    panels = []
+    for a in PHI_AXES:
+        k = TO_UNIT[a]
+        single = [not r["two_position"].iloc[0] for r in runs.values()]
+        series = [
+            ("error", "s", [_rms_values(r[f"phi_{a}_arcmin"], k) for r in runs.values()]),
+            ("error − limit", "o", [_rms_values(r[f"dev_{a}_arcmin"], k) if s else [np.nan] * 3
+                                    for r, s in zip(runs.values(), single)]),
+            ("filter σ", "_", [[rms(r[f"sigma_{a}_arcmin"]) * k] * 3 for r in runs.values()]),
+            ("filter σ of error − limit", "x",
+             [[rms(r[f"dev_sigma_{a}_arcmin"]) * k] * 3 for r in runs.values()]),
+        ]
+        panels.append({"ylabel": f"φ{a} RMS over seeds [{SYMBOL[a]}]", "series": series,
+                       "lines": [("physical limit (RMS)", rms(ref[f"limit_{a}_arcmin"]) * k)]})
+    fig = figures.intervals(f"Final error against the physical limit, navigation grade, "
+                            f"{len(ref)} seeds", names, panels)
+    return Figure("Final error against the physical limit", fig,
+                  "RMS over seeds with 95 % chi-square intervals of the final attitude error "
+                  "against the truth and of its deviation from the seed's physical limit "
+                  "(single position only: a two-position record has no static floor); "
+                  "the methods' own σ (RMS over seeds; the Kalman filter's σ of the deviation "
+                  "too); dashed: the physical limit's RMS over the same instruments. Level in "
+                  "arcsec, heading in arcmin.")
+
+
+def times_figure(ok, runs):
+    """Share of seeds within 1', 1 mrad and 2x their limit against time."""
+    kf = runs["Kalman"]
+    sets = [("heading, static", kf, "U")]
+    if "two-position" in runs:
+        sets.append(("heading, two-position", runs["two-position"], "U"))
+    sway = select(ok, "kf", sway=True)
+    if sway is not None:
+        sets.append(("heading, sway", sway, "U"))
+    panels = []
+    for tag, text in ACCURACIES:
+        curves = [("level, static", level_times(kf, tag))]
+        curves += [(name, rows[f"t_{tag}_{a}_s"]) for name, rows, a in sets
+                   if not (tag == "2limit" and rows["two_position"].iloc[0])]
+        panels.append({"title": f"within {text}", "curves": curves})
+    fig = figures.reached_share("Kalman filter: seeds within a fixed accuracy, to the end",
+                                panels, float(kf["duration_s"].max()))
+    return Figure("Time to reach and stay within a fixed accuracy", fig,
+                  "Share of seeds whose error (first forward pass) has reached the accuracy and "
+                  "stays within it to the end of the record; a curve ending below 1 counts the "
+                  "seeds not within the record. Level: the later of φE and φN. "
+                  f"{LIMIT_MULTIPLE:g}× the limit: |φ| ≤ {LIMIT_MULTIPLE:g} |limit| of the seed's "
+                  "own instrument (none for two-position).")
+
+
+def observability_figure(obs):
+    """SVD and covariance degrees of observability, static vs two-position."""
+    ok = obs.ok
+    states = {r["case"]: obs.table(r["run_id"], "states") for _, r in ok.iterrows()}
+    names = list(next(iter(states.values()))["state"])
+    # The analysis's own rank threshold decides what is unobservable (numerical zeros).
+    svd = {c: s["sv_degree"].where(s["observable"]) for c, s in states.items()}
+    fig = figures.degree_bars(
+        "Degrees of observability of the real filter's model", names,
+        [{"ylabel": "SVD degree [-]", "series": svd},
+         {"ylabel": "σ0 / σend [-]", "series": {c: s["eta_cov"] for c, s in states.items()}}])
+    return Figure("Degrees of observability", fig,
+                  "Top: normalised singular value of the total observability matrix (x: "
+                  "below the rank threshold, unobservable); bottom: prior over final σ of the covariance run (1: the "
+                  "measurements taught the filter nothing about the state).")
+
+
+def static_findings(campaigns):
+    """The findings page of the ``static`` study, or None without navigation-grade Kalman runs.
+
+    Parameters
+    ----------
+    campaigns : list of CampaignData
+        The study's campaigns: one of run kind ``static`` (coarse, PI, Kalman, two-position,
+        passes, sway), optionally one of kind ``observability``.
+    """
+    static = next((c for c in campaigns if c.kind == "static" and len(c.ok)), None)
+    obs = next((c for c in campaigns if c.kind == "observability" and len(c.ok)), None)
+    if static is None:
+        return None
+    ok = static.ok
+    runs = _runs(ok)
+    if "Kalman" not in runs:
+        return None
+    kf = runs["Kalman"]
+    size = (f"Navigation grade, {len(kf)} seeds, {kf['duration_s'].max():g} s records; "
+            f"'reaches the limit': the RMS deviation from it is at most {REACH:.2f} times the "
+            f"limit's RMS with 95 % confidence (the error's RMS is then within {NEAR:g}× the "
+            "floor's; the interval of a ratio of two RMS divides their chi-square bounds "
+            "crosswise)")
+    paragraphs = [QUESTION,
+                  _limit_paragraph(runs, "EN", f"{size}. Level"),
+                  _limit_paragraph(runs, "U", "Heading") + " " + _sigma_sentence(runs),
+                  _comparison_paragraph(ok, runs), _times_paragraph(ok, runs),
+                  _tactical_sentence(ok), _observability_sentence(obs) if obs else None]
+    items = [limit_figure(runs), times_figure(ok, runs)]
+    if obs is not None:
+        items.append(observability_figure(obs))
+    return Section("Findings: static-base alignment", [p for p in paragraphs if p], items,
+                   kind="findings")
