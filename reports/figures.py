@@ -337,7 +337,7 @@ def reached_share(title, panels, t_end_s, xlabel="time since start [s]"):
         ax.tick_params(labelsize=7)
         ax.grid(True, alpha=0.25)
         ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.25), frameon=False)
-    axes[0, 0].set_ylabel("share of seeds within, to the end", fontsize=8)
+        ax.set_ylabel("share of seeds within [-]", fontsize=8)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig

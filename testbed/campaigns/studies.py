@@ -51,22 +51,32 @@ class Study:
 
 def static_campaigns(quick):
     """Course notes 7.2: coarse vs parameter identification vs Kalman, the physical
-    limit, two-position and forward-backward alignment, and the observability behind them."""
-    seeds, duration_s = (4, 300.0) if quick else (20, 600.0)
+    limit, two-position and forward-backward alignment, and the observability behind them.
+
+    Both sizes align 600 s records, so that they answer the same question (how close to
+    the limit a 600 s alignment comes, and when); the quick size runs 6 seeds -- the fewest
+    for which a median time has a finite 95 % interval -- of the configurations the findings
+    compare (navigation grade: coarse, PI, Kalman, 3 passes, two-position, Kalman on a swaying
+    base), the full size 20 seeds of every configuration (also the tactical grade, PI and
+    coarse on the swaying base, two-position with 3 passes)."""
+    grid = [{"method": ["coarse", "pi", "kf"], "grade": ["navigation"]},
+            {"method": ["kf"], "passes": [3]},
+            {"method": ["kf"], "two_position": [True]},
+            {"method": ["kf"], "sway": [True]}]
+    if not quick:
+        grid += [{"method": ["coarse", "pi", "kf"], "grade": ["tactical"]},
+                 {"method": ["kf"], "two_position": [True], "passes": [3]},
+                 {"method": ["coarse", "pi"], "sway": [True]}]
+    duration_s = 600.0
     monte_carlo = parse_campaign({
         "name": "static-alignment",
         "kind": "static",
         "description": "static-base self-alignment, Monte-Carlo over instruments and noise",
         "seed": 7201,
-        "seeds": seeds,
+        "seeds": 6 if quick else 20,
         "fixed": {"duration_s": duration_s, "lat_deg": 34.0, "lon_deg": 108.0, "h_m": 400.0,
                   "attitude_deg": [1.0, -2.0, 30.0]},
-        "grid": [
-            {"method": ["coarse", "pi", "kf"], "grade": ["navigation", "tactical"]},
-            {"method": ["kf"], "passes": [3]},
-            {"method": ["kf"], "two_position": [True], "passes": [1, 3]},
-            {"method": ["coarse", "pi", "kf"], "sway": [True]},
-        ],
+        "grid": grid,
     }, "study static")
     observability = parse_campaign({
         "name": "static-observability",

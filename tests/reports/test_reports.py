@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 from reports import build_report, write_report
+from reports.stats import rms_ci
 from reports.tables import stats
 from testbed.campaigns.spec import parse_campaign
 from testbed.cli import main
@@ -44,7 +45,7 @@ def study_dir(tmp_path_factory):
     for c in (static, obs, probe):
         run_campaign(c, d / c.name, workers=2, progress=False)
     (d / "study.json").write_text(json.dumps({
-        "study": "t", "title": "Test study", "quick": True,
+        "study": "static", "title": "Test study", "quick": True,
         "campaigns": ["static-small", "obs", "probe"]}))
     write_report(d)
     return d
@@ -57,12 +58,11 @@ def _rms(x):
 def test_conclusions_are_computed_from_the_index(study_dir):
     idx = pd.read_parquet(study_dir / "static-small" / "index.parquet")
     plain = idx[~idx["two_position"]]
-    kf = plain.loc[plain["method"] == "kf", "phi_U_arcmin"]
-    pi = plain.loc[plain["method"] == "pi", "phi_U_arcmin"]
+    kf = plain.loc[plain["method"] == "kf", "dev_U_arcmin"]
     html = unescape((study_dir / "report.html").read_text())
-    assert f"{_rms(pi) / _rms(kf):.2g} times the Kalman filter's ({_rms(pi):.3g} arcmin RMS)" in html
-    tp = idx.loc[idx["two_position"], "phi_U_arcmin"]
-    assert f"the Kalman filter's RMS heading error is {_rms(tp):.3g} arcmin" in html
+    assert f"Kalman {rms_ci(kf).text('′', 2)}" in html
+    pi = plain.loc[plain["method"] == "pi", "phi_U_arcmin"]
+    assert f"error of {_rms(pi):.2g}′ RMS" in html
     assert "static: rank 9 of 12" in html and "two-position: rank 12 of 12" in html
 
 
@@ -134,6 +134,6 @@ def test_study_all_directory_gets_one_report_of_every_study(study_dir, tmp_path)
     single = (study_dir / "report.html").read_text()
     # Each study's sections appear once per study, after a heading naming it.
     assert text.count("<h2>Study: Test study") == 2
-    section = "<h2>Static alignment: conclusions"
+    section = "<h2>Findings: static-base alignment"
     assert section in single and text.count(section) == 2 * single.count(section)
     assert pdf.stat().st_size > 1.5 * (study_dir / "report.pdf").stat().st_size

@@ -117,46 +117,61 @@ def _show(est, axis, digits=2):
     return scaled(est, 1.0 / TO_UNIT[axis]).text(SYMBOL[axis], digits)
 
 
-# --- the answer ---------------------------------------------------------------------
+def _ratio(est):
+    return est.text(digits=2)
 
-def _limit_paragraph(runs, axes, what):
+
+def _limit_paragraph(runs, size):
+    """Each method's RMS deviation from the limit over the limit's RMS, per axis."""
     ref = runs["Kalman"]
     parts = []
-    for a in axes:
+    for a in PHI_AXES:
         methods = []
         for name in ("Kalman", "PI", "coarse"):
             if name in runs:
-                est, ratio, word = reach_verdict(runs[name][f"dev_{a}_arcmin"],
-                                                 runs[name][f"limit_{a}_arcmin"])
-                methods.append(f"{name} {_show(est, a)}, {ratio.text(digits=2)} times the "
-                               f"limit: {REACH_WORDS[word]}")
-        parts.append(f"On φ{a} the limit is {_show(rms_ci(ref[f'limit_{a}_arcmin']), a)} RMS; "
-                     "the final error departs from it by (RMS, then ratio to the limit's RMS) "
-                     + "; ".join(methods) + ".")
-    return f"{what} -- " + " ".join(parts)
+                _, ratio, word = reach_verdict(runs[name][f"dev_{a}_arcmin"],
+                                               runs[name][f"limit_{a}_arcmin"])
+                methods.append(f"{name} {_ratio(ratio)}, {word}")
+        parts.append(f"φ{a} (limit {_show(rms_ci(ref[f'limit_{a}_arcmin']), a)} RMS): "
+                     + "; ".join(methods))
+    return (f"{size}. The claim 'the method reaches the physical limit' -- its RMS deviation "
+            f"from the limit is at most {REACH:.2f} times the limit's RMS, so that its error "
+            f"stays within {NEAR:g}× the floor -- judged on that ratio (95 % CI) per axis: "
+            + ". ".join(parts) + ".")
 
 
-def _sigma_sentence(runs):
-    """How well the Kalman filter's and PI's σ cover their heading deviation."""
+def _z2_text(err, sigma):
+    """Mean normalised squared error (1 for an honest σ) with its interval and a word."""
+    est = mean_ci((np.asarray(err, dtype=float) / np.asarray(sigma, dtype=float)) ** 2)
+    word = ("cannot be told from an honest σ" if est.contains(1.0) else
+            "σ too small" if est.lo > 1.0 else "σ too large")
+    return f"{est.text(digits=2)}, {word}"
+
+
+def _sigma_paragraph(runs):
+    """Whether the methods' σ cover their errors: the Kalman filter's σ of the deviation
+    from the limit per axis, the two-position σ of the error, PI's fit covariance."""
     kf = runs["Kalman"]
-    nees = mean_ci(kf["nees_dev"])
-    honest = ("consistent with an honest σ" if nees.contains(3.0) else
-              "its σ is too small for the deviation" if nees.lo > 3.0 else
-              "its σ is larger than the deviation (pessimistic)")
-    out = (f"The Kalman filter's own σ of the heading deviation is "
-           f"{rms(kf['dev_sigma_U_arcmin']):.2g}′ RMS; the normalised squared deviation "
-           f"(3 axes) averages {nees.text(digits=2)} against 3 for an honest σ: {honest}.")
+    axes = "; ".join(f"φ{a} {_z2_text(kf[f'dev_{a}_arcmin'], kf[f'dev_sigma_{a}_arcmin'])}"
+                     for a in PHI_AXES)
+    out = ("Mean over seeds of (error / σ)², 1 for an honest σ: the Kalman filter's deviation "
+           f"from the limit, {axes} (the limit holds the constant biases, not their "
+           "instability)")
+    if "two-position" in runs:
+        two = runs["two-position"]
+        out += ("; two-position heading error "
+                f"{_z2_text(two['phi_U_arcmin'], two['sigma_U_arcmin'])}")
     if "PI" in runs:
         pi = runs["PI"]
-        out += (f" PI's σ (the least-squares fit covariance, which ignores the bias floor) is "
-                f"{rms(pi['sigma_U_arcmin']):.2g}′ RMS against an error of "
-                f"{rms(pi['phi_U_arcmin']):.2g}′ RMS.")
-    return out
+        out += (f". PI's σ, its least-squares fit covariance, ignores the bias floor: "
+                f"{rms(pi['sigma_U_arcmin']):.2g}′ RMS against a heading error of "
+                f"{rms(pi['phi_U_arcmin']):.2g}′ RMS")
+    return out + "."
 
 
 def _claim(text, est, claim):
-    """"<claim>: ratio R (95 % CI ...), <verdict>", noting an equivalence the verdict hides."""
-    out = f"{text}: ratio {est.text(digits=2)}, {verdict(est, claim)}"
+    """"<claim> R (95 % CI ...), <verdict>", noting an equivalence the verdict hides."""
+    out = f"{text} {_ratio(est)}, {verdict(est, claim)}"
     if claim != "near" and verdict(est, claim) != "supported" and verdict(est, "near") == \
             "supported":
         out += f" (the same within {NEAR:g}×)"
@@ -168,27 +183,26 @@ def _comparison_paragraph(ok, runs):
     claims = []
     for name in ("PI", "coarse"):
         if name in runs:
-            claims.append(_claim(f"the Kalman filter is more accurate than {name}",
+            claims.append(_claim(f"Kalman more accurate than {name}:",
                                  compare(kf, runs[name], "phi_U_arcmin"), "below"))
     if "Kalman, 3 passes" in runs:
-        claims.append(_claim("3 forward-backward passes are more accurate than one",
+        claims.append(_claim("3 forward-backward passes more accurate than 1:",
                              compare(runs["Kalman, 3 passes"], kf, "phi_U_arcmin"), "below"))
     if "two-position" in runs:
         two = runs["two-position"]
-        claims.append(_claim("the two-position alignment is more accurate than the "
-                             "single-position one", compare(two, kf, "phi_U_arcmin"), "below"))
+        claims.append(_claim("two-position more accurate than single-position:",
+                             compare(two, kf, "phi_U_arcmin"), "below"))
         a, limit = _pair(two, kf, "phi_U_arcmin")[0], _pair(two, kf, "limit_U_arcmin")[1]
-        claims.append(_claim("it beats the static floor (its RMS error over the RMS of the "
-                             "same instruments' single-position limit)", rms_ratio(a, limit),
-                             "below"))
+        claims.append(_claim("two-position below the static floor (RMS error over the same "
+                             "instruments' limit RMS):", rms_ratio(a, limit), "below"))
     sway = select(ok, "kf", sway=True)
     if sway is not None:
-        claims.append(_claim(f"base sway leaves the Kalman filter as accurate (within "
-                             f"{NEAR:g}×)", compare(sway, kf, "phi_U_arcmin"), "near"))
+        claims.append(_claim(f"sway leaves the Kalman filter as accurate (within {NEAR:g}×):",
+                             compare(sway, kf, "phi_U_arcmin"), "near"))
     if not claims:
         return None
-    return ("Heading error |φU| of paired seeds (ratio of the geometric means, 95 % CI; "
-            "verdict on the claim): " + "; ".join(claims) + ".")
+    return ("Heading error |φU|, paired by seed (geometric-mean ratio, 95 % CI, verdict): "
+            + "; ".join(claims) + ".")
 
 
 def level_times(rows, tag):
@@ -197,26 +211,26 @@ def level_times(rows, tag):
     return rows[[f"t_{tag}_E_s", f"t_{tag}_N_s"]].to_numpy(dtype=float).max(axis=1)
 
 
-def _times_paragraph(ok, runs):
+def _time_text(times):
+    t = np.asarray(times, dtype=float)
+    return f"{median_ci(t).text('s', 3)} ({int(np.isfinite(t).sum())}/{len(t)} within)"
+
+
+def _times_paragraph(runs):
     kf = runs["Kalman"]
     record = float(kf["duration_s"].max())
-    parts = []
-    for tag, text in ACCURACIES:
-        lev, head = median_ci(level_times(kf, tag)), median_ci(kf[f"t_{tag}_U_s"])
-        parts.append(f"{text}: level {lev.text('s', 3)}, heading {head.text('s', 3)} "
-                     f"({int(kf[f't_{tag}_U_s'].notna().sum())}/{len(kf)} seeds)")
-    out = ("Time for the Kalman filter's error (first forward pass) to reach and stay within "
-           "a fixed accuracy, median over seeds (95 % CI; a seed that never gets there is "
-           f"'not within the record' of {record:g} s and ranks last) -- " + "; ".join(parts)
-           + ".")
+    parts = [f"{text}: level {_time_text(level_times(kf, tag))}, heading "
+             f"{_time_text(kf[f't_{tag}_U_s'])}" for tag, text in ACCURACIES]
+    out = ("Time until the Kalman filter's error (first pass) reaches and stays within a fixed "
+           "accuracy, median over seeds (95 % CI; a seed that never gets there is not within "
+           f"the record of {record:g} s and ranks last; a seed whose limit is near zero cannot "
+           f"get within {LIMIT_MULTIPLE:g}× it) -- " + "; ".join(parts) + ".")
     two = runs.get("two-position")
     if two is not None:
         est = ratio_ci(*_pair(two, kf, "t_1mrad_U_s"), censor=record)
-        out += (f" The two-position heading is within 1 mrad after "
-                f"{median_ci(two['t_1mrad_U_s']).text('s', 3)} "
-                f"({int(two['t_1mrad_U_s'].notna().sum())}/{len(two)} seeds); "
-                + _claim("it gets there sooner than the single-position one (times censored "
-                         "at the record length)", est, "below") + ".")
+        out += (f" Two-position heading within 1 mrad: {_time_text(two['t_1mrad_U_s'])}; "
+                + _claim("sooner than single-position (censored at the record length):",
+                         est, "below") + ".")
     return out
 
 
@@ -225,15 +239,12 @@ def _tactical_sentence(ok):
     if "Kalman" not in runs:
         return None
     kf = runs["Kalman"]
-    floor = rms(kf["limit_U_arcmin"]) / 60.0
     lev = [reach_verdict(kf[f"dev_{a}_arcmin"], kf[f"limit_{a}_arcmin"]) for a in "EN"]
-    return (f"Tactical grade ({len(kf)} seeds): its east gyro bias sets a heading limit of "
-            f"{floor:.2g} deg RMS -- far outside the small-angle error model, so no heading "
-            f"can be self-aligned (Kalman heading error {rms(kf['phi_U_arcmin']) / 60:.2g} deg "
-            f"RMS); the Kalman filter's level deviation from the limit is "
-            f"{_show(lev[0][0], 'E')} on φE ({lev[0][1].text(digits=2)} times the limit: "
-            f"{REACH_WORDS[lev[0][2]]}) and {_show(lev[1][0], 'N')} on φN "
-            f"({lev[1][1].text(digits=2)} times: {REACH_WORDS[lev[1][2]]}).")
+    return (f"Tactical grade ({len(kf)} seeds): the east gyro bias sets a heading limit of "
+            f"{rms(kf['limit_U_arcmin']) / 60:.2g} deg RMS, far outside the small-angle error "
+            f"model -- no heading can be self-aligned (Kalman heading error "
+            f"{rms(kf['phi_U_arcmin']) / 60:.2g} deg RMS); the Kalman filter reaching the level "
+            f"limit: φE {_ratio(lev[0][1])}, {lev[0][2]}; φN {_ratio(lev[1][1])}, {lev[1][2]}.")
 
 
 def _observability_sentence(obs):
@@ -347,15 +358,9 @@ def static_findings(campaigns):
     if "Kalman" not in runs:
         return None
     kf = runs["Kalman"]
-    size = (f"Navigation grade, {len(kf)} seeds, {kf['duration_s'].max():g} s records; "
-            f"'reaches the limit': the RMS deviation from it is at most {REACH:.2f} times the "
-            f"limit's RMS with 95 % confidence (the error's RMS is then within {NEAR:g}× the "
-            "floor's; the interval of a ratio of two RMS divides their chi-square bounds "
-            "crosswise)")
-    paragraphs = [QUESTION,
-                  _limit_paragraph(runs, "EN", f"{size}. Level"),
-                  _limit_paragraph(runs, "U", "Heading") + " " + _sigma_sentence(runs),
-                  _comparison_paragraph(ok, runs), _times_paragraph(ok, runs),
+    size = f"Navigation grade, {len(kf)} seeds, {kf['duration_s'].max():g} s records"
+    paragraphs = [QUESTION, _limit_paragraph(runs, size), _sigma_paragraph(runs),
+                  _comparison_paragraph(ok, runs), _times_paragraph(runs),
                   _tactical_sentence(ok), _observability_sentence(obs) if obs else None]
     items = [limit_figure(runs), times_figure(ok, runs)]
     if obs is not None:

@@ -32,7 +32,7 @@ __all__ = ["KIND_VERSION", "KINDS", "KindParams", "ObservabilityParams", "ProbeP
 
 #: Output schema version of the run kinds' results; part of every run id, so
 #: bumping it after a change of what a kind computes invalidates stored runs.
-KIND_VERSION = {"static": 2, "observability": 2, "probe": 1, "transfer": 3}
+KIND_VERSION = {"static": 3, "observability": 2, "probe": 1, "transfer": 3}
 
 
 @dataclass(frozen=True)
