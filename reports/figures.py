@@ -328,8 +328,9 @@ def reached_share(title, panels, t_end_s, xlabel="time since start [s]"):
             within = np.sort(t[np.isfinite(t)])
             steps = np.r_[0.0, within, t_end_s]
             share = np.r_[0.0, np.arange(1, len(within) + 1), len(within)] / len(t)
+            # Dashes tell apart curves that coincide (e.g. a base with and without sway).
             ax.step(steps, share, where="post", color=COLORS[i % len(COLORS)], lw=1.2,
-                    label=f"{label} ({len(within)}/{len(t)})")
+                    ls=("-", "--", "-.", ":")[i % 4], label=f"{label} ({len(within)}/{len(t)})")
         ax.set_xlim(0.0, t_end_s)
         ax.set_ylim(-0.03, 1.03)
         ax.set_title(panel["title"], fontsize=8)

@@ -49,3 +49,16 @@ def test_leaving_the_band_restarts_the_clock_and_two_position_has_no_floor():
     out = accuracy_times(_history(err, err, err, t), np.full(3, np.nan))
     assert out["t_1arcmin_E_s"] == 3.0  # within at 1 s, out at 2 s, in from 3 s to the end
     assert all(np.isnan(out[f"t_2limit_{a}_s"]) for a in "ENU")  # NaN: no static floor
+
+
+def test_quick_static_study_is_a_subset_of_the_full_one():
+    from testbed.campaigns.spec import expand
+    from testbed.campaigns.studies import static_campaigns
+
+    quick, full = (static_campaigns(q)[0] for q in (True, False))
+    q_runs, f_runs = ({s.run_id: s for s in expand(c)} for c in (quick, full))
+    # The same records (600 s) and seeds 0..5: every quick run is a run of the full size, so
+    # the quick findings are the full ones on fewer seeds, never another question.
+    assert set(q_runs) < set(f_runs)
+    assert {s.seed_index for s in q_runs.values()} == set(range(6))
+    assert {s.params["duration_s"] for s in f_runs.values()} == {600.0}
