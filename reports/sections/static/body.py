@@ -16,7 +16,8 @@ import pandas as pd
 
 from reports import figures
 from reports.document import Figure, Section, Table
-from reports.sections.static.common import TO_UNIT, UNIT, label, select, with_labels
+from reports.sections.static.common import (TO_UNIT, UNIT, label, require_metrics, select,
+                                            with_labels)
 from reports.tables import fmt, stats_table
 from testbed.campaigns.storage import PHI_AXES
 
@@ -177,7 +178,7 @@ def _appendix(data, ok):
 def static_sections(data):
     """Body and appendix sections of a ``static`` campaign (its findings:
     :func:`reports.sections.static.findings.static_findings`)."""
-    ok = data.ok
+    ok = require_metrics(data)
     if not len(ok):
         return []
     ok = with_labels(ok)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from sinsalign.errors import InputError
 from sinsalign.units import ARCMIN, ARCSEC
 
 METHOD_NAMES = {"coarse": "coarse (i0)", "pi": "PI", "kf": "Kalman"}
@@ -36,3 +37,13 @@ def select(ok, method, grade="navigation", two_position=False, sway=False, passe
              & (ok["two_position"] == two_position) & (ok["sway"] == sway)
              & (ok["passes"] == passes)]
     return sel.sort_values("seed_index") if len(sel) else None
+
+
+def require_metrics(data):
+    """The successful runs of a ``static`` campaign, or a one-line error when they were made
+    by code older than the time-to-accuracy metrics (a resumed campaign reruns those)."""
+    ok = data.ok
+    if len(ok) and "t_1arcmin_U_s" not in ok.columns:
+        raise InputError(f"{data.path}: its static runs predate the time-to-accuracy metrics "
+                         "(t_1arcmin_*); rerun the campaign to refresh them")
+    return ok

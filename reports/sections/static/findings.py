@@ -15,7 +15,7 @@ import pandas as pd
 
 from reports import figures
 from reports.document import Figure, Section
-from reports.sections.static.common import TO_UNIT, select
+from reports.sections.static.common import TO_UNIT, require_metrics, select
 from reports.stats import NEAR, Estimate, mean_ci, median_ci, paired, ratio_ci, rms_ci, verdict
 from reports.tables import rms
 from testbed.campaigns.kinds.static import LIMIT_MULTIPLE
@@ -353,7 +353,7 @@ def static_findings(campaigns):
     obs = next((c for c in campaigns if c.kind == "observability" and len(c.ok)), None)
     if static is None:
         return None
-    ok = static.ok
+    ok = require_metrics(static)
     runs = _runs(ok)
     if "Kalman" not in runs:
         return None

@@ -158,3 +158,15 @@ def test_findings_and_appendix_of_a_real_quick_study(tmp_path):
     appendix = [s for s in sections if s.kind == "appendix"]
     assert len(appendix) == 1 and appendix[0].items[0].data is campaigns[0].index
     plt.close("all")
+
+
+def test_runs_of_older_code_without_the_times_are_a_one_line_error(known):
+    from sinsalign.errors import InputError
+
+    _, kf, _, _ = known
+    old = SimpleNamespace(kind="static", path="old/static-alignment",
+                          ok=kf.drop(columns=[c for c in kf.columns if c.startswith("t_")]))
+    for build in (lambda: static_findings([old]), lambda: static_sections(old)):
+        with pytest.raises(InputError, match="predate the time-to-accuracy metrics") as exc:
+            build()
+        assert "\n" not in str(exc.value)
