@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from reports import build_report, write_report
-from reports.stats import rms_ci
+from reports.sections.static.findings import reach_verdict
 from reports.tables import stats
 from testbed.campaigns.spec import parse_campaign
 from testbed.cli import main
@@ -58,11 +58,12 @@ def _rms(x):
 def test_conclusions_are_computed_from_the_index(study_dir):
     idx = pd.read_parquet(study_dir / "static-small" / "index.parquet")
     plain = idx[~idx["two_position"]]
-    kf = plain.loc[plain["method"] == "kf", "dev_U_arcmin"]
+    kf = plain[plain["method"] == "kf"]
     html = unescape((study_dir / "report.html").read_text())
-    assert f"Kalman {rms_ci(kf).text('′', 2)}" in html
+    _, ratio, word = reach_verdict(kf["dev_U_arcmin"], kf["limit_U_arcmin"])
+    assert f"Kalman {ratio.text(digits=2)}, {word}" in html
     pi = plain.loc[plain["method"] == "pi", "phi_U_arcmin"]
-    assert f"error of {_rms(pi):.2g}′ RMS" in html
+    assert f"heading error of {_rms(pi):.2g}′ RMS" in html
     assert "static: rank 9 of 12" in html and "two-position: rank 12 of 12" in html
 
 
