@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt
 from reports.data import load, study_dirs
 from reports.document import Report, arrange, figures_of
 from reports.sections.generic import failed_section, generic_sections
-from reports.sections.static import observability_sections, static_sections
+from reports.sections.static import observability_sections, static_findings, static_sections
 from reports.sections.transfer import transfer_sections
 
 #: Run kind -> function(CampaignData) -> list of Section.
@@ -31,7 +31,7 @@ SECTION_BUILDERS = {"static": static_sections, "observability": observability_se
 #: Study name (``study.json`` "study") -> function(list of CampaignData) -> the study's
 #: findings Section (or None): the question, the answer with its 95 % CIs, the figures
 #: that show it. It opens the study's report.
-FINDINGS: dict[str, Callable] = {}
+FINDINGS: dict[str, Callable] = {"static": static_findings}
 
 
 def build_report(directory):

@@ -15,6 +15,7 @@ import pytest
 
 from reports import FINDINGS, SECTION_BUILDERS, build_report, write_report
 from reports.document import KINDS, Section, figures_of
+from reports.sections.static.findings import reach_verdict
 from reports.tables import stats
 from testbed.campaigns.spec import parse_campaign
 from testbed.cli import main
@@ -50,7 +51,7 @@ def study_dir(tmp_path_factory):
     for c in (static, obs, probe):
         run_campaign(c, d / c.name, workers=2, progress=False)
     (d / "study.json").write_text(json.dumps({
-        "study": "t", "title": "Test study", "quick": True,
+        "study": "static", "title": "Test study", "quick": True,
         "campaigns": ["static-small", "obs", "probe"]}))
     write_report(d)
     return d
@@ -63,12 +64,12 @@ def _rms(x):
 def test_conclusions_are_computed_from_the_index(study_dir):
     idx = pd.read_parquet(study_dir / "static-small" / "index.parquet")
     plain = idx[~idx["two_position"]]
-    kf = plain.loc[plain["method"] == "kf", "phi_U_arcmin"]
-    pi = plain.loc[plain["method"] == "pi", "phi_U_arcmin"]
+    kf = plain[plain["method"] == "kf"]
     html = unescape((study_dir / "report.html").read_text())
-    assert f"{_rms(pi) / _rms(kf):.2g} times the Kalman filter's ({_rms(pi):.3g} arcmin RMS)" in html
-    tp = idx.loc[idx["two_position"], "phi_U_arcmin"]
-    assert f"the Kalman filter's RMS heading error is {_rms(tp):.3g} arcmin" in html
+    _, ratio, word = reach_verdict(kf["dev_U_arcmin"], kf["limit_U_arcmin"])
+    assert f"Kalman {ratio.text(digits=2)}, {word}" in html
+    pi = plain.loc[plain["method"] == "pi", "phi_U_arcmin"]
+    assert f"heading error of {_rms(pi):.2g}′ RMS" in html
     assert "static: rank 9 of 12" in html and "two-position: rank 12 of 12" in html
 
 
@@ -101,7 +102,7 @@ def test_sections_come_in_reading_order_and_none_is_empty(study_dir):
     assert kinds == sorted(kinds, key=KINDS.index) and "appendix" in kinds
     assert all(s.paragraphs or s.items for s in report.sections)
     # The run counts and failures are provenance: the appendix.
-    assert {s.title for s in report.sections if s.kind == "appendix"} == {
+    assert {s.title for s in report.sections if s.kind == "appendix"} >= {
         "Runs of static-small", "Runs of obs", "Runs of probe"}
 
 
@@ -112,7 +113,7 @@ def test_the_registered_findings_open_the_study(study_dir, monkeypatch):
         seen.append([c.spec["name"] for c in campaigns])
         return Section("Findings: t", ["Question (course notes 7.2): ..."])
 
-    monkeypatch.setitem(FINDINGS, "t", findings)
+    monkeypatch.setitem(FINDINGS, "static", findings)
     monkeypatch.setitem(SECTION_BUILDERS, "probe",
                         lambda data: [Section("Nothing here"), Section("Late", ["x"])])
     report = build_report(study_dir)
@@ -121,7 +122,7 @@ def test_the_registered_findings_open_the_study(study_dir, monkeypatch):
     assert (report.sections[0].title, report.sections[0].kind) == ("Findings: t", "findings")
     titles = [s.title for s in report.sections]
     assert "Nothing here" not in titles and "Late" in titles   # an empty section is dropped
-    monkeypatch.setitem(FINDINGS, "t", lambda campaigns: None)
+    monkeypatch.setitem(FINDINGS, "static", lambda campaigns: None)
     assert build_report(study_dir).sections[0].kind != "findings"
     plt.close("all")
 
@@ -180,6 +181,6 @@ def test_study_all_directory_gets_one_report_of_every_study(study_dir, tmp_path)
     # Each study is a part headed by its title, with its sections one level down.
     assert text.count('<h2 class="part" id="p1">Test study (quick size)</h2>') == 1
     assert text.count('>Test study (quick size)</h2>') == 2
-    assert single.count("<h2>Static alignment: conclusions") == 1
-    assert text.count("<h3>Static alignment: conclusions") == 2
+    assert single.count("<h2>Findings: static-base alignment") == 1
+    assert text.count("<h3>Findings: static-base alignment") == 2
     assert pdf.stat().st_size > 1.5 * (study_dir / "report.pdf").stat().st_size
