@@ -18,6 +18,7 @@ class Table:
     title: str
     frame: pd.DataFrame
     note: str = ""
+    data: pd.DataFrame | None = None   # the whole raw frame behind it
 
 
 @dataclass
@@ -34,6 +35,7 @@ class Section:
     title: str
     paragraphs: list = field(default_factory=list)
     items: list = field(default_factory=list)   # Table and Figure, in order
+    kind: str = "body"   # "findings" | "body" | "appendix"
 
 
 @dataclass

@@ -1,22 +1,30 @@
-"""What the transfer-alignment report sections share: factors, labels, slices, settling time.
+"""What the transfer-alignment report sections share: factors, labels, slices, times to a
+fixed accuracy, per-seed tables and the estimate-with-interval plots of the findings.
 
 A transfer campaign's index holds one row per run; the *factors* (:data:`FACTORS`) are the
 run parameters a campaign may vary. Errors and sigmas of the mounting misalignment μ are per
 master-body axis x, y, z (:data:`testbed.campaigns.storage.MU_AXES`) in arcmin (conventions:
-docs/conventions.md).
+docs/conventions.md). Convergence is the time after which every axis's error stays within a
+fixed accuracy (:data:`TIME_METRICS`) to the end of the record; a run that never gets there
+is "not within the record" (NaN in the index), never fast.
 """
 
 from __future__ import annotations
 
+import matplotlib.ticker
 import numpy as np
 import pandas as pd
 
+from reports.figures import COLORS
+from reports.stats import NOT_WITHIN
 from sinsalign.convergence import time_within
 from testbed.campaigns.storage import MU_AXES
 from testbed.campaigns.kinds import TransferParams
 from testbed.campaigns.kinds.transfer import OWN
 
-__all__ = ["FACTORS", "SETTLE_FACTOR", "value_text", "varying", "reference",
+__all__ = ["FACTORS", "TIME_METRICS", "SETTLE_FACTOR", "record_length", "time_text",
+           "reached_text", "by_seed", "geomean_others", "ci_points", "categorical_axis",
+           "time_axis", "log_y", "grouped_ci", "forest", "RATIO_RANGE", "value_text", "varying", "reference",
            "label_runs", "reference_slice", "inf_nan", "within3", "run_info", "list_text",
            "history", "common_time", "stack", "settling_time", "settle_text"]
 
@@ -25,7 +33,12 @@ __all__ = ["FACTORS", "SETTLE_FACTOR", "value_text", "varying", "reference",
 FACTORS = {name: TransferParams.model_fields[name].default for name in (
     "scheme", "scenario", "vibration", "flexure", "flexure_handling", "filter_period_s",
     "measurement", "slave_grade", "master_grade", "wing_rock_hz", "master_error")}
-#: The settling time: the RMS |μ error| stays below this times its final level.
+#: Times to reach and keep a fixed accuracy on every μ axis (error-based; index metric per
+#: accuracy, per axis with ``_{x,y,z}`` before ``_s``): what the reports call convergence.
+TIME_METRICS = {"1′": "t_1arcmin_err_s", "1 mrad": "t_1mrad_err_s"}
+#: The former settling time (the RMS |μ error| stays below this times its *own* final level):
+#: it flatters a scheme that plateaus early at a poor level. Kept for :func:`settling_time`
+#: until no section uses it.
 SETTLE_FACTOR = 1.5
 
 
@@ -125,7 +138,8 @@ def stack(data, runs, column, t):
 
 
 def settling_time(data, runs, factor=SETTLE_FACTOR):
-    """When the RMS over seeds of |μ error| settles [s].
+    """When the RMS over seeds of |μ error| settles [s] (superseded by :data:`TIME_METRICS`:
+    no conclusion, rank or claim uses it any more).
 
     The first time after which the RMS stays at or below ``factor`` times its mean over the
     last tenth of the record (:func:`sinsalign.convergence.time_within`).
@@ -143,6 +157,178 @@ def settling_time(data, runs, factor=SETTLE_FACTOR):
     return time_within(t, ~(rms > factor * final))
 
 
-def settle_text(t):
-    """A settling time as text: ``12.3 s`` or ``not within the record``."""
-    return "not within the record" if np.isnan(t) else f"{t:.3g} s"
+def time_text(t):
+    """A time as text: ``12.3 s`` or ``not within the record`` (NaN or inf)."""
+    return NOT_WITHIN if not np.isfinite(t) else f"{t:.3g} s"
+
+
+#: The former name of :func:`time_text`.
+settle_text = time_text
+
+
+def record_length(ok):
+    """The record length [s] of the runs: where a time "not within the record" is censored."""
+    return float(ok["duration_s"].max())
+
+
+def reached_text(times):
+    """``3 of 4 seeds`` reach the accuracy within the record."""
+    times = np.asarray(times, dtype=float)
+    return f"{int(np.isfinite(times).sum())} of {len(times)} seeds"
+
+
+def by_seed(frame, factor, metric):
+    """``metric`` per seed (rows, by ``seed_index``) and value of ``factor`` (columns).
+
+    Every other factor must already be fixed; seeds missing for a value give NaN.
+
+    Returns
+    -------
+    DataFrame, shape (n_seeds, n_values)
+    """
+    return frame.set_index(["seed_index", factor])[metric].unstack(factor).sort_index()
+
+
+def geomean_others(table, column, censor=None):
+    """Per seed, the geometric mean of every column of ``table`` but ``column``.
+
+    Parameters
+    ----------
+    table : DataFrame, shape (n_seeds, n_values)
+        Positive values (:func:`by_seed`); NaN: not within the record.
+    column : object
+        The column left out.
+    censor : float, optional
+        Value a NaN counts as (the record length for times); a seed where every other value
+        is NaN gives NaN, so :func:`reports.stats.ratio_ci` knows it as censored. Without it,
+        NaN values are left out of the mean.
+
+    Returns
+    -------
+    ndarray, shape (n_seeds,)
+    """
+    x = table.drop(columns=column).to_numpy(dtype=float)
+    missing = ~np.isfinite(x)
+    if censor is not None:
+        x = np.where(missing, censor, x)
+    logs = np.log(np.where(missing & (censor is None), 1.0, x))  # a left-out value adds 0
+    counts = (~missing).sum(axis=1) if censor is None else np.full(len(x), x.shape[1])
+    out = np.exp(logs.sum(axis=1) / np.maximum(counts, 1))
+    out[missing.all(axis=1)] = np.nan
+    return out
+
+
+def categorical_axis(ax, labels, xlabel=None):
+    """Category names as x ticks (rotated when long)."""
+    long = max(len(str(v)) for v in labels) > 8
+    ax.set_xticks(range(len(labels)), labels, rotation=30 if long else 0,
+                  ha="right" if long else "center", fontsize=7)
+    ax.set_xlim(-0.6, len(labels) - 0.4)
+    if xlabel:
+        ax.set_xlabel(xlabel)
+
+
+def ci_points(ax, x, estimates, color, label, top=None, marker="o"):
+    """Estimates with their 95 % intervals as points with error bars.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    x : array_like, shape (n,)
+        Positions.
+    estimates : list of reports.stats.Estimate, length n
+        NaN values are skipped. With ``top`` (the record length of times), an infinite value
+        (not within the record) is drawn as a hollow triangle at ``top`` and an infinite
+        upper bound as a bar to ``top``; without it, infinite bounds run to the axis edge.
+    """
+    x = np.asarray(x, dtype=float)
+    v = np.array([e.value for e in estimates], dtype=float)
+    lo = np.array([e.lo for e in estimates], dtype=float)
+    hi = np.array([e.hi for e in estimates], dtype=float)
+    edge = top if top is not None else np.nanmax(np.where(np.isfinite(hi), hi, v)) * 10
+    hi = np.where(np.isinf(hi), edge, hi)
+    lo = np.where(np.isinf(lo), edge, lo)
+    never = np.isinf(v)
+    shown = np.where(never, np.nan, v)
+    ok = np.isfinite(shown)
+    if ok.any():
+        ax.errorbar(x[ok], shown[ok], yerr=[shown[ok] - lo[ok], hi[ok] - shown[ok]],
+                    fmt=marker, ms=4, color=color, capsize=2, lw=1, label=label)
+    if never.any() and top is not None:
+        ax.vlines(x[never], lo[never], top, color=color, lw=0.8, alpha=0.35)
+        ax.plot(x[never], np.full(never.sum(), top), "^", ms=5, mfc="none", color=color,
+                ls="none", label=None if ok.any() else label)
+
+
+def log_y(ax, ylabel):
+    """A log y axis labelled with plain numbers (1, 2, 5, 10, ...)."""
+    ax.set_yscale("log")
+    ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+    ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_ylabel(ylabel, fontsize=8)
+
+
+def time_axis(ax, top, accuracy):
+    """A time-to-accuracy axis from 0 to a little above the record length ``top`` [s]."""
+    ax.axhline(top, color="0.4", lw=0.8, ls=":")
+    ax.annotate(f"record length (△: median {NOT_WITHIN})", (1.0, top), fontsize=6.5,
+                xycoords=("axes fraction", "data"), ha="right", va="bottom", color="0.3")
+    ax.set_ylim(0.0, 1.12 * top)
+    ax.set_ylabel(f"time to {accuracy} [s]", fontsize=8)
+
+
+def grouped_ci(ax, frame, x_factor, series_factor, estimate, top=None):
+    """Estimates per value of ``x_factor`` (categories on x) and of ``series_factor`` (one
+    colour each, side by side), with their intervals (:func:`ci_points`).
+
+    Parameters
+    ----------
+    frame : DataFrame
+        Index rows with every other factor fixed.
+    estimate : callable
+        ``estimate(rows) -> reports.stats.Estimate`` of one configuration's runs.
+    top : float, optional
+        The record length, for times (see :func:`ci_points`).
+    """
+    xs = list(pd.unique(frame[x_factor]))
+    series = list(pd.unique(frame[series_factor])) if series_factor else [None]
+    width = 0.7 / len(series)
+    for i, level in enumerate(series):
+        rows = frame if level is None else frame[frame[series_factor] == level]
+        groups = dict(list(rows.groupby(x_factor, sort=False)))
+        pos = [j for j, x in enumerate(xs) if x in groups]
+        ci_points(ax, np.array(pos) + (i - (len(series) - 1) / 2) * width,
+                  [estimate(groups[xs[j]]) for j in pos], COLORS[i % len(COLORS)],
+                  value_text(series_factor, level) if series_factor else None, top=top)
+    categorical_axis(ax, [value_text(x_factor, x) for x in xs])
+    ax.grid(True, axis="y", which="both", alpha=0.25)
+
+
+#: The ratios a forest plot shows [-] (wider intervals run to its edges).
+RATIO_RANGE = (0.02, 50.0)
+
+
+def forest(ax, y, estimates, color, filled, label=None, marker="o"):
+    """Ratios with their intervals as horizontal bars at rows ``y`` (log x axis).
+
+    Parameters
+    ----------
+    y : array_like, shape (n,)
+    estimates : list of reports.stats.Estimate, length n
+    filled : array_like of bool, shape (n,)
+        Filled marker (a verdict) or hollow (inconclusive).
+    """
+    v = np.array([e.value for e in estimates], dtype=float)
+    lo, hi = (np.clip([getattr(e, k) for e in estimates], *RATIO_RANGE) for k in ("lo", "hi"))
+    y, filled = np.asarray(y, dtype=float), np.asarray(filled, dtype=bool)
+    ax.errorbar(v, y, xerr=[v - lo, hi - v], fmt="none", color=color, lw=1, capsize=2)
+    for sel, face in ((filled, color), (~filled, "none")):
+        if sel.any():
+            ax.plot(v[sel], y[sel], marker, ms=5, color=color, mfc=face, ls="none",
+                    label=label)
+            label = None
+    ax.axvline(1.0, color="0.3", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_xlim(*RATIO_RANGE)
+    ax.grid(True, axis="x", which="both", alpha=0.25)

@@ -102,8 +102,19 @@ def _norm_figure(data, ok, primary):
 
 
 def history_section(data, ok):
-    """Error histories: one envelope figure per group of runs and the convergence figure."""
+    """Error histories: one envelope figure per group of runs and the convergence figure,
+    with a paragraph saying what they show; None when there are no runs to draw."""
+    if not len(ok):
+        return None
     primary = _primary(ok)
-    items = [envelope_figure(data, runs, primary, title) for title, runs in _groups(ok, primary)]
+    groups = _groups(ok, primary)
+    items = [envelope_figure(data, runs, primary, title) for title, runs in groups]
     items.append(_norm_figure(data, ok, primary))
-    return Section("Error histories", [], items)
+    curves = (f"one curve per {primary.replace('_', ' ')} (at most {MAX_CURVES})" if primary
+              else "all runs together")
+    text = (f"The μ error of {sum(len(r) for _, r in groups)} runs against time over the "
+            f"{ok['duration_s'].max():g} s record, per axis, in {len(groups)} figure"
+            f"{'s' if len(groups) > 1 else ''} ({', '.join(t for t, _ in groups)}), {curves}, "
+            "with the filter's own ± 3σ; then the RMS over seeds of |μ error| of every "
+            "configuration against the fixed accuracies 1′ and 1 mrad.")
+    return Section("Error histories", [text], items)

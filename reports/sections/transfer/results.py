@@ -1,4 +1,6 @@
-"""Final errors, filter honesty and convergence times of every transfer configuration."""
+"""The appendix of a transfer campaign: final errors, filter honesty and times to a fixed
+accuracy of every configuration, each table with its whole raw frame (written beside the
+report as CSV and Parquet)."""
 
 from __future__ import annotations
 
@@ -6,9 +8,9 @@ import numpy as np
 import pandas as pd
 
 from reports.document import Section, Table
-from reports.sections.transfer.common import (SETTLE_FACTOR, inf_nan, label_runs,
-                                              settle_text, settling_time, value_text, varying,
-                                              within3)
+from reports.sections.transfer.common import (TIME_METRICS, inf_nan, label_runs, value_text,
+                                              varying, within3)
+from reports.stats import proportion_ci
 from reports.tables import fmt, formatted, rms, stats_table
 from testbed.campaigns.storage import MU_AXES
 
@@ -21,19 +23,25 @@ ERROR_HEADERS = {"configuration": "configuration", "seeds": "seeds",
                  **{f"sigma_{a}": f"mean σ μ{a}\n[arcmin]" for a in MU_AXES}}
 HONESTY_HEADERS = {"configuration": "configuration", "err_norm": "RMS |err|\n[arcmin]",
                    "within3": "|err| ≤ 3σ\n[%]", "nees": "mean NEES μ\n(3: honest)",
-                   "t_settle": "settling\ntime [s]", "t_1mrad": "median t to\n1 mrad [s]",
-                   "reached": "reached\n1 mrad", "nis": "mean NIS"}
+                   **{f"t_{k}": f"median t to\n{name} [s]" for name, k in
+                      (("1′", "1arcmin"), ("1 mrad", "1mrad"))},
+                   **{f"reached_{k}": f"reached\n{name}" for name, k in
+                      (("1′", "1arcmin"), ("1 mrad", "1mrad"))},
+                   "nis": "mean NIS"}
+#: Summary key of each accuracy of :data:`~.common.TIME_METRICS`.
+_KEYS = {"1′": "1arcmin", "1 mrad": "1mrad"}
 
 
-def summary(data, ok, group="configuration"):
+def summary(ok, group="configuration"):
     """One row per configuration: RMS errors, mean sigmas, coverage, times, NIS.
 
     Returns
     -------
     DataFrame
-        ``err_{x,y,z}``, ``sigma_{x,y,z}``, ``err_norm`` [arcmin], ``within3`` [%], ``nees``,
-        ``t_settle`` [s] (NaN: not settled within the record), ``t_1mrad`` [s] (inf: the
-        median seed never gets there), ``reached``, ``nis``.
+        ``seeds``, ``err_{x,y,z}``, ``sigma_{x,y,z}``, ``err_norm`` [arcmin], ``within3``
+        [%], ``nees``, ``t_1arcmin`` and ``t_1mrad`` [s]: median over seeds of the time to
+        reach and keep that accuracy on every axis (inf: the median seed never gets there),
+        ``reached_1arcmin``, ``reached_1mrad`` (seeds that get there), ``nis``.
     """
     rows = []
     for name, g in ok.groupby(group, sort=False):
@@ -45,9 +53,9 @@ def summary(data, ok, group="configuration"):
         row["err_norm"] = rms(g["mu_err_norm_arcmin"])
         row["within3"] = 100 * within3(g)
         row["nees"] = g["nees_mu"].mean()
-        row["t_settle"] = settling_time(data, g)
-        row["t_1mrad"] = np.median(inf_nan(g["t_1mrad_err_s"]))
-        row["reached"] = f"{int(g['t_1mrad_err_s'].notna().sum())}/{len(g)}"
+        for accuracy, metric in TIME_METRICS.items():
+            row[f"t_{_KEYS[accuracy]}"] = np.median(inf_nan(g[metric]))
+            row[f"reached_{_KEYS[accuracy]}"] = int(g[metric].notna().sum())
         row["nis"] = g["nis_mean"].mean()
         rows.append(row)
     return pd.DataFrame(rows)
@@ -55,21 +63,22 @@ def summary(data, ok, group="configuration"):
 
 def _summary_tables(frame):
     shown = formatted(frame)
-    shown["t_1mrad"] = [("never" if np.isinf(v) else fmt(v)) for v in frame["t_1mrad"]]
-    shown["t_settle"] = [(settle_text(v) if np.isnan(v) else fmt(v)) for v in frame["t_settle"]]
+    for key in _KEYS.values():
+        shown[f"t_{key}"] = [("never" if np.isinf(v) else fmt(v)) for v in frame[f"t_{key}"]]
+        shown[f"reached_{key}"] = [f"{r}/{n}" for r, n in
+                                   zip(frame[f"reached_{key}"], frame["seeds"])]
     return [Table("Final mounting-misalignment error and filter sigma per configuration",
                   shown[list(ERROR_HEADERS)].rename(columns=ERROR_HEADERS),
                   "RMS over seeds of the final error per axis; mean over seeds of the final "
-                  "filter sigma."),
+                  "filter sigma.", data=frame),
             Table("Error size, filter honesty and convergence per configuration",
                   shown[list(HONESTY_HEADERS)].rename(columns=HONESTY_HEADERS),
                   "|err| ≤ 3σ: share of axis errors inside the filter's ± 3σ; NEES: (err/σ)² "
-                  "summed over the axes, mean over seeds; settling time: after which the RMS "
-                  f"|err| stays below {SETTLE_FACTOR:g} times its final level; time to 1 mrad: "
-                  "after which every axis's "
-                  "error stays within 1 mrad to the end of the record (median over seeds, "
-                  "never: the median seed does not get there); NIS: normalised innovation "
-                  "squared, mean over the record and the seeds.")]
+                  "summed over the axes, mean over seeds; time to 1′ / 1 mrad: after which "
+                  "every axis's error stays within that accuracy to the end of the record "
+                  "(median over seeds; never: the median seed does not get there; reached: "
+                  "the seeds that get there); NIS: normalised innovation squared, mean over "
+                  "the record and the seeds.", data=frame)]
 
 
 def _pivots(ok):
@@ -82,34 +91,43 @@ def _pivots(ok):
     ok = ok.assign(row=label_runs(ok, rows))
     out = []
     for title, fn in (("RMS final |μ error| [arcmin]", lambda g: rms(g["mu_err_norm_arcmin"])),
-                      ("median time to 1 mrad, error [s] (inf: never)",
-                       lambda g: np.median(inf_nan(g["t_1mrad_err_s"]))),
+                      ("median time to 1′, error [s] (inf: never)",
+                       lambda g: np.median(inf_nan(g[TIME_METRICS["1′"]]))),
                       ("mean final σ of μz (heading axis) [arcmin]",
                        lambda g: g["sigma_mu_z_arcmin"].mean())):
         table = ok.groupby(["row", col], sort=False).apply(fn, include_groups=False).unstack(col)
         table = table.reindex(index=pd.unique(ok["row"]), columns=pd.unique(ok[col]))
         table.columns = [value_text(col, c) for c in table.columns]
-        out.append(Table(f"{title}: {' x '.join(rows)} against {col}",
-                         formatted(table.reset_index().rename(columns={"row": "configuration"}))))
+        table = table.reset_index().rename(columns={"row": "configuration"})
+        out.append(Table(f"{title}: {' x '.join(rows)} against {col}", formatted(table),
+                         data=table))
     return out
 
 
 def results_section(data, ok):
-    """Final errors and convergence times: the summary tables, statistics and pivots."""
-    items = _summary_tables(summary(data, ok))
-    cols = {"mu_err_norm_arcmin": "|μ error| [arcmin]", "t_1mrad_err_s": "t to 1 mrad [s]"}
-    items.append(Table("Final |μ error| and time to 1 mrad (error-based) across seeds; seeds "
+    """Appendix: the per-configuration tables and the statistics across seeds, with the
+    whole per-run index behind the latter."""
+    items = _summary_tables(summary(ok))
+    cols = {"mu_err_norm_arcmin": "|μ error| [arcmin]", TIME_METRICS["1′"]: "t to 1′ [s]"}
+    items.append(Table("Final |μ error| and time to 1′ (error-based) across seeds; seeds "
                        "that never get there are left out of the time statistics (n counts "
-                       "the rest)", stats_table(ok, "configuration", cols)))
-    return Section("Final errors and convergence times", [], items + _pivots(ok))
+                       "the rest)", stats_table(ok, "configuration", cols),
+                       "Its data file holds every run of the campaign.",
+                       data=ok.reset_index(drop=True)))
+    return Section(f"Appendix: {data.spec['name']}, every configuration", [], items + _pivots(ok),
+                   kind="appendix")
 
 
 def honesty_sentence(ok):
     """How many final axis errors lie inside the filter's ±3σ, and which configurations fail."""
     share = {name: within3(g) for name, g in ok.groupby("configuration", sort=False)}
     bad = [k for k, v in share.items() if v < 0.9]
-    text = (f"Filter honesty: {100 * within3(ok):.3g} % of all final axis errors lie inside "
-            f"the filter's ± 3σ (99.7 % for an honest Gaussian filter).")
+    inside = np.concatenate([np.abs(ok[f"nerr_{a}"].to_numpy(dtype=float)) <= 3.0
+                             for a in MU_AXES])
+    est = proportion_ci(inside)
+    text = (f"Filter honesty: {100 * est.value:.3g} % (95 % CI {100 * est.lo:.3g} to "
+            f"{100 * est.hi:.3g} %) of the {est.n} final axis errors lie inside the filter's "
+            "± 3σ (99.7 % for an honest Gaussian filter).")
     if bad:
         text += (f" {len(bad)} of {len(share)} configurations have less than 90 % inside: "
                  + "; ".join(f"{k} ({100 * share[k]:.3g} %)" for k in bad[:6])

@@ -13,7 +13,7 @@ from sinsalign.units import MRAD
 from testbed.campaigns.kinds.transfer import OWN
 from testbed.campaigns.storage import MU_AXES
 
-__all__ = ["lever_arm", "setup_section"]
+__all__ = ["lever_arm", "scenario_text", "setup_section"]
 
 
 def lever_arm(data, g):
@@ -30,18 +30,22 @@ def _lever_arm_text(data, ok):
     return "; ".join(f"{name}: {arm}" for name, arm in arms.items())
 
 
+def scenario_text(info):
+    """What a run flew, in words, from the parameters it ran with (the run's ``info``).
+
+    The built-in scenario's own description is not used: a campaign may override its wing
+    rock, record length, lever arm, flexure or vibration, and the description would then
+    tell of another flight.
+    """
+    sc = info["scenario"]
+    flown = (", then ".join(info.get("phases", []))
+             or f"{sc['manoeuvre']} for {sc['duration_s']:g} s")
+    return f"{sc['aircraft']}, {flown}, {sc['speed_mps']:g} m/s, {sc['alt_m']:g} m"
+
+
 def _scenario_rows(data, ok):
-    rows = []
-    for name, g in ok.groupby("scenario", sort=False):
-        info = run_info(data, g)
-        sc = info["scenario"]
-        rock = (f", rock {info['wing_rock']['amplitude_deg']:g} deg at "
-                f"{info['wing_rock']['frequency_hz']:g} Hz" if sc["manoeuvre"] == "wing-rock"
-                else f" ({', then '.join(info['phases'])})" if sc["manoeuvre"] == "sequence"
-                else "")
-        rows.append((f"scenario {name}", f"{sc['aircraft']}, {sc['manoeuvre']}{rock}, "
-                     f"{sc['speed_mps']:g} m/s, {sc['alt_m']:g} m; {sc['description']}"))
-    return rows
+    return [(f"scenario {name}", scenario_text(run_info(data, g)))
+            for name, g in ok.groupby("scenario", sort=False)]
 
 
 def _setup_table(data, ok):
@@ -106,7 +110,7 @@ def _flight_figures(data, ok):
         row = g.sort_values("seed_index").iloc[0]
         table = data.table(row["run_id"], "flight")
         out.append(Figure(f"Flight: {name}", figures.flight(
-            f"{name}: {run_info(data, g)['scenario']['description']}", table),
+            f"{name}: {scenario_text(run_info(data, g))}", table),
             f"JSBSim flight of the master IMU; flexure angle of the run {row['run_id']} "
             f"({value_text('flexure', row['flexure'])}, {value_text('vibration', row['vibration'])}"
             "), including the angular vibration."))
