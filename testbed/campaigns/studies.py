@@ -11,8 +11,9 @@ transfer-alignment studies of course notes 7.4 -- ``matching`` (7.4.2),
 ``flexure`` (7.4.6) -- each a campaign of the ``transfer`` run kind, on the 737's
 wing. The matching study also flies the fighter: the A-4 with the slave on its wing
 pylon, the scenario's own lever arm, flexure and vibration (:data:`FIGHTER_PYLON`). Every
-transfer study has a quick size (60 s flights, a few seeds -- the fighter's 2 and its
-wing rock only --, about a minute on two cores) and a full size (120 s flights, 20-30 seeds).
+transfer study has a quick size (60 s flights, a few seeds -- the fighter's 3, its wing rock
+and own vibration only --, about a minute on two cores) and a full size (120 s flights,
+20-30 seeds).
 ``master-error`` checks the filter's sigma on 600 s records against the master INS's own
 slowly varying errors (2 seeds quick, 50 full).
 """
@@ -106,27 +107,33 @@ FIGHTER_PYLON = {"lever_arm_m": OWN, "flexure": OWN}
 #: Vibration levels on the fighter: its pylon's own (the reports' reference), none, and the
 #: 737 wing's strong preset (about twice the pylon's).
 FIGHTER_VIBRATION = [OWN, "none", "strong"]
+#: Seeds of the fighter's matching campaign (quick, full): at quick size 3 seeds on its own
+#: vibration only, to keep ``study all --quick`` short (its vibration claims are judged at
+#: full size; the 737 campaign judges them at both).
+FIGHTER_SEEDS = (3, 20)
 
 
 def _fighter_matching(quick, schemes):
-    """The fighter's matching campaign: every scheme x vibration on its wing rock; at full
-    size also every scheme on its S-turns, whose 2 g banks bend the pylon by several
-    arcmin (quick: wing rock only, 2 seeds, to keep ``study all --quick`` short)."""
-    grid = [{"scenario": ["fighter-wing-rock"], "scheme": schemes,
-             "vibration": FIGHTER_VIBRATION}]
-    if not quick:
-        grid.append({"scenario": ["fighter-s-turn"], "scheme": schemes,
-                     "vibration": [OWN]})
+    """The fighter's matching campaign: every scheme x vibration (its own, none, strong) on
+    its wing rock and every scheme on its S-turns, whose 2 g banks bend the pylon by several
+    arcmin; quick: every scheme on its wing rock with its own vibration only."""
+    if quick:
+        grid = [{"scenario": ["fighter-wing-rock"], "scheme": schemes, "vibration": [OWN]}]
+    else:
+        grid = [{"scenario": ["fighter-wing-rock"], "scheme": schemes,
+                 "vibration": FIGHTER_VIBRATION},
+                {"scenario": ["fighter-s-turn"], "scheme": schemes, "vibration": [OWN]}]
     return _transfer_campaign(
         "matching-fighter", "every matching scheme on the A-4 fighter's wing rock, slave on "
-        "its wing pylon, three vibration levels" + ("" if quick else "; and on its S-turns"),
-        7421, quick, grid, FIGHTER_PYLON, seeds=(2, 20))
+        "its wing pylon, " + ("its own vibration" if quick else
+                              "three vibration levels; and on its S-turns"),
+        7421, quick, grid, FIGHTER_PYLON, seeds=FIGHTER_SEEDS)
 
 
 def matching_campaigns(quick):
     """7.4.2: every matching scheme on the wing-rock flight, without, with nominal and
-    with strong vibration (the notes' vibration-sensitivity claims): on the 737's wing and
-    on the fighter's pylon (:func:`_fighter_matching`)."""
+    with strong vibration (the notes' vibration-sensitivity claims): on the 737's wing (4
+    seeds quick, 30 full) and on the fighter's pylon (:func:`_fighter_matching`)."""
     from sinsalign.transfer import SCHEMES
 
     return [_transfer_campaign(
@@ -144,10 +151,12 @@ def motion_campaigns(quick):
 
 
 def vibration_campaigns(quick):
-    """7.4.4: vibration none / nominal / strong, measurements averaged or sampled."""
+    """7.4.4: vibration none / nominal / strong (quick: none and strong, the comparison the
+    findings judge), measurements averaged or sampled, four schemes."""
+    levels = ["none", "strong"] if quick else ["none", "nominal", "strong"]
     return [_transfer_campaign(
         "vibration", "wing vibration x scheme x measurement window", 7440, quick,
-        {"vibration": ["none", "nominal", "strong"],
+        {"vibration": levels,
          "scheme": ["angular-rate", "attitude-matrix", "velocity", "velocity+attitude"],
          "measurement": ["average", "sample"]}, {"scenario": "wing-rock"})]
 

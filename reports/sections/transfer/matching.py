@@ -170,9 +170,11 @@ def _accuracy_sentence(platform, ok, base, est):
     r = ratio_ci(table[best], table[second])
     versus = ("smaller than" if verdict(r, "below") == "supported" else
               "not distinguishable from")
-    return (f"On {platform}, {_conditions(ok) or 'all runs'}: {best} is the most accurate, "
-            f"RMS final |μ error| {est[best].text('arcmin')}, {versus} {second}'s (paired "
-            f"ratio {r.text()}); {worst} the least accurate, {est[worst].text('arcmin')}.")
+    conditions = _conditions(ok)
+    return (f"On {platform}{', ' + conditions if conditions else ''}: {best} is the most "
+            f"accurate, RMS final |μ error| {est[best].text('arcmin')}, {versus} {second}'s "
+            f"(paired ratio {r.text()}); {worst} the least accurate, "
+            f"{est[worst].text('arcmin')}.")
 
 
 def _time_sentence(ok, base, accuracy):

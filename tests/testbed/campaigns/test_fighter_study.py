@@ -1,6 +1,6 @@
 """The fighter in the matching study: its quick campaign through the runner, honest on it.
 
-The quick ``matching-fighter`` campaign (54 runs of 60 s, about 30 CPU seconds) and a 40-seed
+The quick ``matching-fighter`` campaign (27 runs of 60 s, about 15 CPU seconds) and a 40-seed
 Monte-Carlo of its wing rock (20 s records) run through the campaign runner; every test here
 flies JSBSim, so every one is slow.
 """
@@ -38,13 +38,13 @@ def quick_fighter(tmp_path_factory):
 
 def test_quick_fighter_campaign_runs_finite_and_honest(quick_fighter):
     campaign, res, data, _ = quick_fighter
-    assert res.ok == len(expand(campaign)) == 54 and res.failed == 0
+    assert res.ok == len(expand(campaign)) == 27 and res.failed == 0
     ok = data.ok
     cols = ([f"{k}_{a}_arcmin" for k in ("mu_err", "sigma_mu") for a in MU_AXES]
             + ["nees_mu", "nis_mean", "mu_err_norm_arcmin"])
     assert np.all(np.isfinite(ok[cols].to_numpy(dtype=float)))
     assert np.all(ok[[f"sigma_mu_{a}_arcmin" for a in MU_AXES]] > 0)
-    # honest sigma: final axis errors inside +-3 sigma, all 162 (measured 99 %)
+    # honest sigma: final axis errors inside +-3 sigma, all 81
     nerr = ok[[f"nerr_{a}" for a in MU_AXES]].to_numpy(dtype=float)
     assert np.mean(np.abs(nerr) <= 3.0) >= 0.95
     # the pylon is the scenario's own (the 3.2 m lever arm), not the 737-wing default
@@ -89,7 +89,7 @@ def test_fighter_report_names_its_platform(quick_fighter):
     html, _ = write_report(out)
     text = html.read_text()
     platform = "the A4 (slave lever arm 3.2, -0.5, -0.9 m)"
-    assert f"On {platform}, reference conditions (the scenario&#39;s own vibration)" in text
+    assert f"On {platform}: " in text
     assert f"The notes&#39; claims on matching schemes: {platform}" in text
     assert "Flight: fighter-wing-rock" in text
     assert "fighter-wing-rock&#39;s own" in text        # its flexure and vibration levels

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-import re
+from html import unescape
 
 import numpy as np
 import pandas as pd
@@ -12,7 +12,8 @@ from scipy.stats import chi2
 
 from reports import write_report
 from reports.data import CampaignData
-from reports.sections.transfer import claim_verdicts, flexure_floor, label_runs, varying
+from reports.sections.transfer import claim_verdicts, flexure_floor
+from reports.stats import ratio_ci, rms_ci
 from testbed.campaigns.kinds import KINDS, get_kind
 from aircraft_scenarios import load_scenario
 from sinsalign.transfer import SCHEMES
@@ -151,7 +152,8 @@ def test_fighter_matching_campaign():
         specs = expand(fighter)
         assert {(s.params["lever_arm_m"], s.params["flexure"]) for s in specs} == {(OWN, OWN)}
         rock = [s for s in specs if s.params["scenario"] == "fighter-wing-rock"]
-        assert {s.params["vibration"] for s in rock} == {OWN, "none", "strong"}
+        assert {s.params["vibration"] for s in rock} == ({OWN} if quick else
+                                                         {OWN, "none", "strong"})
         assert {s.params["scheme"] for s in rock} == set(SCHEMES)
         turns = {s.params["scenario"] for s in specs} - {"fighter-wing-rock"}
         assert turns == (set() if quick else {"fighter-s-turn"})
@@ -193,20 +195,24 @@ def test_tiny_study_end_to_end(tmp_path):
     html, pdf = write_report(tmp_path)
     text = html.read_text()
     for title in ("tiny: conclusions", "The notes&#39; claims", "Setup", "Flight: wing-rock",
-                  "Final errors and convergence times", "Error histories"):
+                  "Appendix: tiny, every configuration", "Error histories"):
         assert title in text
     assert pdf.stat().st_size > 20_000
     # a number of the conclusions, recomputed from the index
     data = CampaignData(tmp_path)
     ok = data.ok
     base = ok[ok["vibration"] == "none"] if "nominal" not in set(ok["vibration"]) else ok
-    rms = base.groupby("scheme")["mu_err_norm_arcmin"].apply(lambda x: np.sqrt(np.mean(x**2)))
-    assert f"{rms.idxmin()} is the most accurate scheme ({rms.min():.3g} arcmin" in text
-    verdicts = claim_verdicts(data, ok.assign(configuration=label_runs(ok, varying(ok))))
+    best = base.groupby("scheme")["mu_err_norm_arcmin"].apply(rms_ci)
+    name = min(best.index, key=lambda s: best[s].value)
+    assert (f"{name} is the most accurate, RMS final |μ error| "
+            f"{best[name].text('arcmin')}") in unescape(text)
+    verdicts = claim_verdicts(ok)
     assert set(verdicts["scheme"]) <= {"velocity", "attitude", "velocity+attitude"}
-    assert set(verdicts["verdict"]) <= {"supported", "not supported"}
-    row = verdicts[(verdicts["scheme"] == "velocity") & (verdicts["claim (notes 7.4.2)"]
-                                                         == "accurate")].iloc[0]
-    shown = float(re.search(r"RMS \|error\| ([0-9.e+-]+) arcmin", row["numbers"]).group(1))
-    assert shown == pytest.approx(rms["velocity"], rel=2e-3)
+    assert set(verdicts["verdict"]) <= {"supported", "refuted", "inconclusive"}
+    row = verdicts[(verdicts["scheme"] == "velocity") & (verdicts["claim"] == "accurate")]
+    a, b = (base.loc[base["scheme"] == s].sort_values("seed_index")["mu_err_norm_arcmin"]
+            for s in ("velocity", "attitude"))
+    others = np.sqrt(b.to_numpy() * base.loc[base["scheme"] == "velocity+attitude"]
+                     .sort_values("seed_index")["mu_err_norm_arcmin"].to_numpy())
+    assert row["value"].iloc[0] == pytest.approx(ratio_ci(a, others).value, rel=1e-9)
     assert isinstance(pd.read_parquet(tmp_path / "index.parquet"), pd.DataFrame)
