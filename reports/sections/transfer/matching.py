@@ -224,8 +224,9 @@ def _claims_table(table, platform):
     shown = pd.DataFrame({
         "scheme": table["scheme"], "claim (notes 7.4.2)": table["claim"],
         "ratio": table["ratio"], "claim says": table["side"].map(_SIDE),
-        "effect": [f"{v:.3g}" for v in table["value"]],
-        "95 % CI": [f"{lo:.3g} to {hi:.3g}" for lo, hi in zip(table["lo"], table["hi"])],
+        "effect": [f"{v:.3g}" if n else "-" for v, n in zip(table["value"], table["seeds"])],
+        "95 % CI": [f"{lo:.3g} to {hi:.3g}" if n else "no seed where either gets there"
+                    for lo, hi, n in zip(table["lo"], table["hi"], table["seeds"])],
         "seeds": table["seeds"].astype(str), "verdict": table["verdict"]})
     return Table(f"Claims and verdicts: {platform}", shown, CLAIM_RULES,
                  data=table.drop(columns="estimate"))
@@ -233,7 +234,7 @@ def _claims_table(table, platform):
 
 #: How times that are not within the record enter the ratios and medians.
 CENSORING = (
-    f"A run that never reaches and keeps an accuracy is 'not within the record': never "
+    "A run that never reaches and keeps an accuracy is 'not within the record': never "
     "ranked fast, drawn as such, and in the speed ratios counted as the record length, which "
     "pulls those ratios toward 1, i.e. toward 'inconclusive'. Medians of times have "
     "distribution-free intervals, unbounded with 5 seeds or fewer.")

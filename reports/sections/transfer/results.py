@@ -30,6 +30,13 @@ HONESTY_HEADERS = {"configuration": "configuration", "err_norm": "RMS |err|\n[ar
                    "nis": "mean NIS"}
 #: Summary key of each accuracy of :data:`~.common.TIME_METRICS`.
 _KEYS = {"1′": "1arcmin", "1 mrad": "1mrad"}
+AXIS_HEADERS = {f"t_{key}_{a}": f"μ{a} to\n{name} [s]" for name, key in _KEYS.items()
+                for a in MU_AXES}
+
+
+def _axis_metric(metric, axis):
+    """``t_1arcmin_err_s`` -> ``t_1arcmin_err_x_s``: the index column of one axis."""
+    return f"{metric[:-2]}_{axis}_s"
 
 
 def summary(ok, group="configuration"):
@@ -41,7 +48,8 @@ def summary(ok, group="configuration"):
         ``seeds``, ``err_{x,y,z}``, ``sigma_{x,y,z}``, ``err_norm`` [arcmin], ``within3``
         [%], ``nees``, ``t_1arcmin`` and ``t_1mrad`` [s]: median over seeds of the time to
         reach and keep that accuracy on every axis (inf: the median seed never gets there),
-        ``reached_1arcmin``, ``reached_1mrad`` (seeds that get there), ``nis``.
+        ``reached_1arcmin``, ``reached_1mrad`` (seeds that get there), ``t_1arcmin_{x,y,z}``,
+        ``t_1mrad_{x,y,z}`` [s] (the same per axis), ``nis``.
     """
     rows = []
     for name, g in ok.groupby(group, sort=False):
@@ -54,8 +62,11 @@ def summary(ok, group="configuration"):
         row["within3"] = 100 * within3(g)
         row["nees"] = g["nees_mu"].mean()
         for accuracy, metric in TIME_METRICS.items():
-            row[f"t_{_KEYS[accuracy]}"] = np.median(inf_nan(g[metric]))
-            row[f"reached_{_KEYS[accuracy]}"] = int(g[metric].notna().sum())
+            key = _KEYS[accuracy]
+            row[f"t_{key}"] = np.median(inf_nan(g[metric]))
+            row[f"reached_{key}"] = int(g[metric].notna().sum())
+            for a in MU_AXES:
+                row[f"t_{key}_{a}"] = np.median(inf_nan(g[_axis_metric(metric, a)]))
         row["nis"] = g["nis_mean"].mean()
         rows.append(row)
     return pd.DataFrame(rows)
@@ -64,7 +75,8 @@ def summary(ok, group="configuration"):
 def _summary_tables(frame):
     shown = formatted(frame)
     for key in _KEYS.values():
-        shown[f"t_{key}"] = [("never" if np.isinf(v) else fmt(v)) for v in frame[f"t_{key}"]]
+        for col in (f"t_{key}", *(f"t_{key}_{a}" for a in MU_AXES)):
+            shown[col] = [("never" if np.isinf(v) else fmt(v)) for v in frame[col]]
         shown[f"reached_{key}"] = [f"{r}/{n}" for r, n in
                                    zip(frame[f"reached_{key}"], frame["seeds"])]
     return [Table("Final mounting-misalignment error and filter sigma per configuration",
@@ -78,7 +90,12 @@ def _summary_tables(frame):
                   "every axis's error stays within that accuracy to the end of the record "
                   "(median over seeds; never: the median seed does not get there; reached: "
                   "the seeds that get there); NIS: normalised innovation squared, mean over "
-                  "the record and the seeds.", data=frame)]
+                  "the record and the seeds.", data=frame),
+            Table("Time to 1′ and 1 mrad per μ axis and configuration",
+                  shown[["configuration", *AXIS_HEADERS]].rename(columns=AXIS_HEADERS),
+                  "Median over seeds of the time after which that axis's error stays within "
+                  "the accuracy to the end of the record [s]; never: the median seed does "
+                  "not get there.", data=frame)]
 
 
 def _pivots(ok):

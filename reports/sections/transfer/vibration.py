@@ -9,7 +9,6 @@ vibration per scheme and measurement window, sampled against averaged per scheme
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 
 from reports.document import Figure, Section
@@ -26,6 +25,8 @@ QUESTION = ("Question (course notes 7.4.4): how much does wing vibration degrade
             "scheme's estimate of the mounting misalignment μ, and does averaging the "
             "measurements over the filter period (against sampling them) protect it?")
 ERROR = "mu_err_norm_arcmin"
+#: Undecided schemes are named in a sentence up to this many.
+MAX_NAMED = 4
 #: The accuracy whose time the findings show.
 ACCURACY = "1′"
 
@@ -91,10 +92,10 @@ def _effect_sentence(effects, what, grows, shrinks):
     parts = [f"{grows} for {_list(effects, up)}"] if up else []
     if down:
         parts.append(f"{shrinks} for {_list(effects, down)}")
-    if unsure:
+    if unsure:  # named when few; the figure shows every one
+        names = f" ({', '.join(unsure)})" if len(unsure) <= MAX_NAMED else ""
         parts.append(f"the seeds cannot tell for {'the other ' if parts else ''}"
-                     f"{len(unsure)} scheme{'s' if len(unsure) > 1 else ''} "
-                     f"({', '.join(unsure)})")
+                     f"{len(unsure)} scheme{'s' if len(unsure) > 1 else ''}{names}")
     return f"{what}, paired by seed: " + "; ".join(parts) + "."
 
 

@@ -69,6 +69,9 @@ def _index(n=3):
             rows.append({"configuration": config, "run_id": f"{config}{i}", "seed_index": i,
                          "mu_err_norm_arcmin": 2.0, "nees_mu": 3.0, "nis_mean": 1.0,
                          "t_1arcmin_err_s": t[i], "t_1mrad_err_s": 5.0,
+                         # the slowest axis sets the all-axes time: y here, x 1 s sooner
+                         "t_1arcmin_err_x_s": t[i] - 1.0, "t_1arcmin_err_y_s": t[i],
+                         "t_1arcmin_err_z_s": 1.0, **{f"t_1mrad_err_{a}_s": 5.0 for a in MU_AXES},
                          **{f"mu_err_{a}_arcmin": 1.0 for a in MU_AXES},
                          **{f"sigma_mu_{a}_arcmin": 1.0 for a in MU_AXES},
                          **{f"nerr_{a}": 1.0 for a in MU_AXES}})
@@ -80,6 +83,8 @@ def test_summary_times_to_fixed_accuracies():
     assert s.loc["a", "t_1arcmin"] == 20.0 and s.loc["a", "reached_1arcmin"] == 2
     assert np.isinf(s.loc["b", "t_1arcmin"]) and s.loc["b", "reached_1arcmin"] == 0
     assert s.loc["b", "t_1mrad"] == 5.0 and s.loc["a", "err_norm"] == pytest.approx(2.0)
+    assert (s.loc["a", "t_1arcmin_x"], s.loc["a", "t_1arcmin_z"]) == (19.0, 1.0)
+    assert np.isinf(s.loc["b", "t_1arcmin_y"])
 
 
 def test_results_are_an_appendix_with_the_raw_frames():
@@ -91,7 +96,9 @@ def test_results_are_an_appendix_with_the_raw_frames():
     assert section.kind == "appendix" and section.title.startswith("Appendix: c")
     assert all(t.data is not None for t in section.items)
     # the statistics table across seeds carries every run
-    assert len(section.items[2].data) == len(ok)
+    assert len(section.items[3].data) == len(ok)
     shown = section.items[1].frame
     assert list(shown[shown.columns[4]]) == ["20", "never"]     # median time to 1′
     assert list(shown["reached\n1′"]) == ["2/3", "0/3"]
+    axes = section.items[2].frame
+    assert list(axes["μx to\n1′ [s]"]) == ["19", "never"]
