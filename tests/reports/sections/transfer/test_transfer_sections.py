@@ -10,6 +10,7 @@ from reports.sections.transfer.histories import history_section
 from reports.sections.transfer.results import results_section, summary
 from reports.sections.transfer.setup import scenario_text
 from testbed.campaigns.storage import MU_AXES
+from test_transfer_common import Histories
 
 
 def test_scenario_text_is_the_flown_parameters_not_the_builtin_description():
@@ -23,17 +24,6 @@ def test_scenario_text_is_the_flown_parameters_not_the_builtin_description():
                            "alt_m": 0.0, "duration_s": 120.0, "description": "x"},
               "phases": []}
     assert scenario_text(ground) == "C172, taxi for 120 s, 8 m/s, 0 m"
-
-
-class Histories:
-    """A stand-in for CampaignData holding each run's history."""
-
-    def __init__(self, histories):
-        self.histories = histories
-
-    def table(self, run_id, name):
-        assert name == "history"
-        return self.histories[run_id]
 
 
 def _runs():
