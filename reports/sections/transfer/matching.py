@@ -97,11 +97,14 @@ def platform_text(data, ok):
 
 
 def _per_seed(base, metric, censor):
-    """Seeds x schemes of a claim metric (times NaN when not within the record)."""
-    if metric == "overall":
-        err, t = by_seed(base, "scheme", ERROR), by_seed(base, "scheme", TIME)
-        return np.sqrt(err * t.fillna(censor))
-    return by_seed(base, "scheme", ERROR if metric == "error" else TIME)
+    """Seeds x schemes of a claim metric (times NaN when not within the record), on the
+    seeds every scheme ran (a failed run must not count as 'not within the record')."""
+    err = by_seed(base, "scheme", ERROR)
+    complete = err.notna().all(axis=1)
+    if metric == "error":
+        return err[complete]
+    t = by_seed(base, "scheme", TIME)[complete]
+    return np.sqrt(err[complete] * t.fillna(censor)) if metric == "overall" else t
 
 
 def _judge(claim, ok, base, censor):

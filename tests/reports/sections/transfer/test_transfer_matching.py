@@ -174,3 +174,11 @@ def test_platform_is_the_reference_runs_aircraft_and_pylon():
     assert platform_text(data, ok.iloc[2:]) == "the 737 (slave lever arm 5, 0, 0 m)"
     assert value_text("vibration", OWN) == "the scenario's own vibration"
     assert value_text("flexure", OWN) == "the scenario's own flexure"
+
+
+def test_a_failed_run_is_not_a_time_not_within_the_record(index):
+    errors = {"angular-rate": 1.0, "velocity": 1.0, "position": 1.0}
+    ok = index(_configs(errors, {"angular-rate": 10.0, "velocity": 20.0, "position": 20.0}))
+    missing = ok[~((ok["scheme"] == "velocity") & (ok["seed_index"] == 0))]
+    full, cut = (_claim(claim_verdicts(f), "angular-rate", "fast") for f in (ok, missing))
+    assert (full["seeds"], cut["seeds"]) == (8, 7)
