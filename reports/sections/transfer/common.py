@@ -272,9 +272,9 @@ def log_y(ax, ylabel):
 def time_axis(ax, top, accuracy):
     """A time-to-accuracy axis from 0 to a little above the record length ``top`` [s]."""
     ax.axhline(top, color="0.4", lw=0.8, ls=":")
-    ax.annotate(f"record length (△: median {NOT_WITHIN})", (1.0, top), fontsize=6.5,
+    ax.annotate(f"record length (△: median {NOT_WITHIN})", (1.0, 1.06 * top), fontsize=6.5,
                 xycoords=("axes fraction", "data"), ha="right", va="bottom", color="0.3")
-    ax.set_ylim(0.0, 1.12 * top)
+    ax.set_ylim(0.0, 1.16 * top)
     ax.set_ylabel(f"time to {accuracy} [s]", fontsize=8)
 
 

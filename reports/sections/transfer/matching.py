@@ -163,7 +163,12 @@ def _scheme_estimates(base):
 
 
 def _conditions(ok):
-    return ", ".join(value_text(f, reference(ok, f)) for f in varying(ok) if f != "scheme")
+    """The reference conditions as text; the vibration level also when the campaign fixes it
+    (the study's other factor)."""
+    factors = [f for f in varying(ok) if f != "scheme"]
+    if "vibration" not in factors and "vibration" in ok:
+        factors.insert(0, "vibration")
+    return ", ".join(value_text(f, reference(ok, f)) for f in factors)
 
 
 def _accuracy_sentence(platform, ok, base, est):

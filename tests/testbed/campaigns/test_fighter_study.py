@@ -89,7 +89,7 @@ def test_fighter_report_names_its_platform(quick_fighter):
     html, _ = write_report(out)
     text = html.read_text()
     platform = "the A4 (slave lever arm 3.2, -0.5, -0.9 m)"
-    assert f"On {platform}: " in text
+    assert f"On {platform}, the scenario&#39;s own vibration: " in text
     assert f"The notes&#39; claims on matching schemes: {platform}" in text
     assert "Flight: fighter-wing-rock" in text
     assert "fighter-wing-rock&#39;s own" in text        # its flexure and vibration levels
