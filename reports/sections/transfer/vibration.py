@@ -82,7 +82,7 @@ def _split(effects):
 
 
 def _list(effects, names):
-    return ", ".join(f"{s} ({effects[s].text()})" for s in names)
+    return ", ".join(f"{s} by a factor {effects[s].text()}" for s in names)
 
 
 def _effect_sentence(effects, what, grows, shrinks):

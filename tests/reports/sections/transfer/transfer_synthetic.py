@@ -1,11 +1,10 @@
 """Synthetic transfer-campaign indices whose answers are known, and a stand-in for
-:class:`reports.data.CampaignData` holding them."""
+:class:`reports.data.CampaignData` holding them (imported by the transfer section tests)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-import pytest
 
 #: Record length of the synthetic runs [s].
 RECORD_S = 60.0
@@ -48,13 +47,3 @@ def synthetic_index(configs, seeds=8, noise=0.05, seed=1):
                          "mu_err_norm_arcmin": err * shared[i] * own[0, i],
                          "t_1arcmin_err_s": t1, "t_1mrad_err_s": 0.5 * t1})
     return pd.DataFrame(rows)
-
-
-@pytest.fixture
-def index():
-    return synthetic_index
-
-
-@pytest.fixture
-def campaign():
-    return FakeCampaign

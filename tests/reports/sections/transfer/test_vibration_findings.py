@@ -5,6 +5,7 @@ import pytest
 from reports.sections.transfer.vibration import (vibration_effects, vibration_findings,
                                                  vibration_sentences, window_effects)
 from reports.stats import paired, ratio_ci
+from transfer_synthetic import FakeCampaign, synthetic_index
 
 SCHEMES = {"angular-rate": 2.5, "velocity": 1.0, "velocity+attitude": 1.0}
 
@@ -22,8 +23,8 @@ def _configs(sampled=1.0):
     return out
 
 
-def test_strong_over_none_per_scheme(index):
-    ok = index(_configs())
+def test_strong_over_none_per_scheme():
+    ok = synthetic_index(_configs())
     effects = vibration_effects(ok)
     assert effects["angular-rate"].value == pytest.approx(2.5, rel=0.08)
     assert effects["angular-rate"].lo > 1.0
@@ -34,29 +35,30 @@ def test_strong_over_none_per_scheme(index):
         *paired(rows, "vibration", "strong", "none", "mu_err_norm_arcmin"))
     (text,) = vibration_sentences(ok)
     assert text.startswith("Strong against no vibration, the final |μ error|, paired by seed: "
-                           f"it grows for angular-rate ({effects['angular-rate'].text()})")
+                           f"it grows for angular-rate by a factor "
+                           f"{effects['angular-rate'].text()}")
     assert "the seeds cannot tell for the other 2 schemes (velocity, velocity+attitude)" in text
 
 
-def test_no_effect_without_both_levels(index):
-    ok = index(_configs())
+def test_no_effect_without_both_levels():
+    ok = synthetic_index(_configs())
     assert vibration_effects(ok[ok["vibration"] != "none"]) == {}
 
 
 @pytest.mark.parametrize("sampled, words", [(2.0, "sampling makes it larger"),
                                             (0.5, "sampling makes it smaller")])
-def test_window_effect_at_strong_vibration(index, campaign, sampled, words):
-    ok = index(_configs(sampled))
+def test_window_effect_at_strong_vibration(sampled, words):
+    ok = synthetic_index(_configs(sampled))
     strong = window_effects(ok, "strong")
     assert all(e.value == pytest.approx(sampled, rel=0.08) for e in strong.values())
     assert all(e.contains(1.0) for e in window_effects(ok, "none").values())
-    text = " ".join(vibration_findings([campaign(ok)]).paragraphs)
+    text = " ".join(vibration_findings([FakeCampaign(ok)]).paragraphs)
     assert (f"Sampled against averaged measurements with strong vibration, the final "
             f"|μ error|, paired by seed: {words}") in text
 
 
-def test_vibration_findings_page(index, campaign):
-    section = vibration_findings([campaign(index(_configs(2.0)))])
+def test_vibration_findings_page():
+    section = vibration_findings([FakeCampaign(synthetic_index(_configs(2.0)))])
     assert section.kind == "findings" and section.title == "Findings: vibration"
     assert section.paragraphs[0].startswith("Question (course notes 7.4.4):")
     text = " ".join(section.paragraphs)
@@ -66,6 +68,6 @@ def test_vibration_findings_page(index, campaign):
     for item in section.items:
         w, h = item.figure.get_size_inches()
         assert w == pytest.approx(6.5) and h <= 4.5
-    assert vibration_findings([campaign(index({("velocity", "none", "average"): (1, 2),
+    assert vibration_findings([FakeCampaign(synthetic_index({("velocity", "none", "average"): (1, 2),
                                                ("attitude", "none", "average"): (1, 2)}))]) \
         is None
