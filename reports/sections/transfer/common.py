@@ -22,11 +22,11 @@ from testbed.campaigns.storage import MU_AXES
 from testbed.campaigns.kinds import TransferParams
 from testbed.campaigns.kinds.transfer import OWN
 
-__all__ = ["FACTORS", "TIME_METRICS", "SETTLE_FACTOR", "record_length", "time_text",
-           "reached_text", "by_seed", "geomean_others", "ci_points", "categorical_axis",
-           "time_axis", "log_y", "grouped_ci", "forest", "RATIO_RANGE", "value_text", "varying", "reference",
-           "label_runs", "reference_slice", "inf_nan", "within3", "run_info", "list_text",
-           "history", "common_time", "stack", "settling_time", "settle_text"]
+__all__ = ["FACTORS", "TIME_METRICS", "SETTLE_FACTOR", "RATIO_RANGE", "value_text", "varying",
+           "reference", "label_runs", "reference_slice", "inf_nan", "within3", "run_info",
+           "list_text", "history", "common_time", "stack", "settling_time", "settle_text",
+           "time_text", "record_length", "by_seed", "geomean_others", "categorical_axis",
+           "ci_points", "log_y", "time_axis", "grouped_ci", "forest"]
 
 #: The factors a transfer campaign may vary, in display order, with their reference values:
 #: the defaults of :class:`~testbed.campaigns.kinds.TransferParams`.
@@ -171,12 +171,6 @@ def record_length(ok):
     return float(ok["duration_s"].max())
 
 
-def reached_text(times):
-    """``3 of 4 seeds`` reach the accuracy within the record."""
-    times = np.asarray(times, dtype=float)
-    return f"{int(np.isfinite(times).sum())} of {len(times)} seeds"
-
-
 def by_seed(frame, factor, metric):
     """``metric`` per seed (rows, by ``seed_index``) and value of ``factor`` (columns).
 
@@ -241,13 +235,16 @@ def ci_points(ax, x, estimates, color, label, top=None, marker="o"):
         (not within the record) is drawn as a hollow triangle at ``top`` and an infinite
         upper bound as a bar to ``top``; without it, infinite bounds run to the axis edge.
     """
+    if not len(estimates):
+        return
     x = np.asarray(x, dtype=float)
     v = np.array([e.value for e in estimates], dtype=float)
     lo = np.array([e.lo for e in estimates], dtype=float)
     hi = np.array([e.hi for e in estimates], dtype=float)
     edge = top if top is not None else np.nanmax(np.where(np.isfinite(hi), hi, v)) * 10
     hi = np.where(np.isinf(hi), edge, hi)
-    lo = np.where(np.isinf(lo), edge, lo)
+    # unbounded intervals run to the axis; a lower bound beyond the record sits on its line
+    lo = np.where(np.isneginf(lo), 0.0, np.where(np.isposinf(lo), edge, lo))
     never = np.isinf(v)
     shown = np.where(never, np.nan, v)
     ok = np.isfinite(shown)

@@ -1,6 +1,7 @@
 """The notes' claims as paired ratios judged on synthetic indices whose answer is known, and
 the matching study's findings page."""
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import pytest
@@ -183,3 +184,16 @@ def test_a_failed_run_is_not_a_time_not_within_the_record():
     missing = ok[~((ok["scheme"] == "velocity") & (ok["seed_index"] == 0))]
     full, cut = (_claim(claim_verdicts(f), "angular-rate", "fast") for f in (ok, missing))
     assert (full["seeds"], cut["seeds"]) == (8, 7)
+
+
+def test_not_within_the_record_is_drawn_on_the_record_line():
+    from reports.sections.transfer.matching import time_figure
+
+    ok = synthetic_index(_configs({"velocity": 1.0, "attitude": 2.0, "position": 3.0},
+                                  {"velocity": 40.0, "attitude": None, "position": None}))
+    fig = time_figure([(FakeCampaign(ok), ok, "the 737")]).figure
+    (ax,) = fig.axes
+    never = [line for line in ax.get_lines() if line.get_marker() == "^"]
+    assert len(never) == 1 and list(never[0].get_ydata()) == [60.0, 60.0]
+    assert ax.get_ylim()[1] > 60.0
+    plt.close(fig)
