@@ -23,6 +23,8 @@ from reports.document import Report, arrange, figures_of
 from reports.sections.generic import failed_section, generic_sections
 from reports.sections.static import observability_sections, static_findings, static_sections
 from reports.sections.transfer import transfer_sections
+from reports.sections.transfer.matching import matching_findings
+from reports.sections.transfer.vibration import vibration_findings
 
 #: Run kind -> function(CampaignData) -> list of Section.
 SECTION_BUILDERS = {"static": static_sections, "observability": observability_sections,
@@ -31,7 +33,8 @@ SECTION_BUILDERS = {"static": static_sections, "observability": observability_se
 #: Study name (``study.json`` "study") -> function(list of CampaignData) -> the study's
 #: findings Section (or None): the question, the answer with its 95 % CIs, the figures
 #: that show it. It opens the study's report.
-FINDINGS: dict[str, Callable] = {"static": static_findings}
+FINDINGS: dict[str, Callable] = {"static": static_findings, "matching": matching_findings,
+                                  "vibration": vibration_findings}
 
 
 def build_report(directory):
