@@ -18,6 +18,7 @@ class Table:
     title: str
     frame: pd.DataFrame
     note: str = ""
+    data: object = None   # the whole raw DataFrame, saved beside the report
 
 
 @dataclass
@@ -34,6 +35,7 @@ class Section:
     title: str
     paragraphs: list = field(default_factory=list)
     items: list = field(default_factory=list)   # Table and Figure, in order
+    kind: str = "body"   # "findings" | "body" | "appendix"
 
 
 @dataclass

@@ -14,7 +14,7 @@ pylon, the scenario's own lever arm, flexure and vibration (:data:`FIGHTER_PYLON
 transfer study has a quick size (60 s flights, a few seeds -- the fighter's 2 and its
 wing rock only --, about a minute on two cores) and a full size (120 s flights, 20-30 seeds).
 ``master-error`` checks the filter's sigma on 600 s records against the master INS's own
-slowly varying errors (2 seeds quick, 50 full).
+slowly varying errors (quick: 300 s, 2 seeds; full: 50 seeds).
 """
 
 from __future__ import annotations
@@ -154,25 +154,39 @@ def vibration_campaigns(quick):
 
 def filter_period_campaigns(quick):
     """7.4.5: filter periods 0.01 ... 2 s on a 0.4 Hz wing rock, including the quarter
-    (0.625 s) and half (1.25 s) rocking period, averaged and sampled measurements."""
+    (0.625 s) and half (1.25 s) rocking period and the periods either side, averaged and
+    sampled measurements. Quick: the periods from 0.02 s, the two schemes with attitude and
+    velocity rows (velocity+attitude, velocity) and 4 seeds, so paired ratios have 3 degrees of
+    freedom."""
     periods = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 0.625, 1.0, 1.25, 1.5, 2.0]
+    if quick:
+        periods = [0.02, 0.1, 0.5, 0.625, 1.0, 1.25, 1.5, 2.0]
+    schemes = ["velocity+attitude", "velocity"] + ([] if quick else ["attitude"])
     return [_transfer_campaign(
         "filter-period", "filter period x scheme x measurement window, 0.4 Hz wing rock", 7450,
-        quick, {"filter_period_s": periods, "scheme": list(KEY_SCHEMES[:3]),
+        quick, {"filter_period_s": periods, "scheme": schemes,
                 "measurement": ["average", "sample"]},
         {"scenario": "wing-rock", "wing_rock_hz": BEAT_ROCK_HZ, "wing_rock_deg": BEAT_ROCK_DEG},
-        seeds=(3, 20))]
+        seeds=(4, 20))]
+
+
+#: The flexure sweep: scales of the light wing's dynamic std (1.5, 2.5, 1.0 arcmin) and
+#: correlation times [s], quick and full; the heavy wing is about scale 3 at 8 s.
+FLEXURE_SWEEP = {True: ([1.0, 3.0], [0.5, 8.0]), False: ([1.0, 2.0, 4.0], [0.5, 2.0, 8.0])}
 
 
 def flexure_campaigns(quick):
-    """7.4.6: rigid / light / heavy wing x flexure handling none / noise / states."""
-    handling = ["none", "noise", "states"]
-    schemes = ["velocity+attitude", "attitude"]
+    """7.4.6: the light wing's flexure swept in std (x 1 ... 4) and correlation time
+    (0.5 ... 8 s) x flexure handling none / noise / states, and the rigid wing as reference;
+    velocity+attitude matching (quick: 2 x 2 points, 6 seeds: the fewest with an
+    order-statistic interval of the median time)."""
+    scales, taus = FLEXURE_SWEEP[quick]
     return [_transfer_campaign(
-        "flexure", "flexure level x flexure handling", 7460, quick,
-        [{"flexure": ["rigid"], "flexure_handling": ["none"], "scheme": schemes},
-         {"flexure": ["light", "heavy"], "flexure_handling": handling, "scheme": schemes}],
-        {"scenario": "wing-rock"}, seeds=(5, 30))]
+        "flexure", "flexure std and correlation time x flexure handling", 7460, quick,
+        [{"flexure": ["rigid"], "flexure_handling": ["none"]},
+         {"flexure": ["light"], "flexure_sigma_scale": scales, "flexure_tau_s": taus,
+          "flexure_handling": ["none", "noise", "states"]}],
+        {"scenario": "wing-rock", "scheme": "velocity+attitude"}, seeds=(6, 20))]
 
 
 def master_error_campaigns(quick):
@@ -180,19 +194,23 @@ def master_error_campaigns(quick):
     states (the run's own master statistics) against the former white-noise model, with its
     former 0.5' / 2 cm/s / 1 m and told the master's own statistics, on the 600 s 737 wing
     rock then S-turns; a navigation-grade master and, to show what white noise claims of a
-    master that drifts, a tactical-grade one (quick: 2 seeds, which cannot settle coverage)."""
+    master that drifts, a tactical-grade one. Quick: the first 300 s (the wing rock), own
+    against white only, 2 seeds (which cannot settle coverage; the report checks a tenth, half
+    and all of the record)."""
+    models = ["own", "white"] if quick else ["own", "white", "white-own"]
+    duration_s = 300.0 if quick else 600.0
     return [parse_campaign({
-        "name": "master-error-600s", "kind": "transfer",
-        "description": "600 s 737 wing rock then S-turns, navigation-grade master INS with its "
-                       "own errors, tactical slave, light flexure: the master's error as "
-                       "Gauss-Markov states (own) vs the former white-noise model (white) and "
-                       "that model told the master's own statistics (white-own); also with a "
-                       "tactical-grade master",
+        "name": f"master-error-{duration_s:.0f}s", "kind": "transfer",
+        "description": "600 s 737 wing rock then S-turns (quick: its first 300 s), "
+                       "navigation-grade master INS with its own errors, tactical slave, light "
+                       "flexure: the master's error as Gauss-Markov states (own) vs the former "
+                       "white-noise model (white) and that model told the master's own "
+                       "statistics (white-own, full size); also with a tactical-grade master",
         "seed": 9600, "seeds": 2 if quick else 50,
-        "fixed": {"scenario": "wing-rock-s-turn", "duration_s": 600.0, "history_step_s": 10.0,
-                  "flight_step_s": 1.0},
-        "grid": [{"master_error": ["own", "white", "white-own"]},
-                 {"master_grade": ["tactical"], "master_error": ["own", "white", "white-own"]}]},
+        "fixed": {"scenario": "wing-rock-s-turn", "duration_s": duration_s,
+                  "history_step_s": 10.0, "flight_step_s": 1.0},
+        "grid": [{"master_error": models},
+                 {"master_grade": ["tactical"], "master_error": models}]},
         "study master-error")]
 
 

@@ -61,6 +61,8 @@ class TransferParams(KindParams):
     (:data:`FLEXURE_PRESETS`, :data:`VIBRATION_PRESETS`, values of a 737 wing station) and
     ``lever_arm_m`` a master-to-slave lever arm (RFU); each may instead be ``"scenario"``
     (:data:`OWN`) to keep the scenario's own ``sensors`` value, e.g. a fighter's pylon.
+    ``flexure_sigma_scale`` multiplies the flexure preset's dynamic std and ``flexure_tau_s``
+    replaces its correlation time on every axis (a sweep of the flexure study).
     ``history_step_s`` and ``flight_step_s`` thin the stored error history and flight picture.
     ``master_error`` is the filter's model of the master INS's error: ``"own"`` the
     Gauss-Markov states of the run's own master INS statistics, ``"white"`` the former
@@ -79,6 +81,8 @@ class TransferParams(KindParams):
     flexure: Literal["rigid", "light", "heavy", "scenario"] = "light"
     vibration: Literal["none", "nominal", "strong", "scenario"] = "nominal"
     flexure_handling: Literal["none", "noise", "states"] = "noise"
+    flexure_sigma_scale: float | None = Field(None, ge=0.0, le=100.0)
+    flexure_tau_s: float | None = Field(None, gt=0.0, le=3600.0)
     slave_grade: GradeName = "tactical"
     master_grade: GradeName = "navigation"
     lever_arm_m: tuple[float, float, float] | Literal["scenario"] = (5.0, 0.0, 0.0)
@@ -110,6 +114,9 @@ class TransferParams(KindParams):
     def _consistent(self):
         from aircraft_scenarios import ScenarioError
 
+        if self.flexure == OWN and (self.flexure_sigma_scale, self.flexure_tau_s) != (None,) * 2:
+            raise ValueError("flexure_sigma_scale / flexure_tau_s: only with a flexure preset, "
+                             f"not flexure = {OWN!r}")
         try:
             scenario_spec(self)
         except ScenarioError as exc:
@@ -148,6 +155,17 @@ def _base_spec(p):
     return apply_overrides(spec, _flight_overrides(p, spec))
 
 
+def _flexure(p):
+    """The flexure preset with the sweep's overrides (None for the scenario's own)."""
+    preset = FLEXURE_PRESETS.get(p.flexure)
+    scale, tau = p.flexure_sigma_scale, p.flexure_tau_s
+    if preset is None or (scale is None and tau is None):
+        return preset
+    return preset.model_copy(update={
+        "sigma_arcmin": tuple(s * (1.0 if scale is None else scale) for s in preset.sigma_arcmin),
+        "tau_s": preset.tau_s if tau is None else (tau,) * 3})
+
+
 def scenario_spec(p, seed=0):
     """The scenario of a :class:`TransferParams` with its sensors set (``seed``: sensors)."""
     from aircraft_scenarios import apply_overrides
@@ -155,7 +173,7 @@ def scenario_spec(p, seed=0):
     sensors = {"lever_arm_m": p.lever_arm_m, "mu_arcmin": list(p.mu_arcmin),
                "slave_grade": p.slave_grade, "master_grade": p.master_grade,
                "imu_errors": p.imu_errors, "seed": int(seed),
-               "flexure": FLEXURE_PRESETS.get(p.flexure),
+               "flexure": _flexure(p),
                "vibration": VIBRATION_PRESETS.get(p.vibration)}
     sensors = {k: v for k, v in sensors.items() if not (v is None or v == OWN)}
     return apply_overrides(_base_spec(p), [f"sensors.{k}={toml_literal(v)}"
