@@ -115,8 +115,8 @@ def test_bad_params_name_the_field(raw, field):
 
 @pytest.mark.parametrize("name", TRANSFER_STUDIES)
 def test_studies_validate_and_expand(name):
-    # quick: 3-5 seeds, the fighter's 2 (matching-fighter, to keep study all --quick short)
-    for quick, seeds, duration in ((True, (2, 5), 60.0), (False, (20, 30), 120.0)):
+    # quick: 3-6 seeds, the fighter's 2 (matching-fighter, to keep study all --quick short)
+    for quick, seeds, duration in ((True, (2, 6), 60.0), (False, (20, 30), 120.0)):
         campaigns = STUDIES[name].campaigns(quick)
         for c in campaigns:
             specs = expand(c)
@@ -163,10 +163,13 @@ def test_quick_sizes_fit_the_budget():
     assert runs < 800
 
 
-def test_filter_period_grid_holds_the_beat_period():
-    periods = STUDIES["filter-period"].campaigns(True)[0].grid[0]["filter_period_s"]
-    assert any(np.isclose(p, 1 / (2 * BEAT_ROCK_HZ)) for p in periods)
-    assert min(periods) == 0.01 and max(periods) == 2.0
+def test_filter_period_grid_holds_the_beat_periods_and_their_neighbours():
+    for quick, shortest in ((True, 0.02), (False, 0.01)):
+        periods = STUDIES["filter-period"].campaigns(quick)[0].grid[0]["filter_period_s"]
+        for beat in (1 / (4 * BEAT_ROCK_HZ), 1 / (2 * BEAT_ROCK_HZ)):
+            i = [j for j, p in enumerate(periods) if np.isclose(p, beat)][0]
+            assert 0 < i < len(periods) - 1
+        assert min(periods) == shortest and max(periods) == 2.0
 
 
 def test_flexure_floor_closed_form():
