@@ -8,7 +8,6 @@ what the runs flew (their ``info``). Every number carries its 95 % interval
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
@@ -16,8 +15,8 @@ from reports.document import Figure, Section, Table
 from reports.figures import COLORS
 from reports.sections.transfer.common import history, run_info, value_text, varying
 from reports.sections.transfer.master import INSIDE_3SIGMA, coverage_verdict
-from reports.sections.transfer.period import (ROW_IN, WIDTH_IN, ci_curve, plain_log_x,
-                                              time_panel, transfer_campaign)
+from reports.sections.transfer.period import (ci_curve, log_x_axis, panel_row, time_panel,
+                                              transfer_campaign)
 from reports.stats import Estimate, median_ci, paired, proportion_ci, ratio_ci, rms_ci, verdict
 from reports.tables import formatted
 from sinsalign.convergence import time_within
@@ -106,14 +105,11 @@ def flexure_table(data, ok):
 def _panels(flexed):
     """One panel per correlation time: the figure and [(axis, configurations at that τ)]."""
     taus = sorted(pd.unique(flexed["tau_s"]))
-    fig, axes = plt.subplots(1, len(taus), figsize=(WIDTH_IN, ROW_IN + 0.6), sharey=True,
-                             squeeze=False)
-    for ax, tau in zip(axes[0], taus):
-        ax.set_title(f"τ = {tau:g} s", fontsize=9)
-        ax.set_xlabel("|σ| of the dynamic flexure [arcmin]")
-        ax.grid(True, which="both", alpha=0.25)
-        plain_log_x(ax, sorted(pd.unique(flexed["sigma_arcmin"])))
-    return fig, [(ax, flexed[np.isclose(flexed["tau_s"], tau)]) for ax, tau in zip(axes[0], taus)]
+    fig, axes = panel_row(len(taus))
+    for ax, tau in zip(axes, taus):
+        log_x_axis(ax, sorted(pd.unique(flexed["sigma_arcmin"])),
+                   "|σ| of the dynamic flexure [arcmin]", f"τ = {tau:g} s")
+    return fig, [(ax, flexed[np.isclose(flexed["tau_s"], tau)]) for ax, tau in zip(axes, taus)]
 
 
 def _finish(fig, ylabel):

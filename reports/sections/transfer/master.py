@@ -12,14 +12,13 @@ divided by its expected 3 (chi-square interval; within 1.5x either way counts as
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from reports.document import Figure, Section, Table
 from reports.figures import COLORS
 from reports.sections.transfer.common import history, value_text
-from reports.sections.transfer.period import (ROW_IN, WIDTH_IN, ci_curve, plain_log_x,
+from reports.sections.transfer.period import (ci_curve, log_x_axis, panel_row,
                                               transfer_campaign)
 from reports.stats import NEAR, Estimate, paired, proportion_ci, ratio_ci, rms_ci, verdict
 from testbed.campaigns.storage import MU_AXES
@@ -110,21 +109,17 @@ def _models(table):
 
 def _panel_figure(table, column, ylabel, guide):
     grades = list(pd.unique(table["master_grade"]))
-    fig, axes = plt.subplots(1, len(grades), figsize=(WIDTH_IN, ROW_IN + 0.6), sharey=True,
-                             squeeze=False)
-    for ax, grade in zip(axes[0], grades):
+    fig, axes = panel_row(len(grades))
+    for ax, grade in zip(axes, grades):
         for i, m in enumerate(_models(table)):
             g = table[(table["master_grade"] == grade) & (table["master_error"] == m)]
             ci_curve(ax, g["t_s"], g[column], COLORS[i], value_text("master_error", m),
                      shift=1.04 ** i)
         guide(ax)
-        plain_log_x(ax, sorted(pd.unique(table["t_s"])))
-        ax.set(xlabel="time since the start of the record [s]",
-               title=value_text("master_grade", grade))
-        ax.title.set_fontsize(9)
-        ax.grid(True, which="both", alpha=0.25)
-    axes[0, 0].set_ylabel(ylabel)
-    axes[0, 0].legend(fontsize=6.5)
+        log_x_axis(ax, sorted(pd.unique(table["t_s"])), "time since the start of the record [s]",
+                   value_text("master_grade", grade))
+    axes[0].set_ylabel(ylabel)
+    axes[0].legend(fontsize=6.5)
     fig.tight_layout()
     return fig
 

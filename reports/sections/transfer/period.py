@@ -19,11 +19,11 @@ from reports.document import Figure, Section, Table
 from reports.figures import COLORS
 from reports.sections.transfer.common import run_info, value_text, varying
 from reports.sections.transfer.histories import envelope_figure
-from reports.stats import median_ci, paired, ratio_ci, rms_ci, verdict
+from reports.stats import NEAR, median_ci, paired, ratio_ci, rms_ci, verdict
 from reports.tables import formatted
 
-__all__ = ["TIMES", "beat_periods", "ci_curve", "period_findings", "period_section",
-           "period_table", "plain_log_x", "time_panel", "transfer_campaign"]
+__all__ = ["TIMES", "beat_periods", "ci_curve", "log_x_axis", "panel_row", "period_findings",
+           "period_section", "period_table", "time_panel", "transfer_campaign"]
 
 #: The times to a fixed accuracy the figures show: index column -> label.
 TIMES = {"t_1arcmin_err_s": "1′", "t_1mrad_err_s": "1 mrad"}
@@ -94,11 +94,22 @@ def time_panel(ax, record_s, title):
     ax.set_title(title, fontsize=9)
 
 
-def plain_log_x(ax, ticks):
-    """A log x axis labelled at ``ticks`` in plain numbers."""
+def panel_row(n):
+    """A findings figure of ``n`` panels side by side sharing their y axis: (figure, axes)."""
+    fig, axes = plt.subplots(1, n, figsize=(WIDTH_IN, ROW_IN + 0.6), sharey=True,
+                             squeeze=False)
+    return fig, list(axes[0])
+
+
+def log_x_axis(ax, ticks, xlabel, title=None):
+    """A log x axis labelled at ``ticks`` in plain numbers, a grid and a small title."""
     ax.set_xscale("log")
     ax.set_xticks(ticks, [f"{t:g}" for t in ticks], fontsize=7)
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xlabel(xlabel)
+    if title is not None:
+        ax.set_title(title, fontsize=9)
+    ax.grid(True, which="both", alpha=0.25)
 
 
 def _ticks(periods):
@@ -121,19 +132,17 @@ def _schemes(table):
 
 def _accuracy_figure(table, beats):
     meas = list(pd.unique(table["measurement"]))
-    fig, axes = plt.subplots(1, len(meas), figsize=(WIDTH_IN, ROW_IN + 0.6), sharey=True,
-                             squeeze=False)
-    for ax, m in zip(axes[0], meas):
+    fig, axes = panel_row(len(meas))
+    for ax, m in zip(axes, meas):
         for i, s in enumerate(_schemes(table)):
             g = table[(table["scheme"] == s) & (table["measurement"] == m)]
             ci_curve(ax, g["filter_period_s"], g["err"], COLORS[i], s, shift=1.04 ** i)
         _beat_lines(ax, beats)
-        plain_log_x(ax, _ticks(table["filter_period_s"]))
-        ax.set(yscale="log", xlabel="filter period [s]", title=value_text("measurement", m))
-        ax.title.set_fontsize(9)
-        ax.grid(True, which="both", alpha=0.25)
-    axes[0, 0].set_ylabel("RMS final |μ error| [arcmin]")
-    axes[0, 0].legend(fontsize=7)
+        ax.set_yscale("log")
+        log_x_axis(ax, _ticks(table["filter_period_s"]), "filter period [s]",
+                   value_text("measurement", m))
+    axes[0].set_ylabel("RMS final |μ error| [arcmin]")
+    axes[0].legend(fontsize=7)
     fig.tight_layout()
     return Figure("Accuracy against the filter period", fig,
                   "RMS over the seeds of the final |μ error| with its 95 % interval (chi-square), "
@@ -142,9 +151,8 @@ def _accuracy_figure(table, beats):
 
 
 def _time_figure(table, beats, record_s):
-    fig, axes = plt.subplots(1, len(TIMES), figsize=(WIDTH_IN, ROW_IN + 0.6), sharey=True,
-                             squeeze=False)
-    for ax, (col, label) in zip(axes[0], TIMES.items()):
+    fig, axes = panel_row(len(TIMES))
+    for ax, (col, label) in zip(axes, TIMES.items()):
         time_panel(ax, record_s, f"time to {label}")
         k = 0
         for i, s in enumerate(_schemes(table)):
@@ -155,11 +163,9 @@ def _time_figure(table, beats, record_s):
                              f"{s}, {value_text('measurement', m)}", ls, 1.03 ** k, record_s)
                     k += 1
         _beat_lines(ax, beats)
-        plain_log_x(ax, _ticks(table["filter_period_s"]))
-        ax.set_xlabel("filter period [s]")
-        ax.grid(True, which="both", alpha=0.25)
-    axes[0, 0].set_ylabel("median time [s]")
-    handles, labels = axes[0, 0].get_legend_handles_labels()
+        log_x_axis(ax, _ticks(table["filter_period_s"]), "filter period [s]")
+    axes[0].set_ylabel("median time [s]")
+    handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, fontsize=6.5, loc="lower center", ncol=3)
     fig.tight_layout(rect=(0, 0.12, 1, 1))
     return Figure("Time to 1′ and to 1 mrad against the filter period", fig,
@@ -186,11 +192,10 @@ def _ratio_figure(ratios, schemes, periods, beats):
     for i, s in enumerate(schemes):
         ci_curve(ax, periods, [ratios[s, p] for p in periods], COLORS[i], s, shift=1.04 ** i)
     ax.axhline(1.0, color="k", lw=0.8)
-    ax.axhspan(1 / 1.5, 1.5, color="0.9", zorder=0, label="within 1.5x either way")
+    ax.axhspan(1 / NEAR, NEAR, color="0.9", zorder=0, label=f"within {NEAR:g}x either way")
     _beat_lines(ax, beats)
-    plain_log_x(ax, _ticks(periods))
-    ax.set(yscale="log", xlabel="filter period [s]", ylabel="sampled / averaged |μ error|")
-    ax.grid(True, which="both", alpha=0.25)
+    ax.set(yscale="log", ylabel="sampled / averaged |μ error|")
+    log_x_axis(ax, _ticks(periods), "filter period [s]")
     ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     return Figure("Sampled against averaged measurements, paired by seed", fig,
