@@ -17,7 +17,7 @@ import pandas as pd
 
 from reports.document import Figure, Section, Table
 from reports.figures import COLORS
-from reports.sections.transfer.common import history, value_text
+from reports.sections.transfer.common import common_time, history, stack, value_text
 from reports.sections.transfer.period import (ci_curve, log_x_axis, panel_row,
                                               transfer_campaign)
 from reports.stats import NEAR, Estimate, paired, proportion_ci, ratio_ci, rms_ci, verdict
@@ -30,8 +30,10 @@ __all__ = ["CHECK_FRACTIONS", "INSIDE_3SIGMA", "check_rows", "coverage_verdict",
 CHECK_FRACTIONS = (0.1, 0.5, 1.0)
 #: Share of a Gaussian error inside ±3σ.
 INSIDE_3SIGMA = 0.9973
-#: Models in display order.
-MODELS = ("own", "white-own", "white")
+#: Models in display order, with what they are.
+MODELS = {"own": "Gauss-Markov states of the run's own master statistics",
+          "white-own": "white noise told those statistics",
+          "white": "the former white noise, 0.5′ / 0.02 m/s / 1 m"}
 
 
 def check_rows(data, runs, t_s):
@@ -104,7 +106,7 @@ def master_table(data, ok):
 
 def _models(table):
     return sorted(pd.unique(table["master_error"]),
-                  key=lambda m: MODELS.index(m) if m in MODELS else 9)
+                  key=lambda m: list(MODELS).index(m) if m in MODELS else 9)
 
 
 def _panel_figure(table, column, ylabel, guide):
@@ -122,6 +124,34 @@ def _panel_figure(table, column, ylabel, guide):
     axes[0].legend(fontsize=6.5)
     fig.tight_layout()
     return fig
+
+
+def _history_figure(data, ok):
+    """RMS over the seeds of |μ error| (solid) and of the filter's |σ_μ| (dashed) against time,
+    per master-error model; one panel per master grade."""
+    grades = list(pd.unique(ok["master_grade"]))
+    fig, axes = panel_row(len(grades))
+    for ax, grade in zip(axes, grades):
+        runs = ok[ok["master_grade"] == grade]
+        t = common_time(data, runs)
+        for i, m in enumerate(_models(runs)):
+            sel = runs[runs["master_error"] == m]
+            for col, ls, label in (("mu_err", "-", value_text("master_error", m)),
+                                   ("sigma_mu", "--", None)):
+                sq = sum(stack(data, sel, f"{col}_{a}_arcmin", t) ** 2 for a in MU_AXES)
+                ax.plot(t, np.sqrt(sq.mean(axis=0)), ls=ls, color=COLORS[i], lw=1.1,
+                        label=label)
+        ax.set_yscale("log")
+        ax.set_xlabel("time since the start of the record [s]")
+        ax.set_title(value_text("master_grade", grade), fontsize=9)
+        ax.grid(True, which="both", alpha=0.25)
+    axes[0].set_ylabel("RMS |μ error|, |σ_μ| [arcmin]")
+    axes[0].legend(fontsize=6.5)
+    fig.tight_layout()
+    return Figure("μ error and the filter's σ against time", fig,
+                  "RMS over the seeds of |μ error| (solid) and of the filter's own |σ_μ| "
+                  "(dashed, same colour) per master-error model: where the error stays above "
+                  "the σ the filter claims more than it knows.")
 
 
 def _nees_guide(ax):
@@ -168,13 +198,14 @@ def master_findings(campaigns):
     table = master_table(data, ok)
     record_s = float(ok["duration_s"].max())
     checks = ", ".join(f"{t:g}" for t in pd.unique(table["t_s"]))
+    models = "; ".join(f"{m}: {MODELS[m]}" for m in _models(table) if m in MODELS)
     paragraphs = [
         "Question: on records long enough for the master INS's own errors to drift, does the "
-        "filter's σ of μ still cover its error -- with the master's error as Gauss-Markov "
-        "states (own) and with the former white-noise model (white; white-own: told the "
-        "master's statistics)?",
+        "filter's σ of μ still cover its error, with the master's error as Gauss-Markov "
+        "states and with the former white-noise model?",
         f"Setup: {ok['seed_index'].nunique()} seeds per configuration, {record_s:g} s records "
-        f"({value_text('scenario', ok['scenario'].iloc[0])}), checked at {checks} s. Honest: "
+        f"({value_text('scenario', ok['scenario'].iloc[0])}), master-error models ({models}), "
+        f"checked at {checks} s. Honest: "
         f"mean NEES / 3 within {NEAR:g}x of 1 and 99.7 % of the axis errors inside ±3σ; a "
         "verdict is 'supported' or 'refuted' only when the whole 95 % interval says so."]
     paragraphs += _answer(ok, table)
@@ -186,7 +217,8 @@ def master_findings(campaigns):
              Figure("Coverage of ±3σ against time", _panel_figure(
                  table, "inside3", "share of axis errors inside ±3σ", _coverage_guide),
                  "Share of the μ axis errors inside the filter's ±3σ with its 95 % "
-                 "Clopper-Pearson interval (the axes counted as independent draws).")]
+                 "Clopper-Pearson interval (the axes counted as independent draws)."),
+             _history_figure(data, ok)]
     return Section("Findings: master-error", paragraphs, items, kind="findings")
 
 

@@ -104,7 +104,7 @@ def panel_row(n):
 def log_x_axis(ax, ticks, xlabel, title=None):
     """A log x axis labelled at ``ticks`` in plain numbers, a grid and a small title."""
     ax.set_xscale("log")
-    ax.set_xticks(ticks, [f"{t:g}" for t in ticks], fontsize=7)
+    ax.set_xticks(ticks, [f"{t:.3g}" for t in ticks], fontsize=7)
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel(xlabel)
     if title is not None:

@@ -67,6 +67,13 @@ def test_honest_and_overconfident_models_get_their_verdicts():
     assert "honest (within 1.5x): refuted" in white_600 and "99.7 % refuted" in white_600
     (paired_text,) = [p for p in section.paragraphs if "paired by seed" in p]
     assert paired_text.endswith("more over-confident -- supported.")
+    assert len(section.items) == 3
+    # the history figure: RMS over seeds of |μ error| (solid) and |σ_μ| (dashed) at the end
+    own_err, own_sig = section.items[2].figure.axes[0].lines[:2]
+    final = [data.histories[f"own{s}"].iloc[-1] for s in range(50)]
+    assert own_err.get_ydata()[-1] == pytest.approx(np.sqrt(np.mean(
+        [sum(r[f"mu_err_{a}_arcmin"] ** 2 for a in "xyz") for r in final])))
+    assert own_sig.get_ydata()[-1] == pytest.approx(np.sqrt(3 * 0.5 ** 2))
     for item in section.items:
         plt.close(item.figure)
 
