@@ -242,9 +242,10 @@ def _answer(ok, table, ratios, beats, periods, record_s):
             continue
         parts = [f"{s} {ratios[s, near[0]].text()} ({verdict(ratios[s, near[0]], 'above')})"
                  for s in _schemes(table) if (s, near[0]) in ratios]
-        out.append(f"At the {name} (T = {beat:g} s) sampling against averaging, paired ratio "
-                   f"of the final |μ error| per scheme, claim 'sampling is worse': "
-                   f"{'; '.join(parts)}.")
+        if parts:
+            out.append(f"At the {name} (T = {beat:g} s) sampling against averaging, paired "
+                       f"ratio of the final |μ error| per scheme, claim 'sampling is worse': "
+                       f"{'; '.join(parts)}.")
         sampled = ok[ok["measurement"] == "sample"]
         parts = []
         for s in _schemes(table):
@@ -277,9 +278,10 @@ def period_findings(campaigns):
                 "mounting misalignment μ is estimated less accurately or more slowly, and does "
                 "a period that beats with the manoeuvre (a quarter or half of the rocking "
                 "period) hurt sampled measurements more than averaged ones?")
-    setup = (f"Setup: {n} seeds per configuration, {record_s:g} s records of a "
-             f"{info['wing_rock']['amplitude_deg']:g}° {info['wing_rock']['frequency_hz']:g} Hz "
-             f"wing rock (rocking period {1 / info['wing_rock']['frequency_hz']:g} s), filter "
+    rock = info["wing_rock"]
+    flight = (f"a {rock['amplitude_deg']:g}° {rock['frequency_hz']:g} Hz wing rock (rocking "
+              f"period {1 / rock['frequency_hz']:g} s)" if beats else info["scenario"]["name"])
+    setup = (f"Setup: {n} seeds per configuration, {record_s:g} s records of {flight}, filter "
              f"periods {periods[0]:g} to {periods[-1]:g} s, schemes {', '.join(schemes)}. "
              "Verdicts are 'supported' or 'refuted' only when the whole 95 % interval says so.")
     items = [_accuracy_figure(table, beats), _time_figure(table, beats, record_s)]

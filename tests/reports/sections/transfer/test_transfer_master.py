@@ -9,7 +9,7 @@ from scipy.stats import chi2
 
 from reports.sections.transfer.master import (check_rows, master_error_section, master_findings,
                                               master_table, nees_ratio)
-from test_transfer_period import Campaign
+from test_period_findings import Campaign
 
 
 def _history(rng, scale, duration_s=600.0):

@@ -141,3 +141,13 @@ def test_not_within_the_record_is_drawn_in_the_band_above_the_record():
     assert list(triangles.get_xdata()) == [2.0] and list(triangles.get_ydata()) == [
         pytest.approx(1.06 * 60.0)]
     plt.close(fig)
+
+
+def test_without_a_wing_rock_there_are_no_beat_periods():
+    level = {"scenario": {"manoeuvre": "level", "name": "level"},
+             "wing_rock": ROCK["wing_rock"]}
+    section = period_findings([Campaign(_index(4.0), level)])
+    assert "records of level, filter periods 0.1 to 1.5 s" in section.paragraphs[1]
+    assert not any("rock period" in p for p in section.paragraphs)
+    for item in section.items:
+        plt.close(item.figure)

@@ -9,7 +9,7 @@ import pytest
 from reports.sections.transfer.flexure import (FLOOR_MULTIPLE, flexure_findings, flexure_floor,
                                                flexure_section, flexure_table)
 from sinsalign.gauss_markov import BETA_PER_TAU
-from test_transfer_period import Campaign
+from test_period_findings import Campaign
 
 LIGHT = np.array([1.5, 2.5, 1.0])
 
