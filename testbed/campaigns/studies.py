@@ -183,7 +183,10 @@ def flexure_campaigns(quick):
     scales, taus = FLEXURE_SWEEP[quick]
     return [_transfer_campaign(
         "flexure", "flexure std and correlation time x flexure handling", 7460, quick,
-        [{"flexure": ["rigid"], "flexure_handling": ["none"]},
+        # The rigid wing carries the first sweep point too (its std is 0 at any scale), so no
+        # run of the study leaves the sweep's columns empty.
+        [{"flexure": ["rigid"], "flexure_handling": ["none"], "flexure_sigma_scale": scales[:1],
+          "flexure_tau_s": taus[:1]},
          {"flexure": ["light"], "flexure_sigma_scale": scales, "flexure_tau_s": taus,
           "flexure_handling": ["none", "noise", "states"]}],
         {"scenario": "wing-rock", "scheme": "velocity+attitude"}, seeds=(6, 20))]

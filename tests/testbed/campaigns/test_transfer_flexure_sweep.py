@@ -37,6 +37,7 @@ def test_flexure_study_sweeps_sigma_and_tau_per_handling():
         assert swept == {(a, t, h) for a in scales for t in taus
                          for h in ("none", "noise", "states")}
         assert {s.params["flexure"] for s in specs} == {"rigid", "light"}
+        assert all(s.params["flexure_sigma_scale"] is not None for s in specs)
 
 
 def test_quick_sizes_of_the_three_studies():
