@@ -23,7 +23,10 @@ from reports.document import Report, arrange, figures_of
 from reports.sections.generic import failed_section, generic_sections
 from reports.sections.static import observability_sections, static_findings, static_sections
 from reports.sections.transfer import transfer_sections
+from reports.sections.transfer.flexure import flexure_findings
+from reports.sections.transfer.master import master_findings
 from reports.sections.transfer.matching import matching_findings
+from reports.sections.transfer.period import period_findings
 from reports.sections.transfer.vibration import vibration_findings
 
 #: Run kind -> function(CampaignData) -> list of Section.
@@ -33,8 +36,10 @@ SECTION_BUILDERS = {"static": static_sections, "observability": observability_se
 #: Study name (``study.json`` "study") -> function(list of CampaignData) -> the study's
 #: findings Section (or None): the question, the answer with its 95 % CIs, the figures
 #: that show it. It opens the study's report.
-FINDINGS: dict[str, Callable] = {"static": static_findings, "matching": matching_findings,
-                                  "vibration": vibration_findings}
+FINDINGS: dict[str, Callable] = {
+    "static": static_findings, "matching": matching_findings, "vibration": vibration_findings,
+    "filter-period": period_findings, "flexure": flexure_findings,
+    "master-error": master_findings}
 
 
 def build_report(directory):

@@ -32,7 +32,8 @@ __all__ = ["FACTORS", "TIME_METRICS", "SETTLE_FACTOR", "RATIO_RANGE", "value_tex
 #: the defaults of :class:`~testbed.campaigns.kinds.TransferParams`.
 FACTORS = {name: TransferParams.model_fields[name].default for name in (
     "scheme", "scenario", "vibration", "flexure", "flexure_handling", "filter_period_s",
-    "measurement", "slave_grade", "master_grade", "wing_rock_hz", "master_error")}
+    "measurement", "slave_grade", "master_grade", "wing_rock_hz", "master_error",
+    "flexure_sigma_scale", "flexure_tau_s")}
 #: Times to reach and keep a fixed accuracy on every μ axis (error-based; index metric per
 #: accuracy, per axis with ``_{x,y,z}`` before ``_s``): what the reports call convergence.
 TIME_METRICS = {"1′": "t_1arcmin_err_s", "1 mrad": "t_1mrad_err_s"}
@@ -62,6 +63,11 @@ def value_text(factor, value):
         return f"{value} master-error model"
     if factor == "master_grade":
         return f"{value}-grade master"
+    if factor in ("flexure_sigma_scale", "flexure_tau_s"):
+        if value is None or (isinstance(value, float) and np.isnan(value)):
+            return f"the preset's flexure {'σ' if factor == 'flexure_sigma_scale' else 'τ'}"
+        return (f"flexure σ × {value:g}" if factor == "flexure_sigma_scale"
+                else f"flexure τ = {value:g} s")
     return str(value)
 
 
