@@ -57,7 +57,11 @@ class TransferParams(KindParams):
 
     ``scenario`` is a built-in scenario name; ``duration_s`` replaces its record
     length; ``wing_rock_hz`` / ``wing_rock_deg`` (scenarios with a wing rock: every
-    wing-rock phase of a sequence) its rocking. ``flexure`` and ``vibration`` are presets
+    wing-rock phase of a sequence) its rocking, ``s_turn_bank_deg`` /
+    ``s_turn_half_period_s`` (scenarios with S-turns: every S-turn phase) its S-turns' bank
+    and the time each bank is held (:data:`MANOEUVRE_OVERRIDES`); None keeps the
+    scenario's own. The scenario's envelope checks every value (bank, roll rate, roll
+    bandwidth, time at bank). ``flexure`` and ``vibration`` are presets
     (:data:`FLEXURE_PRESETS`, :data:`VIBRATION_PRESETS`, values of a 737 wing station) and
     ``lever_arm_m`` a master-to-slave lever arm (RFU); each may instead be ``"scenario"``
     (:data:`OWN`) to keep the scenario's own ``sensors`` value, e.g. a fighter's pylon.
@@ -73,6 +77,8 @@ class TransferParams(KindParams):
     duration_s: float = Field(60.0, gt=0.0, le=7200.0)
     wing_rock_hz: float | None = Field(None, gt=0.0, le=2.0)
     wing_rock_deg: float | None = Field(None, gt=0.0, le=60.0)
+    s_turn_bank_deg: float | None = Field(None, gt=0.0, le=60.0)
+    s_turn_half_period_s: float | None = Field(None, gt=0.0, le=600.0)
     scheme: str = "velocity+attitude"
     filter_period_s: float = Field(0.1, ge=0.01, le=2.0)
     measurement: Literal["average", "sample"] = "average"
@@ -117,20 +123,33 @@ class TransferParams(KindParams):
         return self
 
 
-def _rock_prefixes(spec):
-    """Override prefixes of the scenario's wing rocks (every wing-rock phase of a sequence)."""
+#: The manoeuvre parameters a run may override: manoeuvre -> (its parameter table in the
+#: scenario, its name in messages, ((parameter field, table field), ...)).
+MANOEUVRE_OVERRIDES = {
+    "wing-rock": ("wing_rock", "wing rock", (("wing_rock_hz", "frequency_hz"),
+                                             ("wing_rock_deg", "amplitude_deg"))),
+    "s-turn": ("s_turn", "S-turn", (("s_turn_bank_deg", "bank_deg"),
+                                    ("s_turn_half_period_s", "half_period_s"))),
+}
+
+
+def _prefixes(spec, manoeuvre):
+    """Override prefixes of the scenario's ``manoeuvre`` (every such phase of a sequence)."""
     if spec.manoeuvre == "sequence":
         return [f"sequence.{i}." for i, ph in enumerate(spec.sequence)
-                if ph.manoeuvre == "wing-rock"]
-    return [""] if spec.manoeuvre == "wing-rock" else []
+                if ph.manoeuvre == manoeuvre]
+    return [""] if spec.manoeuvre == manoeuvre else []
 
 
 def _flight_overrides(p, spec):
     """Scenario overrides that change the flight (not the sensors)."""
     out = [f"duration_s={toml_literal(p.duration_s)}"]
-    for key, value in (("frequency_hz", p.wing_rock_hz), ("amplitude_deg", p.wing_rock_deg)):
-        if value is not None:
-            out += [f"{pre}wing_rock.{key}={toml_literal(value)}" for pre in _rock_prefixes(spec)]
+    for manoeuvre, (table, _, fields) in MANOEUVRE_OVERRIDES.items():
+        for name, key in fields:
+            value = getattr(p, name)
+            if value is not None:
+                out += [f"{pre}{table}.{key}={toml_literal(value)}"
+                        for pre in _prefixes(spec, manoeuvre)]
     return out
 
 
@@ -142,9 +161,11 @@ def _base_spec(p):
         raise ScenarioError(f"scenario: unknown built-in {p.scenario!r}; use one of "
                             f"{', '.join(names)}")
     spec = load_scenario(p.scenario)
-    if not _rock_prefixes(spec) and (p.wing_rock_hz or p.wing_rock_deg):
-        raise ScenarioError(f"wing_rock_hz / wing_rock_deg: scenario {p.scenario!r} is "
-                            f"{spec.manoeuvre}, with no wing rock")
+    for manoeuvre, (_, text, fields) in MANOEUVRE_OVERRIDES.items():
+        given = [name for name, _ in fields if getattr(p, name) is not None]
+        if given and not _prefixes(spec, manoeuvre):
+            raise ScenarioError(f"{' / '.join(given)}: scenario {p.scenario!r} is "
+                                f"{spec.manoeuvre}, with no {text}")
     return apply_overrides(spec, _flight_overrides(p, spec))
 
 
@@ -272,9 +293,9 @@ def run_transfer_kind(p, rng):
     info = {"scenario": {k: getattr(spec, k) for k in
                          ("name", "description", "aircraft", "manoeuvre", "speed_mps", "alt_m",
                           "duration_s", "rate_hz")},
-            "wing_rock": next((ph.wing_rock for ph in spec.phases
-                               if ph.manoeuvre == "wing-rock"), spec.wing_rock
-                              ).model_dump(mode="json"),
+            **{table: next((getattr(ph, table) for ph in spec.phases if ph.manoeuvre == m),
+                           getattr(spec, table)).model_dump(mode="json")
+               for m, (table, _, _) in MANOEUVRE_OVERRIDES.items()},
             "phases": [ph.text() for ph in spec.phases],
             "flexure": spec.sensors.flexure.model_dump(mode="json"),
             "vibration": spec.sensors.vibration.model_dump(mode="json"),
