@@ -136,11 +136,56 @@ def matching_campaigns(quick):
         _fighter_matching(quick, list(SCHEMES))]
 
 
+#: The motion study's sweeps (quick, full): wing-rock amplitude [deg] at
+#: :data:`MOTION_ROCK` 's frequency, frequency [Hz] at 10 deg, S-turn bank [deg] and half
+#: period [s] at :data:`MOTION_S_TURN` 's other value. The 737's envelope bounds them: roll
+#: rate 2 pi f A <= 30 deg/s (20 deg at 0.2 Hz: 25 deg/s; 10 deg at 0.4 Hz, its roll
+#: bandwidth: 25 deg/s), bank <= 45 deg (1.41 g steady, inside its 2 g), and 5 s at bank
+#: after each 10 deg/s roll reversal (half period >= 2 bank / 10 deg/s + 5 s).
+MOTION_SWEEPS = {
+    "wing_rock_deg": ([5.0, 10.0, 20.0], [2.5, 5.0, 10.0, 15.0, 20.0]),
+    "wing_rock_hz": ([0.1, 0.2, 0.4], [0.05, 0.1, 0.2, 0.3, 0.4]),
+    "s_turn_bank_deg": ([15.0, 30.0, 45.0], [10.0, 15.0, 20.0, 30.0, 45.0]),
+    "s_turn_half_period_s": ([15.0, 30.0, 60.0], [12.0, 15.0, 20.0, 30.0, 60.0]),
+}
+#: The reference wing rock and S-turns (the built-ins' own values), flown with every key
+#: scheme; the frequency sweep rocks at 10 deg.
+MOTION_ROCK = {"wing_rock_deg": 20.0, "wing_rock_hz": 0.2}
+MOTION_ROCK_SWEEP_DEG = 10.0
+MOTION_S_TURN = {"s_turn_bank_deg": 30.0, "s_turn_half_period_s": 30.0}
+#: The scheme of the motion study's parameter sweeps.
+MOTION_SCHEME = "velocity+attitude"
+
+
 def motion_campaigns(quick):
-    """7.4.3: key schemes on level flight, S-turns, wing rock and taxi."""
+    """7.4.3: which motion makes mu observable, and how fast. The parameter sweeps of
+    :data:`MOTION_SWEEPS` with :data:`MOTION_SCHEME`; level flight and taxi as references;
+    the key schemes on level flight, taxi and the reference wing rock and S-turns (quick:
+    3 values per parameter, the key schemes but angular rate, whose observability is that
+    of attitude matching, 4 seeds; full: 5 values, every key scheme, 20 seeds)."""
+    sweep = {k: v[0 if quick else 1] for k, v in MOTION_SWEEPS.items()}
+    schemes = list(KEY_SCHEMES[:3] if quick else KEY_SCHEMES)
+    one = lambda value: [value]  # noqa: E731
+    rock, turns = ({k: one(v) for k, v in d.items()} for d in (MOTION_ROCK, MOTION_S_TURN))
+    # Each flight's runs follow each other (the references first: their points with the
+    # sweep's scheme are the same points), so a worker reuses its cached JSBSim flight.
+    grid = [
+        {"scenario": ["wing-rock"], **rock, "scheme": schemes},
+        {"scenario": ["wing-rock"], "wing_rock_hz": rock["wing_rock_hz"],
+         "wing_rock_deg": sweep["wing_rock_deg"], "scheme": [MOTION_SCHEME]},
+        {"scenario": ["wing-rock"], "wing_rock_deg": [MOTION_ROCK_SWEEP_DEG],
+         "wing_rock_hz": sweep["wing_rock_hz"], "scheme": [MOTION_SCHEME]},
+        {"scenario": ["s-turn"], **turns, "scheme": schemes},
+        {"scenario": ["s-turn"], "s_turn_half_period_s": turns["s_turn_half_period_s"],
+         "s_turn_bank_deg": sweep["s_turn_bank_deg"], "scheme": [MOTION_SCHEME]},
+        {"scenario": ["s-turn"], "s_turn_bank_deg": turns["s_turn_bank_deg"],
+         "s_turn_half_period_s": sweep["s_turn_half_period_s"], "scheme": [MOTION_SCHEME]},
+        {"scenario": ["level", "taxi"], "scheme": schemes},
+    ]
     return [_transfer_campaign(
-        "motion", "key schemes x manoeuvre", 7430, quick,
-        {"scenario": ["level", "s-turn", "wing-rock", "taxi"], "scheme": list(KEY_SCHEMES)})]
+        "motion", "wing-rock amplitude and frequency, S-turn bank and half period "
+        f"({MOTION_SCHEME}); key schemes on level flight, taxi, wing rock and S-turns",
+        7430, quick, grid)]
 
 
 def vibration_campaigns(quick):
