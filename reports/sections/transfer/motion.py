@@ -23,8 +23,9 @@ from reports.stats import median_ci, paired, ratio_ci, rms_ci, verdict
 from testbed.campaigns.kinds.transfer import MANOEUVRE_OVERRIDES
 from testbed.campaigns.storage import MU_AXES
 
-__all__ = ["SWEEPS", "Sweep", "resolve", "sweeps", "reference_flights", "flight_stats",
-           "motion_claims", "observability", "motion_findings", "motion_sentences"]
+__all__ = ["SWEEPS", "Sweep", "fixed_text", "resolve", "sweeps", "reference_flights",
+           "flight_stats", "motion_claims", "observability", "motion_findings",
+           "motion_sentences"]
 
 #: The accuracy and speed metrics of the findings (index columns).
 ERR, TIME = "mu_err_norm_arcmin", "t_1arcmin_err_s"
@@ -44,6 +45,8 @@ class Sweep:
         The manoeuvre it belongs to.
     label, unit : str
         Axis label and unit.
+    name : str
+        Short name ("amplitude").
     more : str
         The claim's subject ("a larger rock amplitude"): its value is the largest swept
         (``larger``) or the smallest.
@@ -54,6 +57,7 @@ class Sweep:
     manoeuvre: str
     label: str
     unit: str
+    name: str
     more: str
     larger: bool = True
 
@@ -69,13 +73,20 @@ class Sweep:
 
 
 SWEEPS = (
-    Sweep("wing_rock_deg", "wing-rock", "wing-rock amplitude", "deg",
+    Sweep("wing_rock_deg", "wing-rock", "wing-rock amplitude", "deg", "amplitude",
           "a larger rock amplitude"),
-    Sweep("wing_rock_hz", "wing-rock", "wing-rock frequency", "Hz", "a faster rock"),
-    Sweep("s_turn_bank_deg", "s-turn", "S-turn bank", "deg", "a steeper bank"),
-    Sweep("s_turn_half_period_s", "s-turn", "S-turn half period", "s",
+    Sweep("wing_rock_hz", "wing-rock", "wing-rock frequency", "Hz", "frequency",
+          "a faster rock"),
+    Sweep("s_turn_bank_deg", "s-turn", "S-turn bank", "deg", "bank", "a steeper bank"),
+    Sweep("s_turn_half_period_s", "s-turn", "S-turn half period", "s", "half period",
           "more frequent reversals (a shorter half period)", larger=False),
 )
+
+
+def fixed_text(sw, g):
+    """The parameters a sweep holds, as text: ``frequency 0.2 Hz``."""
+    by = {s.param: s for s in SWEEPS}
+    return ", ".join(f"{by[p].name} {g[p].iloc[0]:g} {by[p].unit}" for p in sw.others)
 #: Reference flights in display order (others follow).
 ORDER = ("level", "taxi", "wing-rock", "s-turn")
 
@@ -306,8 +317,6 @@ def _reference_paragraph(ok, scheme, flights, claims):
 def _sweep_paragraph(sw, g, claims):
     stats = flight_stats(g, sw.param)
     first, last = stats.index[0], stats.index[-1]
-    units = {s.param: s.unit for s in SWEEPS}
-    fixed = ", ".join(f"{g[p].iloc[0]:g} {units[p]}" for p in sw.others)
     fast = stats["t1"].map(lambda e: e.value)
     quickest = fast.idxmin()
     speed = (f"shortest median time to 1′ {stats.loc[quickest, 't1'].text('s', 2)} at "
@@ -317,7 +326,7 @@ def _sweep_paragraph(sw, g, claims):
     verdicts = "; ".join(f"{r['claim']}: {r['verdict']}, ratio {_ratio_text(r['ratio'])}"
                          for _, r in mine.iterrows())
     a, b = sw.ends(g[sw.param].unique())
-    return (f"{sw.label.capitalize()} (at {fixed}): RMS |μ error| "
+    return (f"{sw.label.capitalize()} ({fixed_text(sw, g)}): RMS |μ error| "
             f"{stats.loc[first, 'err'].text('′', 2)} at {first:g} {sw.unit}, "
             f"{stats.loc[last, 'err'].text('′', 2)} at {last:g} {sw.unit}; {speed}. "
             f"“{sw.more.capitalize()}” ({a:g} vs {b:g} {sw.unit}) {verdicts}.")

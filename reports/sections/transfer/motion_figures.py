@@ -12,8 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import numpy as np  # noqa: E402
 
 from reports.document import Figure  # noqa: E402
-from reports.sections.transfer.motion import (ERR, SWEEPS, TIME, flight_stats,  # noqa: E402
-                                              pct_text)
+from reports.sections.transfer.motion import (ERR, TIME, fixed_text,  # noqa: E402
+                                              flight_stats, pct_text)
 from reports.stats import median_ci, rms_ci  # noqa: E402
 from testbed.campaigns.storage import MU_AXES  # noqa: E402
 
@@ -32,16 +32,13 @@ def _grid(n):
     rows, cols = (1, n) if n < 3 else (2, 2)
     fig, axes = plt.subplots(rows, cols, figsize=SIZE, squeeze=False)
     # fixed margins: a layout engine costs seconds per figure
-    fig.subplots_adjust(left=0.1, right=0.98, top=0.94, bottom=0.2, hspace=0.55, wspace=0.3)
+    fig.subplots_adjust(left=0.13, right=0.98, top=0.94, bottom=0.2, hspace=0.55, wspace=0.42)
     axes = axes.ravel()
     for ax in axes[n:]:
         ax.set_visible(False)
     return fig, axes[:n]
 
 
-def _fixed_text(sw, g):
-    units = {s.param: s.unit for s in SWEEPS}
-    return ", ".join(f"{g[p].iloc[0]:g} {units[p]}" for p in sw.others)
 
 
 def _references(ok, scheme):
@@ -94,7 +91,7 @@ def accuracy_figure(ok, found, scheme):
         ax.set_yscale("log")
         ax.set_xlabel(f"{sw.label} [{sw.unit}]", fontsize=8)
         ax.set_ylabel("RMS final error [arcmin]", fontsize=8)
-        ax.set_title(f"at {_fixed_text(sw, g)}", fontsize=8)
+        ax.set_title(fixed_text(sw, g), fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(True, which="both", alpha=0.25)
     _legend(fig, axes)
@@ -126,10 +123,12 @@ def _times(ax, x, groups, record, color, line=True, label=None):
 def _band(ax, record):
     """The "not within the record" band above the record length, named on the time axis."""
     ax.axhspan(record, record * (1 + BAND), color="tab:red", alpha=0.12, lw=0)
-    ticks = [t for t in matplotlib.ticker.MaxNLocator(5).tick_values(0, record) if t <= record]
+    ticks = [t for t in matplotlib.ticker.MaxNLocator(5).tick_values(0, record)
+             if t <= 0.9 * record]
     ax.set_yticks(ticks + [record * (1 + BAND / 2)],
                   [f"{t:g}" for t in ticks] + ["not within\nthe record"])
     ax.get_yticklabels()[-1].set_color("tab:red")
+    ax.get_yticklabels()[-1].set_fontsize(6)
     ax.set_ylim(0, record * (1 + BAND))
 
 
@@ -150,7 +149,7 @@ def time_figure(ok, found, scheme):
         _band(ax, record)
         ax.set_xlabel(f"{sw.label} [{sw.unit}]", fontsize=8)
         ax.set_ylabel("time to 1′ [s]", fontsize=8)
-        ax.set_title(f"at {_fixed_text(sw, g)}", fontsize=8)
+        ax.set_title(fixed_text(sw, g), fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(True, alpha=0.25)
     _legend(fig, axes)
@@ -171,7 +170,7 @@ def reference_figure(ok, flights):
     schemes = list(dict.fromkeys(rows["scheme"]))
     record = float(ok["duration_s"].max())
     fig, (acc, fast) = plt.subplots(1, 2, figsize=SIZE)
-    fig.subplots_adjust(left=0.1, right=0.98, top=0.95, bottom=0.22, wspace=0.3)
+    fig.subplots_adjust(left=0.1, right=0.98, top=0.95, bottom=0.22, wspace=0.35)
     width = 0.8 / len(schemes)
     x = np.arange(len(flights))
     for i, scheme in enumerate(schemes):
@@ -190,6 +189,7 @@ def reference_figure(ok, flights):
                line=False)
     for ax in (acc, fast):
         ax.set_xticks(x, [f.replace(" at ", "\nat ").replace(" every ", "\nevery ")
+                          .replace("S-turns ", "S-turns\n")
                           for f in flights], fontsize=6.5)
         ax.tick_params(axis="y", labelsize=7)
         ax.grid(True, axis="y", which="both", alpha=0.25)

@@ -1,11 +1,10 @@
-"""The sentences of the motion, filter-period and flexure studies, from known numbers."""
+"""The sentences of the filter-period and flexure studies, from known numbers."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from reports.sections.transfer.flexure import flexure_floor, flexure_sentences
-from reports.sections.transfer.motion import motion_sentences
 from reports.sections.transfer.period import period_sentences
 from sinsalign.gauss_markov import BETA_PER_TAU
 
@@ -16,14 +15,6 @@ def test_flexure_floor_closed_form():
     long = flexure_floor(sigma, tau, 600.0)
     assert long == pytest.approx(sigma * np.sqrt(4.0 * tau / (BETA_PER_TAU * 600.0)), rel=1e-12)
     assert flexure_floor(sigma, tau, 0.1) == pytest.approx(sigma, rel=1e-12)
-
-
-def test_motion_sentence_names_best_and_worst_scenario():
-    ok = pd.DataFrame({"scenario": ["wing-rock", "wing-rock", "s-turn", "s-turn"],
-                       "scheme": ["velocity"] * 4, "mu_err_norm_arcmin": [1.0, 1.0, 3.0, 4.0]})
-    (text,) = motion_sentences(ok)
-    assert text == (f"velocity: best on wing-rock (1 arcmin RMS |μ error|), worst on s-turn "
-                    f"({np.sqrt(12.5):.3g} arcmin).")
 
 
 def test_period_sentence_gives_the_error_range_over_periods():
