@@ -30,4 +30,5 @@ def test_a_run_on_the_sequence_describes_its_phases():
     assert out.info["phases"] == ["wing rock 20 deg at 0.2 Hz for 300 s",
                                   "S-turns +-30 deg every 30 s (rolling at 10 deg/s) for 300 s"]
     assert out.info["wing_rock"] == {"amplitude_deg": 20.0, "frequency_hz": 0.2}
+    assert out.info["s_turn"] == {"bank_deg": 30.0, "half_period_s": 30.0, "roll_rate_dps": 10.0}
     assert np.isfinite(out.metrics["mu_err_norm_arcmin"])
