@@ -185,15 +185,14 @@ def flight_stats(rows, by):
     DataFrame
         Indexed by the values of ``by`` (in order of appearance): ``err`` and
         ``err_{x,y,z}`` (:func:`~reports.stats.rms_ci` of the final |μ error| and per-axis
-        errors [arcmin]), ``t1`` (:func:`~reports.stats.median_ci` of the time to 1′ on
-        every axis [s]), ``n`` (seeds), ``record_s`` (record length [s]).
+        errors [arcmin]) and ``t1`` (:func:`~reports.stats.median_ci` of the time to 1′ on
+        every axis [s]).
     """
     table = {}
     for key, g in rows.groupby(by, sort=False):
         table[key] = {"err": rms_ci(g[ERR]),
                       **{f"err_{a}": rms_ci(g[f"mu_err_{a}_arcmin"]) for a in MU_AXES},
-                      "t1": median_ci(g[TIME]), "n": len(g),
-                      "record_s": float(g["duration_s"].max())}
+                      "t1": median_ci(g[TIME])}
     return pd.DataFrame.from_dict(table, orient="index")
 
 
