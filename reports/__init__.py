@@ -26,6 +26,7 @@ from reports.sections.transfer import transfer_sections
 from reports.sections.transfer.flexure import flexure_findings
 from reports.sections.transfer.master import master_findings
 from reports.sections.transfer.matching import matching_findings
+from reports.sections.transfer.motion import motion_findings
 from reports.sections.transfer.period import period_findings
 from reports.sections.transfer.vibration import vibration_findings
 
@@ -37,7 +38,8 @@ SECTION_BUILDERS = {"static": static_sections, "observability": observability_se
 #: findings Section (or None): the question, the answer with its 95 % CIs, the figures
 #: that show it. It opens the study's report.
 FINDINGS: dict[str, Callable] = {
-    "static": static_findings, "matching": matching_findings, "vibration": vibration_findings,
+    "static": static_findings, "matching": matching_findings, "motion": motion_findings,
+    "vibration": vibration_findings,
     "filter-period": period_findings, "flexure": flexure_findings,
     "master-error": master_findings}
 

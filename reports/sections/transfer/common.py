@@ -32,8 +32,9 @@ __all__ = ["FACTORS", "TIME_METRICS", "SETTLE_FACTOR", "RATIO_RANGE", "value_tex
 #: the defaults of :class:`~testbed.campaigns.kinds.TransferParams`.
 FACTORS = {name: TransferParams.model_fields[name].default for name in (
     "scheme", "scenario", "vibration", "flexure", "flexure_handling", "filter_period_s",
-    "measurement", "slave_grade", "master_grade", "wing_rock_hz", "master_error",
-    "flexure_sigma_scale", "flexure_tau_s")}
+    "measurement", "slave_grade", "master_grade", "wing_rock_hz", "wing_rock_deg",
+    "s_turn_bank_deg", "s_turn_half_period_s", "master_error", "flexure_sigma_scale",
+    "flexure_tau_s")}
 #: Times to reach and keep a fixed accuracy on every μ axis (error-based; index metric per
 #: accuracy, per axis with ``_{x,y,z}`` before ``_s``): what the reports call convergence.
 TIME_METRICS = {"1′": "t_1arcmin_err_s", "1 mrad": "t_1mrad_err_s"}
@@ -57,8 +58,15 @@ def value_text(factor, value):
         return f"flexure as {value}" if value != "none" else "flexure ignored"
     if factor == "measurement":
         return f"{value}d" if value == "average" else "sampled"
-    if factor == "wing_rock_hz":
-        return f"rock {value:g} Hz"
+    if factor in ("wing_rock_hz", "wing_rock_deg", "s_turn_bank_deg", "s_turn_half_period_s"):
+        if value is None or (isinstance(value, float) and np.isnan(value)):
+            return "the scenario's own " + {"wing_rock_hz": "rock frequency",
+                                            "wing_rock_deg": "rock amplitude",
+                                            "s_turn_bank_deg": "S-turn bank",
+                                            "s_turn_half_period_s": "S-turn period"}[factor]
+        return {"wing_rock_hz": f"rock {value:g} Hz", "wing_rock_deg": f"rock {value:g}°",
+                "s_turn_bank_deg": f"bank {value:g}°",
+                "s_turn_half_period_s": f"half period {value:g} s"}[factor]
     if factor == "master_error":
         return f"{value} master-error model"
     if factor == "master_grade":
