@@ -22,7 +22,8 @@ from testbed.campaigns.storage import MU_AXES
 from testbed.campaigns.kinds import TransferParams
 from testbed.campaigns.kinds.transfer import OWN
 
-__all__ = ["FACTORS", "TIME_METRICS", "SETTLE_FACTOR", "RATIO_RANGE", "value_text", "varying",
+__all__ = ["FACTORS", "at_value", "TIME_METRICS", "SETTLE_FACTOR", "RATIO_RANGE", "value_text",
+           "varying",
            "reference", "label_runs", "reference_slice", "inf_nan", "within3", "run_info",
            "list_text", "history", "common_time", "stack", "settling_time", "settle_text",
            "time_text", "record_length", "by_seed", "geomean_others", "categorical_axis",
@@ -88,7 +89,14 @@ def reference(ok, factor):
     """The reference value of a factor: its default when present, else the scenario's own
     (:data:`~testbed.campaigns.kinds.transfer.OWN`), else its first value."""
     values = list(pd.unique(ok[factor]))
+    if FACTORS[factor] is None and ok[factor].isna().any():
+        return None        # an optional override left unset: the scenario's own value
     return next((v for v in (FACTORS[factor], OWN) if v in values), values[0])
+
+
+def at_value(column, value):
+    """Rows of a factor's column equal to ``value`` (None: the unset ones, stored as NaN)."""
+    return column.isna() if value is None else column == value
 
 
 def label_runs(ok, factors):
@@ -99,11 +107,13 @@ def label_runs(ok, factors):
 
 
 def reference_slice(ok, keep):
-    """Rows where every varying factor not in ``keep`` is at its reference value."""
+    """Rows where every varying factor not in ``keep`` is at its reference value (each
+    factor's reference among the rows the earlier factors left: a sweep's own factors are
+    unset on the other flights)."""
     sel = ok
     for f in varying(ok):
-        if f not in keep:
-            sel = sel[sel[f] == reference(ok, f)]
+        if f not in keep and len(sel):
+            sel = sel[at_value(sel[f], reference(sel, f))]
     return sel
 
 

@@ -65,13 +65,13 @@ def _groups(ok, primary):
     combinations, the reference slice split by one two-valued factor at most."""
     others = [f for f in varying(ok) if f != primary]
     sel = ok
-    if others and ok.groupby(others).ngroups > MAX_ENVELOPE_FIGURES:
+    if others and ok.groupby(others, dropna=False).ngroups > MAX_ENVELOPE_FIGURES:
         keep = [f for f in others if ok[f].nunique() <= 2][:1]
         sel, others = reference_slice(ok, [primary, *keep]), keep
     if not others:
         return [("reference conditions" if sel is not ok else "all runs", sel)]
     out = []
-    for key, runs in sel.groupby(others, sort=False):
+    for key, runs in sel.groupby(others, sort=False, dropna=False):
         key = key if isinstance(key, tuple) else (key,)
         out.append((", ".join(value_text(f, v) for f, v in zip(others, key)), runs))
     return out
@@ -83,7 +83,7 @@ def _norm_figure(data, ok, primary):
     second = min(others, key=lambda f: ok[f].nunique()) if others else None
     base = reference_slice(ok, [primary, second])
     panels = []
-    for sv, runs in (base.groupby(second, sort=False) if second else [(None, base)]):
+    for sv, runs in (base.groupby(second, sort=False, dropna=False) if second else [(None, base)]):
         curves = []
         for v in (pd.unique(runs[primary]) if primary else [None]):
             sel = runs if v is None else runs[runs[primary] == v]

@@ -112,7 +112,7 @@ def _pivots(ok):
                        lambda g: np.median(inf_nan(g[TIME_METRICS["1′"]]))),
                       ("mean final σ of μz (heading axis) [arcmin]",
                        lambda g: g["sigma_mu_z_arcmin"].mean())):
-        table = ok.groupby(["row", col], sort=False).apply(fn, include_groups=False).unstack(col)
+        table = ok.groupby(["row", col], sort=False, dropna=False).apply(fn, include_groups=False).unstack(col)
         table = table.reindex(index=pd.unique(ok["row"]), columns=pd.unique(ok[col]))
         table.columns = [value_text(col, c) for c in table.columns]
         table = table.reset_index().rename(columns={"row": "configuration"})
