@@ -19,7 +19,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from reports.data import load, study_dirs
-from reports.document import Report, arrange, figures_of
+from reports.document import Report, Section, arrange, figures_of
 from reports.sections.generic import failed_section, generic_sections
 from reports.sections.static import observability_sections, static_findings, static_sections
 from reports.sections.transfer import transfer_sections
@@ -44,32 +44,55 @@ FINDINGS: dict[str, Callable] = {
     "master-error": master_findings}
 
 
+def _findings(meta, campaigns):
+    """The study's findings section, first in reading order (none for a campaign)."""
+    findings = FINDINGS.get(meta.get("study"))
+    section = findings(campaigns) if findings is not None else None
+    return [replace(section, kind="findings")] if section is not None else []
+
+
+def _provenance(campaigns):
+    """Run counts, failures and code versions: read after the results."""
+    return [replace(failed_section(data), kind="appendix") for data in campaigns]
+
+
+def _findings_part(directory):
+    """A study's part of a ``study all`` report: its findings and provenance; its whole
+    report (every table and figure) is the study directory's own."""
+    title, meta, campaigns = load(directory)
+    d = Path(directory)
+    pointer = Section("The whole study", [
+        f"Every table and figure of this study is in its own report: {d.name}/report.html "
+        f"and {d.name}/report.pdf, with the tables' whole data in {d.name}/tables/."])
+    return Report(title, _subtitle(meta),
+                  arrange(_findings(meta, campaigns) + [pointer] + _provenance(campaigns)))
+
+
+def _subtitle(meta):
+    git = meta.get("git", {})
+    return (f"sins-testbed {meta.get('versions', {}).get('sins-testbed')}, git "
+            f"{(git.get('revision') or 'unknown')[:12]}"
+            + (" (modified)" if git.get("dirty") else ""))
+
+
 def build_report(directory):
     """The :class:`~reports.document.Report` of a study, campaign or ``study all`` directory.
 
     Its sections are in reading order (the findings, the body, the appendix); sections
-    with neither paragraphs nor items are left out.
+    with neither paragraphs nor items are left out. A ``study all`` report holds each
+    study's findings and provenance and points to the study's own report for the rest (so
+    the main job's summary renders in seconds, not again the whole of every study).
     """
     studies = study_dirs(directory)
     if studies:
-        parts = [build_report(d) for d in studies]
+        parts = [_findings_part(d) for d in studies]
         return Report(f"sins-testbed studies ({len(parts)})", parts[0].subtitle, [], parts)
     title, meta, campaigns = load(directory)
-    sections = []
-    findings = FINDINGS.get(meta.get("study"))
-    if findings is not None:
-        section = findings(campaigns)
-        if section is not None:
-            sections.append(replace(section, kind="findings"))
+    sections = _findings(meta, campaigns)
     for data in campaigns:
         sections += SECTION_BUILDERS.get(data.kind, generic_sections)(data)
-    # Run counts, failures and code versions: provenance, read after the results.
-    sections += [replace(failed_section(data), kind="appendix") for data in campaigns]
-    git = meta.get("git", {})
-    subtitle = (f"sins-testbed {meta.get('versions', {}).get('sins-testbed')}, git "
-                f"{(git.get('revision') or 'unknown')[:12]}"
-                + (" (modified)" if git.get("dirty") else ""))
-    return Report(title, subtitle, arrange(sections))
+    sections += _provenance(campaigns)
+    return Report(title, _subtitle(meta), arrange(sections))
 
 
 def write_report(directory):

@@ -168,6 +168,13 @@ def test_quick_static_study_end_to_end_and_resume(tmp_path, capsys):
     assert main(["campaign", "--help"]) == 0
 
 
+def _findings_figures(html):
+    """The figures of the findings section of a single study's HTML (before the next h2)."""
+    start = html.index("<h2>Findings:")
+    end = html.find("<h2>", start + 1)
+    return html[start:end if end > 0 else None].count("<svg")
+
+
 def test_study_all_directory_gets_one_report_of_every_study(study_dir, tmp_path):
     # The layout `study all` writes: one directory per study and studies.json naming them.
     import shutil
@@ -178,9 +185,12 @@ def test_study_all_directory_gets_one_report_of_every_study(study_dir, tmp_path)
     html, pdf = write_report(tmp_path)
     text = html.read_text()
     single = (study_dir / "report.html").read_text()
-    # Each study is a part headed by its title, with its sections one level down.
+    # Each study is a part headed by its title, with its findings one level down and a
+    # pointer to the study's own report for everything else.
     assert text.count('<h2 class="part" id="p1">Test study (quick size)</h2>') == 1
     assert text.count('>Test study (quick size)</h2>') == 2
     assert single.count("<h2>Findings: static-base alignment") == 1
     assert text.count("<h3>Findings: static-base alignment") == 2
-    assert pdf.stat().st_size > 1.5 * (study_dir / "report.pdf").stat().st_size
+    assert "first/report.html" in text and "second/report.pdf" in text
+    assert text.count("<svg") == 2 * _findings_figures(single) > 0
+    assert pdf.read_bytes().startswith(b"%PDF")
