@@ -95,9 +95,17 @@ def _cmd_align(args):
                         h_m=0.0 if args.h_m is None else args.h_m,
                         method=args.method, grade=args.grade, out_dir=args.out,
                         filter_period_s=args.filter_period_s,
-                        base_motion_mps=args.base_motion_mps, gravity=args.gravity)
-    print(json.dumps({k: summary[k] for k in ("method", "pitch_deg", "roll_deg", "yaw_deg")
-                      if k in summary}))
+                        base_motion_mps=args.base_motion_mps, gravity=args.gravity,
+                        segment=args.segment, report=args.report, truth_path=args.truth)
+    if "segment" in summary:
+        seg = summary["segment"]
+        print(f"aligned on the stationary segment {seg['t_start_s']:.2f} to "
+              f"{seg['t_end_s']:.2f} s ({seg['duration_s']:.1f} s of the record's "
+              f"{seg['record_start_s']:.2f} to {seg['record_end_s']:.2f} s)")
+    print(json.dumps({k: summary[k] for k in ("method", "pitch_deg", "roll_deg", "yaw_deg",
+                                              "sigma_phi_arcmin") if k in summary}))
+    if "heading_note" in summary:
+        print(summary["heading_note"])
     print(f"wrote {args.out}")
     return 0
 
@@ -192,6 +200,13 @@ def _add_align(sub):
                    help="Kalman filter period [s] (kf only; default 0.1 s)")
     s.add_argument("--base-motion-mps", type=float, default=None,
                    help="velocity jitter of the base [m/s] (kf only; default: estimated)")
+    s.add_argument("--segment", choices=("auto",), default=None,
+                   help="auto: align on the longest stationary part of the record "
+                        "(default: the whole record)")
+    s.add_argument("--report", action="store_true",
+                   help="also run every static method and write align_report.html/.pdf")
+    s.add_argument("--truth", default=None,
+                   help="trajectory file of the same record: the picture shows the error")
     s.add_argument("--out", required=True, help="output directory")
     s.set_defaults(func=_cmd_align)
 

@@ -119,8 +119,8 @@ class FineAlignment:
         return dcm_to_euler(self.C_bn)
 
 
-def _limit_matrix(lat, C_bn, g):
-    """L (3 x 6) with ``phi_limit = L @ [eps_b, nabla_b]``."""
+def limit_matrix(lat, C_bn, g):
+    """L, shape (3, 6), with ``phi_limit = L @ [eps_b, nabla_b]`` (see :func:`physical_limit`)."""
     L = np.zeros((3, 6))
     L[0, 3:] = -C_bn[1] / g
     L[1, 3:] = C_bn[0] / g
@@ -149,7 +149,7 @@ def physical_limit(lat, C_bn, gyro_bias, accel_bias, g=None):
         ``[-nabla_N / g, nabla_E / g, tan L nabla_E / g - eps_E / (Omega cos L)]``.
     """
     g = float(earth.gravity_somigliana(lat, 0.0)) if g is None else g
-    return _limit_matrix(lat, np.asarray(C_bn, dtype=float), g) @ np.concatenate(
+    return limit_matrix(lat, np.asarray(C_bn, dtype=float), g) @ np.concatenate(
         [np.asarray(gyro_bias, dtype=float), np.asarray(accel_bias, dtype=float)])
 
 
@@ -162,7 +162,7 @@ def limit_deviation_sigma(P, lat, C_bn, g=None):
     g = float(earth.gravity_somigliana(lat, 0.0)) if g is None else g
     a = np.zeros((3, N_STATES))
     a[:, PHI] = np.eye(3)
-    a[:, 6:] = -_limit_matrix(lat, np.asarray(C_bn, dtype=float), g)
+    a[:, 6:] = -limit_matrix(lat, np.asarray(C_bn, dtype=float), g)
     return np.sqrt(np.einsum("ij,jk,ik->i", a, P, a))
 
 

@@ -48,6 +48,19 @@ heading noise is more than twice as large (measured: 237 vs 102 arcsec rms,
 navigation grade, 300 s, 30 seeds). ``u_U`` rests on the tiny t^3 term and is poorly
 determined in minutes; it is reported, not used.
 
+The sigma. The RLS covariance ``Lambda (H^T H)^-1`` assumes white residuals; the velocity
+residual is a random walk (the VRW) plus an integrated random walk (the tilt the ARW
+drives), so it claims far too little (0.06 arcmin of heading where the error is
+arcminutes). The reported covariance is instead the sandwich of the fit's linear map
+over those noises (:func:`sinsalign.static.noise.fit_covariance`), with their densities
+measured in the record itself (:func:`sinsalign.static.noise.increment_noise`: the
+sensors' own random walks and white parts; the accelerometer bias drift from the grade), plus,
+given a grade, the covariance of the static
+limit its biases set (:func:`sinsalign.static.accuracy.limit_covariance`: the
+unobservable east gyro bias, ``-eps_E / (Omega cos L)`` of heading). Where that puts the
+heading sigma beyond :data:`~sinsalign.static.accuracy.HEADING_SIGMA_MAX_RAD` (a tactical
+gyro: tens of degrees), the heading has no bound: variance inf.
+
 Limits, honestly: ``nabla_E, nabla_N`` and ``eps_E`` are not separable from the
 misalignment, so the corrected attitude keeps the same floor as a Kalman
 filter, ``phi_E = -nabla_N / g``, ``phi_N = nabla_E / g``,
@@ -68,9 +81,17 @@ import numpy as np
 from sinsalign import earth
 from sinsalign.errors import InputError
 from sinsalign.io import ImuRecord
+from sinsalign.static.accuracy import HEADING_SIGMA_MAX_RAD, heading_determinable, limit_covariance, without_heading
 from sinsalign.static.coarse import check_site
+from sinsalign.static.noise import fit_covariance, increment_noise
 from sinsalign.rotations import dcm_to_euler, orthonormalize, rotvec_to_dcm
 from sinsalign.strapdown import Rz, body_frame_integrals
+from sinsalign.units import ARCMIN
+
+#: Most identifications of one record (re-linearisation passes).
+MAX_PASSES = 4
+#: Tilt a north gyro bias may build up over the record before it is compensated [rad].
+RELINEARISE_TILT_RAD = ARCMIN
 
 
 @dataclass(frozen=True)
@@ -90,9 +111,19 @@ class PiResult:
     u : ndarray, shape (3,)
         Identified ``u = A phi0 - eps_n`` [rad/s].
     cov : ndarray, shape (6, 6)
-        RLS covariance of ``[phi0, u]``.
+        Noise covariance of ``[phi0, u]`` (about the static limit).
     cov_phi : ndarray, shape (3, 3)
-        RLS covariance of ``phi``.
+        Covariance of ``phi`` against the truth: the noise part and, with a grade,
+        the static limit's; heading variance inf where heading is not determinable.
+    cov_phi_noise : ndarray, shape (3, 3)
+        The noise part of ``cov_phi``: the deviation of ``phi`` from the static limit.
+    heading_determinable : bool
+        False when the grade's limit puts heading beyond the small-angle regime.
+    walk_mps_rts, white_mps : ndarray, shape (2,)
+        Velocity random walk and white velocity noise of the E and N channels, measured
+        in the accelerometers [(m/s)/sqrt(s)], [m/s].
+    arw_rad_rts : float
+        Angle random walk measured in the gyros [rad/sqrt(s)].
     coef : ndarray, shape (2, 3)
         ``[a1, a2, a3]`` of the E and N channels [m/s^2, m/s^3, m/s^4].
     noise_var : ndarray, shape (2,)
@@ -110,6 +141,11 @@ class PiResult:
     cov_phi: np.ndarray
     coef: np.ndarray
     noise_var: np.ndarray
+    cov_phi_noise: np.ndarray
+    heading_determinable: bool
+    walk_mps_rts: np.ndarray
+    white_mps: np.ndarray
+    arw_rad_rts: float
 
     @property
     def euler(self):
@@ -243,7 +279,7 @@ def _identification_maps(lat, g, t_mid, t_end):
     return J0, JT
 
 
-def align(imu, lat, lon, h, C_bn0, gravity="j2", fit_rate_hz=10.0):
+def align(imu, lat, lon, h, C_bn0, gravity="j2", fit_rate_hz=10.0, grade=None):
     """Fine alignment of a static record by parameter identification.
 
     Parameters
@@ -260,6 +296,10 @@ def align(imu, lat, lon, h, C_bn0, gravity="j2", fit_rate_hz=10.0):
         Rate at which the velocity is fed to the RLS. Successive samples of the
         velocity are strongly correlated (it is an integral), so feeding every
         IMU sample adds no information, only run time and false confidence.
+    grade : ImuGrade, optional
+        The IMU's class (:class:`sinsalign.sensors.ImuGrade`): its bias sigmas under the
+        static inputs set the limit part of ``cov_phi``. Without it ``cov_phi`` is the
+        noise part only.
 
     Returns
     -------
@@ -283,6 +323,28 @@ def align(imu, lat, lon, h, C_bn0, gravity="j2", fit_rate_hz=10.0):
     check_site(lat, lon, h)
     if not (np.isfinite(fit_rate_hz) and fit_rate_hz > 0):
         raise ValueError(f"fit_rate_hz must be positive, got {fit_rate_hz}")
+    # Re-linearise. A start whose heading is off by degrees, or a gyro whose north bias
+    # tilts the mechanisation by tens of arcminutes within the record (a tactical grade's
+    # 10 deg/h), puts the record outside the small-angle, cubic model. Identify again from
+    # the corrected start, with the increments compensated for the identified north gyro
+    # bias (eps_n = A phi0 - u; the east one is unobservable, the up one rests on the
+    # t^3 term): the mechanisation then stays inside the model.
+    W, sl, cl = earth.OMEGA_IE, np.sin(lat), np.cos(lat)
+    A = np.array([[0.0, W * sl, -W * cl], [-W * sl, 0.0, 0.0], [W * cl, 0.0, 0.0]])
+    eps_n, work = np.zeros(3), imu
+    for _ in range(MAX_PASSES):
+        res = _identify(work, lat, lon, h, C_bn0, gravity, fit_rate_hz, grade)
+        eps_hat = np.array([0.0, (A @ res.phi0 - res.u)[1], 0.0])
+        if (abs(res.phi0[2]) <= HEADING_SIGMA_MAX_RAD
+                and abs(eps_hat[1]) * (res.t - res.t0) <= RELINEARISE_TILT_RAD):
+            break
+        eps_n, C_bn0 = eps_n + eps_hat, res.C_bn0
+        work = ImuRecord(imu.t, imu.dtheta - np.outer(imu.dt, C_bn0.T @ eps_n), imu.dv)
+    return res
+
+
+def _identify(imu, lat, lon, h, C_bn0, gravity, fit_rate_hz, grade):
+    """One identification from the start attitude ``C_bn0`` (see :func:`align`)."""
     tau, V_n, C_bn_mech = static_velocity(imu, lat, lon, h, C_bn0, gravity)
     step = max(1, int(round(1.0 / (fit_rate_hz * np.median(np.diff(tau))))))
     idx = np.arange(step, len(tau), step)
@@ -293,21 +355,41 @@ def align(imu, lat, lon, h, C_bn0, gravity="j2", fit_rate_hz=10.0):
     s = tau[idx] / T
     # Regress on normalised time: the columns t, t^2, t^3 differ by 1e5 over minutes.
     H = np.column_stack([s, s**2, s**3])
-    b, Pb, lam = recursive_least_squares(H, V_n[idx, :2])
+    y = V_n[idx, :2]
+    b, _, lam = recursive_least_squares(H, y)
     D = np.diag([1.0 / T, 1.0 / T**2, 1.0 / T**3])
     coef = b @ D
-    P_coef = np.zeros((6, 6))
-    P_coef[:3, :3] = D @ Pb[0] @ D
-    P_coef[3:, 3:] = D @ Pb[1] @ D
-
     g = float(np.linalg.norm(earth.gravity_n(lat, lon, h, gravity)))
+    A = D @ np.linalg.solve(H.T @ H, H.T)
+    q_gyro, _, q_accel, s2_accel = increment_noise(imu)
+    arw = np.sqrt(q_gyro)
+    walk, white = np.full(2, q_accel), np.full(2, s2_accel)
+    # The velocity integrates the tilt the ARW walks and, with a grade, the accelerometer
+    # bias's drift (its instability, as a random walk): integrated random walks, which a
+    # fit of minutes cannot see at its short lags, but which bend the quadratic term that
+    # heading is read from (1 arcmin for a navigation grade's 5 ug in 300 s).
+    iwalk = (g * arw) ** 2 + (0.0 if grade is None else grade.accel_instability_rw**2)
+    P_coef = np.zeros((6, 6))
+    for c in range(2):
+        P_coef[3 * c:3 * c + 3, 3 * c:3 * c + 3] = fit_covariance(
+            A, tau[idx], walk[c], iwalk, white[c])
+
     J0, JT = _identification_maps(lat, g, 0.5 * T, tau[-1])
     x0 = J0 @ coef.ravel()
     phi_T = JT @ coef.ravel()
-
     C0 = orthonormalize(rotvec_to_dcm(x0[:3]) @ C_bn0)
     C_T = orthonormalize(rotvec_to_dcm(phi_T) @ C_bn_mech)
     t_end = float(imu.t[-1])
+    # The attitude walks on after the mid-record identification: ARW^2 (T - T/2) per axis.
+    cov_noise = JT @ P_coef @ JT.T + np.eye(3) * arw**2 * 0.5 * T
+    cov_phi, determinable = cov_noise, True
+    if grade is not None:
+        sigma_eps, sigma_nabla = grade.bias_sigmas(earth.OMEGA_IE, g)
+        cov_phi = cov_noise + limit_covariance(lat, C_T, sigma_eps, sigma_nabla, g)
+        determinable = heading_determinable(cov_phi)
+        if not determinable:
+            cov_phi = without_heading(cov_phi)
     return PiResult(C0, C_T, t_end - float(tau[-1]), t_end,
-                    x0[:3], phi_T, x0[3:], J0 @ P_coef @ J0.T, JT @ P_coef @ JT.T,
-                    coef.reshape(2, 3), lam)
+                    x0[:3], phi_T, x0[3:], J0 @ P_coef @ J0.T, cov_phi,
+                    coef.reshape(2, 3), lam, cov_noise, determinable, np.sqrt(walk),
+                    np.sqrt(white), arw)

@@ -81,7 +81,7 @@ class AlignmentPriors:
 
     @classmethod
     def from_grade(cls, grade, sigma_phi0_arcmin=(3.0, 3.0, 10.0), sigma_dv0_mps=1e-3,
-                   sway_velocity_mps=0.0):
+                   sway_velocity_mps=0.0, accel_quant_mps=None):
         """Priors matching an IMU grade (:class:`sinsalign.sensors.ImuGrade`).
 
         The bias sigmas are :meth:`~sinsalign.sensors.ImuGrade.bias_sigmas` under the
@@ -100,12 +100,15 @@ class AlignmentPriors:
             Initial velocity uncertainty [m/s].
         sway_velocity_mps : float
             Velocity disturbance of the base (wind, people boarding) [m/s].
+        accel_quant_mps : float, optional
+            The record's velocity quantum [m/s], where it is known (a record of integer
+            counts); the grade's by default.
 
         Returns
         -------
         AlignmentPriors
         """
-        quant = grade.accel_quant_mps
+        quant = grade.accel_quant_mps if accel_quant_mps is None else accel_quant_mps
         sigma_eps0, sigma_nabla0 = grade.bias_sigmas(earth.OMEGA_IE,
                                                      float(earth.gravity_somigliana(0.0, 0.0)))
         return cls(

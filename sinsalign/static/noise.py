@@ -1,0 +1,189 @@
+"""The noise a static record actually holds, and the covariance it gives a polynomial fit.
+
+Public names
+------------
+walk_density
+    Random-walk density and white variance of a signal, from its lag variances.
+increment_noise
+    Random walks (ARW, VRW) and white parts of a static record's gyros and accelerometers.
+record_quantum
+    The quantum of a record's increments (0 when they are not quantised).
+fit_covariance
+    Covariance of a least-squares fit's parameters under random-walk, integrated
+    random-walk and white noise (the sandwich form, exact for the fit under that model).
+base_motion_velocity
+    Velocity jitter of the base [m/s], from a fixed-site mechanisation of the record.
+
+Notes
+-----
+A static record's velocity error (fixed-site mechanisation,
+:func:`sinsalign.static.pi.static_velocity`) is, apart from its smooth bias-driven part,
+a random walk of the velocity random walk ``vrw``, an integrated random walk
+``g arw`` of the tilt that the angle random walk drives, and a bounded, white-like part:
+the increments' quantisation and the base's jitter. Differences at lag ``L`` of such a
+signal have the variance ``V(L) = c + q L`` (``c`` twice the white variance, ``q`` the
+walk's density squared) as long as ``L`` is short against the record: a line fitted to
+``V`` over several lags separates the two, and anything correlated over less than the
+shortest lag (a van's sway at a few hertz) lands in ``c``, not in ``q``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.ndimage import uniform_filter1d
+
+#: Lags [s] of the lag-variance fit: from the shortest (above a parked vehicle's sway
+#: periods) to a fraction of the record, where the fitted polynomial starts to eat the walk.
+MIN_LAG_S = 0.5
+MAX_LAG_FRACTION = 1.0 / 30.0
+N_LAGS = 10
+#: Window of the moving average that separates base jitter from the velocity error [s].
+JITTER_WINDOW_S = 0.2
+
+
+def walk_density(x, dt_s):
+    """Random-walk density squared ``q`` and white variance ``s2`` of each column of ``x``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (m,) or (m, k)
+        Evenly sampled signal (a fit residual, a detrended angle) [any unit u].
+    dt_s : float
+        Sample interval [s].
+
+    Returns
+    -------
+    q : ndarray, shape (k,)
+        ``V(L) = 2 s2 + q L`` slope [u^2/s] (>= 0).
+    s2 : ndarray, shape (k,)
+        White (bounded) variance [u^2] (>= 0).
+    """
+    x = np.asarray(x, dtype=float).reshape(len(x), -1)
+    lo = max(1, int(round(MIN_LAG_S / dt_s)))
+    hi = max(lo + 2, int(len(x) * MAX_LAG_FRACTION))
+    lags = np.unique(np.geomspace(lo, hi, N_LAGS).round().astype(int))
+    V = np.array([np.mean((x[L:] - x[:-L]) ** 2, axis=0) for L in lags])
+    A = np.column_stack([np.ones(len(lags)), lags * dt_s])
+    c, q = np.linalg.lstsq(A, V, rcond=None)[0]
+    q = np.maximum(q, 0.0)
+    # Refit the intercept with the clipped slope, so that a walk-free signal keeps its c.
+    c = np.maximum(np.mean(V - np.outer(lags * dt_s, q), axis=0), 0.0)
+    return q, c / 2.0
+
+
+def increment_noise(imu):
+    """Random-walk density squared and white variance of a static record's sensors.
+
+    In the body frame a body at rest reads constant inputs (the Earth rate, gravity), so
+    the cumulative increments minus their mean rate are the sensors' random walks (ARW,
+    VRW) plus bounded parts (quantisation, sway); :func:`walk_density` separates them.
+    Unlike a mechanised velocity, these carry no tilt-driven walk.
+
+    Returns
+    -------
+    q_gyro, s2_gyro, q_accel, s2_accel : float
+        Means over the three axes [rad^2/s], [rad^2], [m^2/s^3], [m^2/s^2].
+    """
+    dt = float(np.median(imu.dt))
+    tau = imu.t - imu.t0
+    out = []
+    for x in (imu.dtheta, imu.dv):
+        total = np.cumsum(x, axis=0)
+        q, s2 = walk_density(total - np.outer(tau, total[-1] / tau[-1]), dt)
+        out += [float(np.mean(q)), float(np.mean(s2))]
+    return tuple(out)
+
+
+def record_quantum(x, rel_tol=1e-3):
+    """The quantum of increments (m, 3): the largest q with every value a multiple of q.
+
+    Returns 0.0 when the values are not on a common grid (floats from a simulator or a
+    reader of scaled rates). Checked per axis; the largest axis quantum is returned.
+
+    Parameters
+    ----------
+    x : ndarray, shape (m, 3)
+        Increments [rad or m/s].
+    rel_tol : float
+        Tolerance on ``x / q`` being whole, in quanta.
+    """
+    out = 0.0
+    for col in np.asarray(x, dtype=float).T:
+        steps = np.diff(np.unique(col))
+        steps = steps[steps > 0]
+        if steps.size == 0:
+            continue
+        q = float(np.min(steps))
+        ratio = col / q
+        if np.max(np.abs(ratio - np.round(ratio))) > rel_tol:
+            return 0.0
+        out = max(out, q)
+    return out
+
+
+def fit_covariance(A, t_s, walk, iwalk, white):
+    """Covariance of ``theta = A y`` for samples ``y`` at ``t_s`` holding three noises.
+
+    ``y(t) = int_0^t dW_1 + int_0^t (t - s) dW_2 + e``, with ``dW_1``, ``dW_2`` white of
+    densities squared ``walk``, ``iwalk`` and ``e`` white of variance ``white``. With
+    ``S_k`` the sum of A's columns of the samples at or after interval k, the walk gives
+    ``walk sum_k dt_k S_k S_k^T``; the integrated walk the same with the kernel
+    ``sum_{i >= k} A_i (t_i - s_k)``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (p, m)
+        The fit's linear map from samples to parameters.
+    t_s : ndarray, shape (m,)
+        Sample times since the walks started (increasing, > 0) [s].
+    walk, iwalk, white : float
+        [u^2/s], [u^2/s^3], [u^2].
+
+    Returns
+    -------
+    ndarray, shape (p, p)
+    """
+    t = np.asarray(t_s, dtype=float)
+    dt = np.diff(t, prepend=0.0)
+    mid = t - 0.5 * dt
+    S = np.cumsum(A[:, ::-1], axis=1)[:, ::-1]
+    St = np.cumsum((A * t)[:, ::-1], axis=1)[:, ::-1]
+    K = St - S * mid
+    return (walk * (S * dt) @ S.T + iwalk * (K * dt) @ K.T + white * A @ A.T)
+
+
+def base_motion_velocity(imu, C_bn0, site, vrw_mps_rts, accel_quant_mps, gravity="j2"):
+    """Velocity jitter of the base (engine vibration, people, wind) [m/s], from the record.
+
+    The velocity of a fixed-site mechanisation (:func:`sinsalign.static.pi.static_velocity`:
+    the position held, so no vertical channel to run free) minus its 0.2 s moving average
+    holds the base's vibration plus the velocity random walk's own share ``vrw^2 w / 12``
+    and the quantisation's ``q^2 / 12``; both are removed (the Kalman filter's R carries
+    the quantisation itself). The first and last half windows, where the average is
+    one-sided, are left out.
+
+    Parameters
+    ----------
+    imu : ImuRecord
+    C_bn0 : ndarray, shape (3, 3)
+        Coarse attitude at the record start.
+    site : tuple (lat [rad], lon [rad], h [m])
+    vrw_mps_rts : float
+        The sensor model's velocity random walk [(m/s)/sqrt(s)].
+    accel_quant_mps : float
+        Velocity quantum of the record [m/s] (0: none).
+    gravity : {"j2", "somigliana"}
+
+    Returns
+    -------
+    float
+        rms velocity jitter per axis [m/s].
+    """
+    from sinsalign.static.pi import static_velocity
+
+    _, V_n, _ = static_velocity(imu, *site, C_bn0, gravity)
+    n = max(3, int(round(JITTER_WINDOW_S / np.median(imu.dt))))
+    residual = (V_n - uniform_filter1d(V_n, n, axis=0, mode="nearest"))[n:-n]
+    jitter2 = float(np.mean(residual**2))
+    own2 = vrw_mps_rts**2 * JITTER_WINDOW_S / 12.0 + accel_quant_mps**2 / 12.0
+    return float(np.sqrt(max(0.0, jitter2 - own2)))

@@ -1,0 +1,251 @@
+"""The static methods of ``sins-testbed align``, each as one :class:`Estimate` with its sigma.
+
+Every method starts from the inertial-frame (i0) coarse attitude and reports the attitude
+at the last sample with a covariance against the truth: the static limit its grade's
+biases set plus the noise the record holds (:mod:`sinsalign.static.accuracy`). Where the
+grade's east gyro bias puts heading beyond the small-angle regime the heading variance is
+inf: "no bound", never a number. Each estimate also carries a history (the estimate and
+its sigma against time) for the picture and the report.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from sinsalign import earth
+from sinsalign.errormodel import STATIC_STATE_NAMES
+from sinsalign.io import ImuRecord
+from sinsalign.rotations import dcm_to_euler
+from sinsalign.static import coarse, pi as pi_align
+from sinsalign.static.accuracy import (HEADING_SIGMA_MAX_RAD, coarse_covariance,
+                                       heading_determinable, limit_covariance,
+                                       without_heading)
+from sinsalign.static.kf import PHI, fine_align, limit_deviation_sigma
+from sinsalign.static.noise import base_motion_velocity, increment_noise, record_quantum
+from sinsalign.static.priors import FILTER_PERIOD_S, AlignmentPriors
+from sinsalign.units import ARCMIN, DPH, UG
+
+#: Points of the coarse and PI histories (each one a whole method run on a prefix).
+HISTORY_POINTS = 12
+#: Shortest prefix of those histories [s].
+MIN_PREFIX_S = 30.0
+
+
+@dataclass
+class Estimate:
+    """One method's attitude at the last sample, its covariance and history.
+
+    Attributes
+    ----------
+    name : str
+    C_bn : ndarray, shape (3, 3)
+    cov_phi : ndarray, shape (3, 3)
+        Covariance of the misalignment [E, N, U] against the truth [rad^2]; heading
+        variance inf when heading is not determinable.
+    sigma_noise : ndarray, shape (3,)
+        1-sigma of what is not shared with another method or another part of the same
+        record [rad]: the deviation from the static limit (noise) plus the limit of the
+        biases' drift (their instability), which methods that weight the record
+        differently, or its two halves, see differently.
+    history : pandas.DataFrame
+        ``t_s`` and the attitude ``pitch_deg``, ``roll_deg``, ``yaw_deg`` with
+        ``sigma_{E,N,U}_arcmin`` (and for the Kalman filter ``nis``).
+    extra : dict
+        Method-specific summary entries.
+    C_bn0 : ndarray, shape (3, 3) or None
+        Attitude at the record start (the batch methods).
+    """
+
+    name: str
+    C_bn: np.ndarray
+    cov_phi: np.ndarray
+    sigma_noise: np.ndarray
+    history: pd.DataFrame
+    extra: dict = field(default_factory=dict)
+    C_bn0: np.ndarray | None = None
+
+    @property
+    def sigma_arcmin(self):
+        """1-sigma [E, N, U] [arcmin]; inf where there is no bound."""
+        return np.sqrt(np.diag(self.cov_phi)) / ARCMIN
+
+    @property
+    def heading_determinable(self):
+        return bool(np.isfinite(self.cov_phi[2, 2]))
+
+    def summary(self):
+        """The summary entries: attitude, sigma (null where unbounded) and the extras."""
+        pitch, roll, yaw = (float(np.degrees(a)) for a in dcm_to_euler(self.C_bn))
+        out = {"pitch_deg": pitch, "roll_deg": roll, "yaw_deg": yaw,
+               "heading_deg": float((-yaw) % 360.0),
+               "sigma_phi_arcmin": [float(s) if np.isfinite(s) else None
+                                    for s in self.sigma_arcmin],
+               "sigma_noise_arcmin": (self.sigma_noise / ARCMIN).tolist(),
+               "heading_determinable": self.heading_determinable}
+        if not self.heading_determinable:
+            out["heading_note"] = (
+                f"heading not determinable: the grade's gyro bias puts its sigma beyond "
+                f"{np.degrees(HEADING_SIGMA_MAX_RAD):g} deg (small-angle models fail); the "
+                f"heading shown has no bound")
+        out.update(self.extra)
+        return out
+
+
+@dataclass(frozen=True)
+class Context:
+    """What every method needs: the record, the site, the grade, the gravity model."""
+
+    imu: ImuRecord
+    site: tuple
+    grade: object
+    gravity: str
+
+    @property
+    def g(self):
+        return float(np.linalg.norm(earth.gravity_n(*self.site, self.gravity)))
+
+    def bias_sigmas(self):
+        return self.grade.bias_sigmas(earth.OMEGA_IE, self.g)
+
+    def unshared_sigma(self, cov_noise, C_bn):
+        """sqrt(diag) of ``cov_noise`` plus the limit of the biases' instability [rad], (3,)."""
+        drift = limit_covariance(self.site[0], C_bn, self.grade.gyro_instability_rad_s,
+                                 self.grade.accel_instability_mps2, self.g)
+        return np.sqrt(np.diag(cov_noise) + np.diag(drift))
+
+
+def _history_frame(t, C_bn, sigma_rad):
+    pitch, roll, yaw = dcm_to_euler(np.asarray(C_bn))
+    df = pd.DataFrame({"t_s": np.asarray(t, dtype=float)})
+    df["pitch_deg"], df["roll_deg"], df["yaw_deg"] = np.degrees([pitch, roll, yaw])
+    for i, axis in enumerate("ENU"):
+        df[f"sigma_{axis}_arcmin"] = np.asarray(sigma_rad)[:, i] / ARCMIN
+    return df
+
+
+def _prefix_ends(imu):
+    """End times of the prefixes a batch method's history is made of."""
+    t0, t1 = imu.t0, imu.t[-1]
+    first = min(t1, t0 + MIN_PREFIX_S)
+    return np.unique(np.r_[np.geomspace(first - t0, t1 - t0, HISTORY_POINTS) + t0, t1])
+
+
+def _coarse_one(ctx, imu, noise):
+    res = coarse.inertial_frame(imu, *ctx.site, gravity=ctx.gravity)
+    s_eps, s_nab = ctx.bias_sigmas()
+    arw, vrw = np.sqrt(noise[0]), np.sqrt(noise[2])
+    T = imu.t[-1] - imu.t0
+    lat = ctx.site[0]
+    cov = coarse_covariance(lat, res.C_bn, s_eps, s_nab, arw, vrw, T, ctx.g)
+    # The attitude at the last sample is carried there by the gyros from the fit's weight
+    # centre (late in the record for i0): their ARW walks it by up to arw^2 T / 2 per axis.
+    walk = np.eye(3) * arw**2 * 0.5 * T
+    cov = cov + walk
+    cov_noise = coarse_covariance(lat, res.C_bn, 0.0, 0.0, arw, vrw, T, ctx.g) + walk
+    if not heading_determinable(cov):
+        cov = without_heading(cov)
+    return res, cov, cov_noise
+
+
+def run_coarse(ctx, noise):
+    """The i0 coarse attitude (with the analytic and TRIAD ones as extras)."""
+    res, cov, cov_noise = _coarse_one(ctx, ctx.imu, noise)
+    ends = _prefix_ends(ctx.imu)
+    hist = [_coarse_one(ctx, ctx.imu.slice_time(-np.inf, te), noise) for te in ends[:-1]]
+    hist.append((res, cov, cov_noise))
+    args = (ctx.imu, *ctx.site)
+    extra = {"coarse_methods": {
+        name: dict(zip(("pitch_deg", "roll_deg", "yaw_deg"),
+                       (float(np.degrees(a)) for a in dcm_to_euler(C))))
+        for name, C in (("inertial_frame", res.C_bn),
+                        ("analytic", coarse.analytic(*args, gravity=ctx.gravity).C_bn),
+                        ("double_vector", coarse.double_vector(*args, gravity=ctx.gravity).C_bn))}}
+    history = _history_frame(ends, [h[0].C_bn for h in hist],
+                             [np.sqrt(np.diag(h[1])) for h in hist])
+    return Estimate("coarse", res.C_bn, cov, ctx.unshared_sigma(cov_noise, res.C_bn), history, extra,
+                    res.C_bn0)
+
+
+def run_pi(ctx, start):
+    """Parameter identification from the coarse start ``start`` (a CoarseResult)."""
+    def one(imu):
+        return pi_align.align(imu, *ctx.site, start.C_bn0, gravity=ctx.gravity, grade=ctx.grade)
+
+    res = one(ctx.imu)
+    ends = _prefix_ends(ctx.imu)
+    hist = [one(ctx.imu.slice_time(-np.inf, te)) for te in ends[:-1]] + [res]
+    history = _history_frame(ends, [h.C_bn for h in hist],
+                             [np.sqrt(np.diag(h.cov_phi)) for h in hist])
+    extra = {"noise_measured": {"vrw_mps_rts": float(res.walk_mps_rts[0]),
+                                "white_velocity_mps": float(res.white_mps[0]),
+                                "arw_rad_rts": float(res.arw_rad_rts)}}
+    return Estimate("pi", res.C_bn, res.cov_phi, ctx.unshared_sigma(res.cov_phi_noise, res.C_bn),
+                    history,
+                    extra, res.C_bn0)
+
+
+def kf_priors(ctx, start, base_motion_mps):
+    """The Kalman filter's sensor model for this record, and what it was built from.
+
+    The measurement noise carries the record's own velocity quantum where its increments
+    are integer counts (:func:`sinsalign.static.noise.record_quantum`; a reader of PSINS
+    counts gives them), else the grade's, and the base's velocity jitter (given, or
+    estimated with :func:`sinsalign.static.noise.base_motion_velocity`).
+    """
+    quantum = record_quantum(ctx.imu.dv) or ctx.grade.accel_quant_mps
+    if base_motion_mps is None:
+        base_motion_mps = base_motion_velocity(ctx.imu, start.C_bn0, ctx.site,
+                                               ctx.grade.vrw_mps_rts, quantum, ctx.gravity)
+    priors = AlignmentPriors.from_grade(ctx.grade, sway_velocity_mps=base_motion_mps,
+                                        accel_quant_mps=quantum)
+    return priors, {"base_motion_mps": base_motion_mps, "accel_quantum_mps": quantum}
+
+
+def run_kf(ctx, start, base_motion_mps=None, filter_period_s=None, name="kf"):
+    """The 12-state Kalman filter from the coarse start."""
+    priors, info = kf_priors(ctx, start, base_motion_mps)
+    period = filter_period_s or FILTER_PERIOD_S
+    res = fine_align(ctx.imu, *ctx.site, start.C_bn0, priors, filter_period_s=period,
+                     gravity=ctx.gravity)
+    cov = res.P[PHI, PHI]
+    # The filter's heading is linear in phi_U: with the coarse heading off by degrees (the
+    # grade's gyro bias) its covariance describes a model that does not hold.
+    limit = limit_covariance(ctx.site[0], start.C_bn, *ctx.bias_sigmas(), ctx.g)
+    if not (heading_determinable(limit) and heading_determinable(cov)):
+        cov = without_heading(cov)
+    history = _history_frame(res.t, res.C_bn_history, res.sigma[:, PHI])
+    history["pass"] = res.pass_index
+    for i, state in enumerate(STATIC_STATE_NAMES):
+        history[state] = res.x[:, i]
+        history[f"sigma_{state}"] = res.sigma[:, i]
+    history["nis"] = res.nis
+    extra = {"gyro_bias_dph": (res.gyro_bias / DPH).tolist(),
+             "accel_bias_ug": (res.accel_bias / UG).tolist(),
+             "filter_period_s": period, **info,
+             "mean_nis": float(np.mean(res.nis)), "expected_nis": 3.0}
+    dev = limit_deviation_sigma(res.P, ctx.site[0], res.C_bn)
+    return Estimate(name, res.C_bn, cov, ctx.unshared_sigma(np.diag(dev**2), res.C_bn),
+                    history, extra)
+
+
+def run_halves(ctx, base_motion_mps=None, filter_period_s=None):
+    """The Kalman filter on each half of the record, each from its own coarse start."""
+    mid = 0.5 * (ctx.imu.t0 + ctx.imu.t[-1])
+    out = []
+    for name, (a, b) in (("kf_first_half", (-np.inf, mid)), ("kf_second_half", (mid, np.inf))):
+        half = Context(ctx.imu.slice_time(a, b), ctx.site, ctx.grade, ctx.gravity)
+        start = coarse.inertial_frame(half.imu, *ctx.site, gravity=ctx.gravity)
+        out.append(run_kf(half, start, base_motion_mps, filter_period_s, name=name))
+    return out
+
+
+def run_all(ctx, base_motion_mps=None, filter_period_s=None):
+    """Every method of the comparison: coarse, pi, kf and the kf on the two halves."""
+    noise = increment_noise(ctx.imu)
+    start = coarse.inertial_frame(ctx.imu, *ctx.site, gravity=ctx.gravity)
+    return [run_coarse(ctx, noise), run_pi(ctx, start),
+            run_kf(ctx, start, base_motion_mps, filter_period_s),
+            *run_halves(ctx, base_motion_mps, filter_period_s)]
