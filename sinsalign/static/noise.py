@@ -64,11 +64,15 @@ def walk_density(x, dt_s):
     lags = np.unique(np.geomspace(lo, hi, N_LAGS).round().astype(int))
     V = np.array([np.mean((x[L:] - x[:-L]) ** 2, axis=0) for L in lags])
     A = np.column_stack([np.ones(len(lags)), lags * dt_s])
-    c, q = np.linalg.lstsq(A, V, rcond=None)[0]
-    q = np.maximum(q, 0.0)
-    # Refit the intercept with the clipped slope, so that a walk-free signal keeps its c.
-    c = np.maximum(np.mean(V - np.outer(lags * dt_s, q), axis=0), 0.0)
-    return q, c / 2.0
+    q, c = np.zeros(x.shape[1]), np.zeros(x.shape[1])
+    for j in range(x.shape[1]):
+        # Each lag variance scatters in proportion to itself: weight the rows by 1 / V.
+        w = 1.0 / np.maximum(V[:, j], np.finfo(float).tiny)
+        c[j], q[j] = np.linalg.lstsq(A * w[:, None], V[:, j] * w, rcond=None)[0]
+    # A walk-free signal can fit a slightly negative slope: then it is white, c its mean V.
+    flat = q < 0.0
+    q[flat], c[flat] = 0.0, np.mean(V[:, flat], axis=0)
+    return q, np.maximum(c, 0.0) / 2.0
 
 
 def increment_noise(imu):
@@ -110,7 +114,9 @@ def record_quantum(x, rel_tol=1e-3):
     out = 0.0
     for col in np.asarray(x, dtype=float).T:
         steps = np.diff(np.unique(col))
-        steps = steps[steps > 0]
+        # Multiples of q computed in floating point differ by rounding (1e-16 relative)
+        # where they should be equal; distinct multiples differ by at least q.
+        steps = steps[steps > 1e-9 * np.max(np.abs(col))]
         if steps.size == 0:
             continue
         q = float(np.min(steps))
@@ -128,7 +134,7 @@ def fit_covariance(A, t_s, walk, iwalk, white):
     densities squared ``walk``, ``iwalk`` and ``e`` white of variance ``white``. With
     ``S_k`` the sum of A's columns of the samples at or after interval k, the walk gives
     ``walk sum_k dt_k S_k S_k^T``; the integrated walk the same with the kernel
-    ``sum_{i >= k} A_i (t_i - s_k)``.
+    ``sum_{i >= k} A_i (t_i - s)``, integrated exactly over each interval.
 
     Parameters
     ----------
@@ -149,7 +155,9 @@ def fit_covariance(A, t_s, walk, iwalk, white):
     S = np.cumsum(A[:, ::-1], axis=1)[:, ::-1]
     St = np.cumsum((A * t)[:, ::-1], axis=1)[:, ::-1]
     K = St - S * mid
-    return (walk * (S * dt) @ S.T + iwalk * (K * dt) @ K.T + white * A @ A.T)
+    # K is linear in s inside each interval: its midpoint value plus the slope's dt^3 / 12.
+    return (walk * (S * dt) @ S.T + iwalk * ((K * dt) @ K.T + (S * dt**3 / 12.0) @ S.T)
+            + white * A @ A.T)
 
 
 def base_motion_velocity(imu, C_bn0, site, vrw_mps_rts, accel_quant_mps, gravity="j2"):
@@ -182,7 +190,9 @@ def base_motion_velocity(imu, C_bn0, site, vrw_mps_rts, accel_quant_mps, gravity
     from sinsalign.static.pi import static_velocity
 
     _, V_n, _ = static_velocity(imu, *site, C_bn0, gravity)
-    n = max(3, int(round(JITTER_WINDOW_S / np.median(imu.dt))))
+    # An odd window is centred: an even one lags half a sample, and the velocity's slope
+    # (g times the tilt error, growing with a poor gyro) would then read as jitter.
+    n = max(3, int(round(JITTER_WINDOW_S / np.median(imu.dt))) | 1)
     residual = (V_n - uniform_filter1d(V_n, n, axis=0, mode="nearest"))[n:-n]
     jitter2 = float(np.mean(residual**2))
     own2 = vrw_mps_rts**2 * JITTER_WINDOW_S / 12.0 + accel_quant_mps**2 / 12.0

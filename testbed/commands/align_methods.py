@@ -32,6 +32,8 @@ from sinsalign.units import ARCMIN, DPH, UG
 HISTORY_POINTS = 12
 #: Shortest prefix of those histories [s].
 MIN_PREFIX_S = 30.0
+#: The Kalman filter's usual initial misalignment sigma [E, N, U] [arcmin].
+DEFAULT_SIGMA_PHI0_ARCMIN = (3.0, 3.0, 10.0)
 
 
 @dataclass
@@ -133,21 +135,32 @@ def _prefix_ends(imu):
     return np.unique(np.r_[np.geomspace(first - t0, t1 - t0, HISTORY_POINTS) + t0, t1])
 
 
-def _coarse_one(ctx, imu, noise):
-    res = coarse.inertial_frame(imu, *ctx.site, gravity=ctx.gravity)
+def i0_covariance(ctx, imu, C_bn, noise):
+    """Covariance of an i0 coarse attitude at the last sample, against the truth and its
+    noise part [rad^2], both (3, 3); the heading's row "no bound" where not determinable.
+
+    :func:`sinsalign.static.accuracy.coarse_covariance`, plus what the gyros add while
+    they carry the attitude from the fit's weight centre (late in the record) to the
+    last sample: up to half the record of ARW walk, ``arw^2 T / 2``, and of gyro bias,
+    ``(s_eps T / 2)^2``, per axis (0.03 arcmin for a navigation grade in 300 s, 25 for a
+    tactical one).
+    """
     s_eps, s_nab = ctx.bias_sigmas()
     arw, vrw = np.sqrt(noise[0]), np.sqrt(noise[2])
     T = imu.t[-1] - imu.t0
     lat = ctx.site[0]
-    cov = coarse_covariance(lat, res.C_bn, s_eps, s_nab, arw, vrw, T, ctx.g)
-    # The attitude at the last sample is carried there by the gyros from the fit's weight
-    # centre (late in the record for i0): their ARW walks it by up to arw^2 T / 2 per axis.
     walk = np.eye(3) * arw**2 * 0.5 * T
-    cov = cov + walk
-    cov_noise = coarse_covariance(lat, res.C_bn, 0.0, 0.0, arw, vrw, T, ctx.g) + walk
+    cov = (coarse_covariance(lat, C_bn, s_eps, s_nab, arw, vrw, T, ctx.g) + walk
+           + np.eye(3) * (0.5 * s_eps * T) ** 2)
+    cov_noise = coarse_covariance(lat, C_bn, 0.0, 0.0, arw, vrw, T, ctx.g) + walk
     if not heading_determinable(cov):
         cov = without_heading(cov)
-    return res, cov, cov_noise
+    return cov, cov_noise
+
+
+def _coarse_one(ctx, imu, noise):
+    res = coarse.inertial_frame(imu, *ctx.site, gravity=ctx.gravity)
+    return (res, *i0_covariance(ctx, imu, res.C_bn, noise))
 
 
 def run_coarse(ctx, noise):
@@ -199,9 +212,17 @@ def kf_priors(ctx, start, base_motion_mps):
     if base_motion_mps is None:
         base_motion_mps = base_motion_velocity(ctx.imu, start.C_bn0, ctx.site,
                                                ctx.grade.vrw_mps_rts, quantum, ctx.gravity)
-    priors = AlignmentPriors.from_grade(ctx.grade, sway_velocity_mps=base_motion_mps,
+    # The initial sigma is the usual (3, 3, 10) arcmin unless the coarse start is known to
+    # be worse: a tactical gyro's bias carries the i0 tilt tens of arcminutes off, and a
+    # filter held to 3 arcmin by its prior then settles there, 5 sigma wrong.
+    cov, _ = i0_covariance(ctx, ctx.imu, start.C_bn, increment_noise(ctx.imu))
+    sigma0 = np.array(DEFAULT_SIGMA_PHI0_ARCMIN)
+    sigma0[:2] = np.maximum(sigma0[:2], np.sqrt(np.diag(cov))[:2] / ARCMIN)
+    priors = AlignmentPriors.from_grade(ctx.grade, sigma_phi0_arcmin=sigma0,
+                                        sway_velocity_mps=base_motion_mps,
                                         accel_quant_mps=quantum)
-    return priors, {"base_motion_mps": base_motion_mps, "accel_quantum_mps": quantum}
+    return priors, {"base_motion_mps": base_motion_mps, "accel_quantum_mps": quantum,
+                    "sigma_phi0_arcmin": sigma0.tolist()}
 
 
 def run_kf(ctx, start, base_motion_mps=None, filter_period_s=None, name="kf"):
