@@ -209,10 +209,10 @@ class _Pass:
 
     phi = PHI
 
-    def __init__(self, ts, dtheta, dv, site, sign, disc, R):
+    def __init__(self, ts, dtheta, dv, site, sign, disc, R, average=False):
         self.ts, self.dtheta, self.dv = ts, dtheta, dv
         self.lat, self.lon, self.h, self.gravity = site
-        self.sign, self.disc, self.R = sign, disc, R
+        self.sign, self.disc, self.R, self.average = sign, disc, R, average
 
     def start(self, state, a):
         # The position is reset to the known site: the static model has no position states.
@@ -225,10 +225,18 @@ class _Pass:
 
     def system(self, state, nav, dth, dv, epochs):
         local = epochs - epochs[0]
-        Phi, Q = self.disc(step_means(nav.C_bn, local), np.diff(self.ts[epochs]), self.sign)
+        C_mean, T = step_means(nav.C_bn, local), np.diff(self.ts[epochs])
+        Phi, Q = self.disc(C_mean, T, self.sign)
         m = len(local) - 1
-        H = np.broadcast_to(MEASUREMENT_H, (m,) + MEASUREMENT_H.shape)
-        return Phi, Q, nav.v_n[local[1:]], H, np.broadcast_to(self.R, (m, 3, 3))
+        R = np.broadcast_to(self.R, (m, 3, 3))
+        if not self.average:
+            H = np.broadcast_to(MEASUREMENT_H, (m,) + MEASUREMENT_H.shape)
+            return Phi, Q, nav.v_n[local[1:]], H, R
+        # The step's mean velocity error is dv at the step's end less |T|/2 of its rate:
+        # H = H0 - |T|/2 H0 F (F signed as the pass runs).
+        F = self.sign * static_F(self.lat, C_mean, self.disc.g)
+        H = MEASUREMENT_H - 0.5 * np.abs(T)[:, None, None] * (MEASUREMENT_H @ F)
+        return Phi, Q, step_means(nav.v_n, local), H, R
 
     def feed_back(self, state, nav, epochs, x, steps):
         # C_true = exp([phi x]) C_est; the next segment starts error-free.
@@ -266,7 +274,8 @@ def _check_options(imu, lat, C_bn0, t0, filter_period_s, segment_s, passes):
 
 
 def fine_align(imu, lat, lon, h, C_bn0, priors, *, t0=None,
-               filter_period_s=FILTER_PERIOD_S, segment_s=5.0, passes=1, gravity="j2"):
+               filter_period_s=FILTER_PERIOD_S, segment_s=5.0, passes=1, gravity="j2",
+               measurement="sample"):
     """Kalman fine alignment of a static (or swaying) base from a coarse attitude.
 
     The record is filtered in closed loop (:func:`sinsalign.closed_loop.run_segments`)
@@ -298,6 +307,12 @@ def fine_align(imu, lat, lon, h, C_bn0, priors, *, t0=None,
         1: forward only; 3: forward, backward, forward over the same data; 5, ...
     gravity : {"j2", "somigliana"}
         Gravity model of the mechanisation.
+    measurement : {"sample", "average"}
+        The velocity at each filter step's end, or its mean over the step. The mean
+        rejects a vehicle's vibration above the filter rate (its boxcar has zeros at the
+        multiples of 1 / period, where a sampled measurement aliases engine tones to
+        slowly varying errors) and most of the quantisation; ``priors.sigma_z`` must then
+        be the noise of that mean.
 
     Returns
     -------
@@ -321,8 +336,11 @@ def fine_align(imu, lat, lon, h, C_bn0, priors, *, t0=None,
     state, P = (np.zeros(3), C_bn0, np.zeros(3), np.zeros(3)), priors.P0()
     bounds = epoch_bounds(len(imu), n_per)
     spans = segment_spans(len(bounds) - 1, n_seg, grow=True)
-    forward = _Pass(ts, imu.dtheta, imu.dv, site, 1, disc, R)
-    backward = _Pass(ts[::-1], -imu.dtheta[::-1], -imu.dv[::-1], site, -1, disc, R)
+    if measurement not in ("sample", "average"):
+        raise InputError(f"measurement must be 'sample' or 'average', got {measurement!r}")
+    average = measurement == "average"
+    forward = _Pass(ts, imu.dtheta, imu.dv, site, 1, disc, R, average)
+    backward = _Pass(ts[::-1], -imu.dtheta[::-1], -imu.dv[::-1], site, -1, disc, R, average)
     histories = []
     for i in range(passes):
         state, _, P, hist = run_segments(forward if i % 2 == 0 else backward, bounds, spans,

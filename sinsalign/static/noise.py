@@ -13,6 +13,9 @@ fit_covariance
     random-walk and white noise (the sandwich form, exact for the fit under that model).
 base_motion_velocity
     Velocity jitter of the base [m/s], from a fixed-site mechanisation of the record.
+mean_velocity_noise
+    Noise of the filter-period mean of that velocity, per axis: the averaged
+    measurement's R.
 
 Notes
 -----
@@ -31,6 +34,8 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.ndimage import uniform_filter1d
+
+from sinsalign.errors import InputError
 
 #: Lags [s] of the lag-variance fit: from the shortest (above a parked vehicle's sway
 #: periods) to a fraction of the record, where the fitted polynomial starts to eat the walk.
@@ -197,3 +202,32 @@ def base_motion_velocity(imu, C_bn0, site, vrw_mps_rts, accel_quant_mps, gravity
     jitter2 = float(np.mean(residual**2))
     own2 = vrw_mps_rts**2 * JITTER_WINDOW_S / 12.0 + accel_quant_mps**2 / 12.0
     return float(np.sqrt(max(0.0, jitter2 - own2)))
+
+
+def mean_velocity_noise(imu, C_bn0, site, period_s, vrw_mps_rts, gravity="j2"):
+    """Noise of the filter-period mean of the velocity error, per ENU axis [m/s], (3,).
+
+    What the Kalman filter's averaged measurement
+    (:func:`sinsalign.static.kf.fine_align` with ``measurement="average"``) sees besides
+    its modelled errors: the quantisation and the base's jitter that survive a
+    ``period_s`` boxcar. The fixed-site velocity (:func:`sinsalign.static.pi.static_velocity`)
+    is averaged over each period and its smooth bias-driven part removed (a cubic, the
+    identification's model); half the variance of successive differences is that noise
+    plus the VRW's share ``vrw^2 T / 3`` (two adjacent T-means of a random walk differ
+    with variance ``2 q T / 3``), which is removed: the filter carries the VRW itself.
+    The vertical axis of a vehicle usually shakes more than the level ones; hence per axis.
+    """
+    from sinsalign.static.pi import static_velocity
+
+    tau, V_n, _ = static_velocity(imu, *site, C_bn0, gravity)
+    n = max(1, int(round(period_s / np.median(imu.dt))))
+    k = (len(V_n) - 1) // n
+    if k < 8:
+        raise InputError(f"record too short for the measurement noise: {k} filter periods")
+    mid = 0.5 * (V_n[1:] + V_n[:-1])[:k * n].reshape(k, n, 3).mean(axis=1)
+    s = tau[1:][:k * n].reshape(k, n).mean(axis=1) / tau[-1]
+    basis = np.column_stack([np.ones(k), s, s**2, s**3])
+    res = mid - basis @ np.linalg.lstsq(basis, mid, rcond=None)[0]
+    s2 = 0.5 * np.var(np.diff(res, axis=0), axis=0) - vrw_mps_rts**2 * n * float(
+        np.median(imu.dt)) / 3.0
+    return np.sqrt(np.maximum(s2, 0.0))

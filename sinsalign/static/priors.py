@@ -51,9 +51,9 @@ class AlignmentPriors:
         Angle [rad/sqrt(s)] and velocity [(m/s)/sqrt(s)] random walk.
     eps_rw, nabla_rw : float
         Bias drift densities [rad/s/sqrt(s)], [m/s^2/sqrt(s)].
-    sigma_z : float
-        Velocity measurement noise [m/s]: quantisation, base sway. (The VRW is
-        process noise: the mechanised velocity integrates it.)
+    sigma_z : float or array_like, shape (3,)
+        Velocity measurement noise [m/s], per ENU axis or one for all: quantisation, base
+        sway. (The VRW is process noise: the mechanised velocity integrates it.)
 
     Raises
     ------
@@ -73,6 +73,7 @@ class AlignmentPriors:
 
     def __post_init__(self):
         object.__setattr__(self, "sigma_phi0", per_axis(self.sigma_phi0))
+        object.__setattr__(self, "sigma_z", per_axis(self.sigma_z))
         check_priors("alignment priors", self.sigma_phi0, self.sigma_dv0, self.sigma_eps0,
                      self.sigma_nabla0, self.arw, self.vrw, self.eps_rw, self.nabla_rw,
                      self.sigma_z)
@@ -144,4 +145,4 @@ class AlignmentPriors:
 
     def R(self):
         """Velocity measurement noise covariance, shape (3, 3) [m^2/s^2], with the floor."""
-        return np.eye(3) * (self.sigma_z**2 + SIGMA_Z_FLOOR_MPS**2)
+        return np.diag(self.sigma_z**2 + SIGMA_Z_FLOOR_MPS**2)

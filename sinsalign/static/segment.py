@@ -44,10 +44,10 @@ from sinsalign.units import DEG
 
 #: Window of the stationarity test [s].
 WINDOW_S = 1.0
-#: Mean-rate allowance for a parked vehicle's sway [rad/s] (0.1 deg/s).
-SWAY_RATE_RAD_S = 0.1 * DEG
+#: Mean-rate allowance for a parked vehicle's sway [rad/s] (0.02 deg/s, 72 arcsec/s).
+SWAY_RATE_RAD_S = 0.02 * DEG
 #: Specific-force allowance for a parked vehicle's sway [m/s^2].
-SWAY_ACCEL_MPS2 = 0.05
+SWAY_ACCEL_MPS2 = 0.02
 #: Shortest segment worth aligning on [s].
 MIN_SEGMENT_S = 30.0
 

@@ -10,6 +10,7 @@ its sigma against time) for the picture and the report.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +25,8 @@ from sinsalign.static.accuracy import (HEADING_SIGMA_MAX_RAD, coarse_covariance,
                                        heading_determinable, limit_covariance,
                                        without_heading)
 from sinsalign.static.kf import PHI, fine_align, limit_deviation_sigma
-from sinsalign.static.noise import base_motion_velocity, increment_noise, record_quantum
+from sinsalign.static.noise import (base_motion_velocity, increment_noise, mean_velocity_noise,
+                                    record_quantum)
 from sinsalign.static.priors import FILTER_PERIOD_S, AlignmentPriors
 from sinsalign.units import ARCMIN, DPH, UG
 
@@ -32,6 +34,9 @@ from sinsalign.units import ARCMIN, DPH, UG
 HISTORY_POINTS = 12
 #: Shortest prefix of those histories [s].
 MIN_PREFIX_S = 30.0
+#: Base jitter, in units of the VRW's share of a filter step ``vrw sqrt(T)``, above
+#: which the filter takes the step's mean velocity.
+AVERAGE_MIN_RATIO = 5.5
 #: The Kalman filter's usual initial misalignment sigma [E, N, U] [arcmin].
 DEFAULT_SIGMA_PHI0_ARCMIN = (3.0, 3.0, 10.0)
 
@@ -200,37 +205,58 @@ def run_pi(ctx, start):
                     extra, res.C_bn0)
 
 
-def kf_priors(ctx, start, base_motion_mps):
-    """The Kalman filter's sensor model for this record, and what it was built from.
+def kf_priors(ctx, start, base_motion_mps, period_s):
+    """The Kalman filter's sensor model for this record, its measurement, and their origin.
 
-    The measurement noise carries the record's own velocity quantum where its increments
-    are integer counts (:func:`sinsalign.static.noise.record_quantum`; a reader of PSINS
-    counts gives them), else the grade's, and the base's velocity jitter (given, or
-    estimated with :func:`sinsalign.static.noise.base_motion_velocity`).
+    Where the base shakes (jitter above ``AVERAGE_MIN_RATIO`` times the VRW's share of a
+    step) the filter takes the mean velocity of each filter period, and its
+    noise is measured per axis in the record
+    (:func:`sinsalign.static.noise.mean_velocity_noise`): quantisation and the base's
+    jitter as they survive the average. (On the recorded
+    laser-gyro van file the sampled velocity, with an isotropic R of the quantum and the
+    jitter, gave a mean NIS of 3.8 to 4.0: the vertical shakes three times more than the
+    level axes, and engine tones alias at the filter rate.) On a quiet base, or with
+    ``base_motion_mps`` given, the sampled velocity with R from the record's quantum (integer counts,
+    :func:`sinsalign.static.noise.record_quantum`, else the grade's) and that jitter.
+    The jitter estimate (:func:`sinsalign.static.noise.base_motion_velocity`) is
+    reported either way.
     """
     quantum = record_quantum(ctx.imu.dv) or ctx.grade.accel_quant_mps
-    if base_motion_mps is None:
-        base_motion_mps = base_motion_velocity(ctx.imu, start.C_bn0, ctx.site,
-                                               ctx.grade.vrw_mps_rts, quantum, ctx.gravity)
+    jitter = base_motion_velocity(ctx.imu, start.C_bn0, ctx.site, ctx.grade.vrw_mps_rts,
+                                  quantum, ctx.gravity)
     # The initial sigma is the usual (3, 3, 10) arcmin unless the coarse start is known to
     # be worse: a tactical gyro's bias carries the i0 tilt tens of arcminutes off, and a
     # filter held to 3 arcmin by its prior then settles there, 5 sigma wrong.
     cov, _ = i0_covariance(ctx, ctx.imu, start.C_bn, increment_noise(ctx.imu))
     sigma0 = np.array(DEFAULT_SIGMA_PHI0_ARCMIN)
     sigma0[:2] = np.maximum(sigma0[:2], np.sqrt(np.diag(cov))[:2] / ARCMIN)
+    info = {"base_motion_mps": jitter if base_motion_mps is None else base_motion_mps,
+            "accel_quantum_mps": quantum, "sigma_phi0_arcmin": sigma0.tolist()}
     priors = AlignmentPriors.from_grade(ctx.grade, sigma_phi0_arcmin=sigma0,
-                                        sway_velocity_mps=base_motion_mps,
+                                        sway_velocity_mps=info["base_motion_mps"],
                                         accel_quant_mps=quantum)
-    return priors, {"base_motion_mps": base_motion_mps, "accel_quantum_mps": quantum,
-                    "sigma_phi0_arcmin": sigma0.tolist()}
+    if base_motion_mps is not None:
+        return priors, "sample", {**info, "measurement": "sample"}
+    noise = mean_velocity_noise(ctx.imu, start.C_bn0, ctx.site, period_s,
+                                ctx.grade.vrw_mps_rts, ctx.gravity)
+    info["measurement_noise_mps"] = noise.tolist()
+    # A step's mean velocity shares part of the step's VRW walk with the state, which the
+    # filter does not model: it overstates the innovation variance by up to
+    # (2/3) vrw^2 T (conservative). On a quiet base, where the VRW dominates, that would
+    # show (NIS 2.0 instead of 3) and the sampled velocity is the right measurement; a
+    # base that shakes beyond AVERAGE_MIN_RATIO vrw sqrt(T) is measured by its mean.
+    if jitter < AVERAGE_MIN_RATIO * ctx.grade.vrw_mps_rts * np.sqrt(period_s):
+        return priors, "sample", {**info, "measurement": "sample"}
+    return (dataclasses.replace(priors, sigma_z=noise), "average",
+            {**info, "measurement": "average"})
 
 
 def run_kf(ctx, start, base_motion_mps=None, filter_period_s=None, name="kf"):
     """The 12-state Kalman filter from the coarse start."""
-    priors, info = kf_priors(ctx, start, base_motion_mps)
     period = filter_period_s or FILTER_PERIOD_S
+    priors, measurement, info = kf_priors(ctx, start, base_motion_mps, period)
     res = fine_align(ctx.imu, *ctx.site, start.C_bn0, priors, filter_period_s=period,
-                     gravity=ctx.gravity)
+                     gravity=ctx.gravity, measurement=measurement)
     cov = res.P[PHI, PHI]
     # The filter's heading is linear in phi_U: with the coarse heading off by degrees (the
     # grade's gyro bias) its covariance describes a model that does not hold.

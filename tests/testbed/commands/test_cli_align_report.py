@@ -134,3 +134,31 @@ def test_quantised_counts_keep_the_nis_near_three(tmp_path, capsys):
     assert s["accel_quantum_mps"] == pytest.approx(1e-4, rel=1e-6)
     assert s["mean_nis"] == pytest.approx(3.0, rel=0.05)
     capsys.readouterr()
+
+
+def test_a_shaking_base_is_filtered_on_the_mean_velocity(tmp_path, capsys):
+    # A base that shakes as the recorded laser-gyro van does: a velocity jitter flat in
+    # lag (white per sample), 0.3 mm/s level and 1 mm/s vertical, with velocity counts of
+    # 1.2e-3 m/s. The filter takes each step's mean velocity with its noise measured per
+    # axis (an isotropic R from the sampled jitter: NIS 3.8 to 4.0 on that record);
+    # the mean NIS is within 5 % of 3.
+    grade = sensors.GRADES["navigation"]
+    truth = static_base(np.radians(LAT_DEG), np.radians(LON_DEG), H_M, np.radians(ATT_DEG),
+                        300.0, 100.0)
+    t, dth, dv = increments_from_trajectory(truth)
+    rng = np.random.default_rng(4)
+    jitter = rng.normal(0.0, 1.0, (len(t), 3)) * np.array([0.3e-3, 0.3e-3, 1e-3])
+    dv += np.diff(jitter @ truth.C_bn[0], axis=0, prepend=np.zeros((1, 3)))
+    dth, dv = sensors.corrupt(t, dth, dv, grade.draw(rng), grade.scaled(accel_quant_mps=1.2e-3),
+                              rng)
+    write_table(ImuRecord(t, dth, dv).to_frame(), tmp_path / "imu.parquet")
+    assert main(["align", str(tmp_path / "imu.parquet"), *SITE, "--method", "kf",
+                 "--out", str(tmp_path / "o")]) == 0
+    s = _summary(tmp_path / "o")
+    assert s["measurement"] == "average"
+    noise = np.array(s["measurement_noise_mps"])
+    # The mean over 10 samples: jitter / sqrt(10) with the counts' 1.1e-4 m/s: 0.14, 0.34 mm/s.
+    assert noise[0] == pytest.approx(0.145e-3, rel=0.15) and noise[2] == pytest.approx(0.34e-3, rel=0.15)
+    assert s["mean_nis"] == pytest.approx(3.0, rel=0.05)
+    assert np.all(np.abs(_tilt_errors_arcmin(s)) < 3 * np.array(s["sigma_phi_arcmin"][:2]))
+    capsys.readouterr()
