@@ -15,7 +15,7 @@ import numpy as np
 from sinsalign.errors import InputError
 from sinsalign.rotations import euler_to_dcm, misalignment
 from sinsalign.units import ARCMIN
-from testbed.commands.picture_bands import band_panel, nis_panel, thinned
+from testbed.commands.picture_bands import band_panel, finish, nis_panel, thinned
 
 __all__ = ["plot_align", "truth_errors"]
 
@@ -80,10 +80,4 @@ def plot_align(estimate, png_path, title, truth=None):
                    f"φ_{axis} {what} [arcmin]")
     if kf:
         nis_panel(ax[3], t, h["nis"].to_numpy(), 3.0)
-    ax[-1].set(xlabel="time [s]")
-    for a in ax:
-        a.grid(True, alpha=0.3)
-        a.locator_params(axis="x", nbins=8)
-    fig.suptitle(title)
-    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.06, top=0.94, hspace=0.25)
-    fig.savefig(png_path, dpi=90, pil_kwargs={"compress_level": 1})
+    finish(fig, ax, title, png_path)

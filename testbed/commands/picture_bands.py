@@ -10,13 +10,15 @@ band_panel
     One estimate (or its error against the truth) inside the filter's +-3 sigma band.
 nis_panel
     The NIS per filter step against its expected value.
+finish
+    Grids, time axis, title, layout, and the PNG written.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PICTURE_POINTS", "band_panel", "nis_panel", "thinned"]
+__all__ = ["PICTURE_POINTS", "band_panel", "finish", "nis_panel", "thinned"]
 
 #: Most points a curve gets (the history is thinned evenly).
 PICTURE_POINTS = 2000
@@ -60,3 +62,14 @@ def nis_panel(ax, t, nis, expected):
     ax.axhline(expected, color="k", lw=1.0, ls="--", label=f"expected {expected:g}")
     ax.set(ylabel="NIS")
     ax.legend(loc="upper right", fontsize=8)
+
+
+def finish(fig, ax, title, png_path):
+    """Grid and time axis on every panel, the title, the layout; write ``png_path``."""
+    ax[-1].set(xlabel="time [s]")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.locator_params(axis="x", nbins=8)
+    fig.suptitle(title)
+    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.06, top=0.94, hspace=0.25)
+    fig.savefig(png_path, dpi=90, pil_kwargs={"compress_level": 1})

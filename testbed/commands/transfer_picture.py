@@ -10,7 +10,8 @@ expected value (the rows per step). Drawn from the run's history table
 from __future__ import annotations
 
 from testbed.campaigns.storage import MU_AXES
-from testbed.commands.picture_bands import PICTURE_POINTS, band_panel, nis_panel, thinned
+from testbed.commands.picture_bands import (PICTURE_POINTS, band_panel, finish, nis_panel,
+                                              thinned)
 
 __all__ = ["PICTURE_POINTS", "plot_transfer"]
 
@@ -44,10 +45,4 @@ def plot_transfer(history, png_path, title, rows_per_step):
         band_panel(a, t, centre.to_numpy(), h[f"sigma_mu_{axis}_arcmin"].to_numpy(), truth,
                    f"μ_{axis} {'error ' if truth else ''}[arcmin]")
     nis_panel(ax[3], t, h["nis"].to_numpy(), rows_per_step)
-    ax[3].set(xlabel="time [s]")
-    for a in ax:
-        a.grid(True, alpha=0.3)
-        a.locator_params(axis="x", nbins=8)
-    fig.suptitle(title)
-    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.06, top=0.94, hspace=0.25)
-    fig.savefig(png_path, dpi=90, pil_kwargs={"compress_level": 1})
+    finish(fig, ax, title, png_path)
