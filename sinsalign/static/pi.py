@@ -59,7 +59,11 @@ given a grade, the covariance of the static
 limit its biases set (:func:`sinsalign.static.accuracy.limit_covariance`: the
 unobservable east gyro bias, ``-eps_E / (Omega cos L)`` of heading). Where that puts the
 heading sigma beyond :data:`~sinsalign.static.accuracy.HEADING_SIGMA_MAX_RAD` (a tactical
-gyro: tens of degrees), the heading has no bound: variance inf.
+gyro: tens of degrees), the heading has no bound: variance inf. On a base that sways the
+gyros' measured walk holds the sway too (the mechanisation follows real motion, so it is
+not error): the sigma is then an upper bound. On the recorded laser-gyro van file it is
+40 arcmin of heading noise (3.4 with the grade's ARW) where coarse, PI and the Kalman
+filter agree within 0.2 arcmin.
 
 Limits, honestly: ``nabla_E, nabla_N`` and ``eps_E`` are not separable from the
 misalignment, so the corrected attitude keeps the same floor as a Kalman

@@ -74,10 +74,10 @@ def plot_align(estimate, png_path, title, truth=None):
     fig = Figure(figsize=(11, 10 if kf else 8))
     FigureCanvasAgg(fig)
     ax = fig.subplots(4 if kf else 3, 1, sharex=True)
-    what = "error" if truth is not None else "against the final value"
+    what = "error" if truth is not None else "− final"
     for i, (a, axis) in enumerate(zip(ax, "ENU")):
         band_panel(a, t, centre[:, i], h[f"sigma_{axis}_arcmin"].to_numpy(), truth is not None,
-                   f"φ_{axis} {what} [arcmin]")
+                   f"φ_{axis} {what} [′]")
     if kf:
         nis_panel(ax[3], t, h["nis"].to_numpy(), 3.0)
     finish(fig, ax, title, png_path)

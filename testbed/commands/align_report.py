@@ -116,6 +116,10 @@ def _paragraphs(summary, estimates):
            for i, axis in enumerate("ENU") if not v["agree"][i]]
     out.append("Every pair of methods agrees within 95 % of their noise sigmas." if not bad else
                "Pairs that disagree beyond 95 % of their noise sigmas: " + "; ".join(bad) + ".")
+    if any("half" in b for b in bad):
+        out.append("The halves give the attitude at the end of each half: on a real base a "
+                   "disagreement beyond their noise may be the base itself moving between "
+                   "those times (steps in the filter's history in align.png), not an error.")
     if not all(e.heading_determinable for e in estimates):
         out.append("Heading has no bound for this grade (its gyro bias limit is beyond the "
                    "small-angle regime); the headings shown are not alignments.")
