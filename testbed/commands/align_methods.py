@@ -34,8 +34,8 @@ from sinsalign.units import ARCMIN, DPH, UG
 HISTORY_POINTS = 12
 #: Shortest prefix of those histories [s].
 MIN_PREFIX_S = 30.0
-#: Base jitter, in units of the VRW's share of a filter step ``vrw sqrt(T)``, above
-#: which the filter takes the step's mean velocity.
+#: Noise of the step's mean velocity, in units of the VRW's share of a filter step
+#: ``vrw sqrt(T)``, above which the filter takes that mean as its measurement.
 AVERAGE_MIN_RATIO = 5.5
 #: The Kalman filter's usual initial misalignment sigma [E, N, U] [arcmin].
 DEFAULT_SIGMA_PHI0_ARCMIN = (3.0, 3.0, 10.0)
@@ -208,8 +208,8 @@ def run_pi(ctx, start):
 def kf_priors(ctx, start, base_motion_mps, period_s):
     """The Kalman filter's sensor model for this record, its measurement, and their origin.
 
-    Where the base shakes (jitter above ``AVERAGE_MIN_RATIO`` times the VRW's share of a
-    step) the filter takes the mean velocity of each filter period, and its
+    Where the base shakes (the mean velocity's noise above ``AVERAGE_MIN_RATIO`` times the
+    VRW's share of a step) the filter takes the mean velocity of each filter period, and its
     noise is measured per axis in the record
     (:func:`sinsalign.static.noise.mean_velocity_noise`): quantisation and the base's
     jitter as they survive the average. (On the recorded
@@ -242,10 +242,11 @@ def kf_priors(ctx, start, base_motion_mps, period_s):
     info["measurement_noise_mps"] = noise.tolist()
     # A step's mean velocity shares part of the step's VRW walk with the state, which the
     # filter does not model: it overstates the innovation variance by up to
-    # (2/3) vrw^2 T (conservative). On a quiet base, where the VRW dominates, that would
-    # show (NIS 2.0 instead of 3) and the sampled velocity is the right measurement; a
-    # base that shakes beyond AVERAGE_MIN_RATIO vrw sqrt(T) is measured by its mean.
-    if jitter < AVERAGE_MIN_RATIO * ctx.grade.vrw_mps_rts * np.sqrt(period_s):
+    # (2/3) vrw^2 T. Where the averaged noise is below AVERAGE_MIN_RATIO vrw sqrt(T) (a
+    # quiet base, or tones the average cancels) that would show (NIS 2.0 to 2.5 instead
+    # of 3), and the sampled velocity is the right measurement; above it, the share is
+    # at most 2 % of the innovation variance.
+    if np.min(noise) < AVERAGE_MIN_RATIO * ctx.grade.vrw_mps_rts * np.sqrt(period_s):
         return priors, "sample", {**info, "measurement": "sample"}
     return (dataclasses.replace(priors, sigma_z=noise), "average",
             {**info, "measurement": "average"})
