@@ -9,19 +9,11 @@ expected value (the rows per step). Drawn from the run's history table
 
 from __future__ import annotations
 
-import numpy as np
-
 from testbed.campaigns.storage import MU_AXES
+from testbed.commands.picture_bands import (PICTURE_POINTS, band_panel, finish, nis_panel,
+                                              thinned)
 
 __all__ = ["PICTURE_POINTS", "plot_transfer"]
-
-#: Most points a curve gets (the history is thinned evenly).
-PICTURE_POINTS = 2000
-
-
-def _thinned(history):
-    step = max(1, int(np.ceil(len(history) / PICTURE_POINTS)))
-    return history.iloc[::step]
 
 
 def plot_transfer(history, png_path, title, rows_per_step):
@@ -42,33 +34,15 @@ def plot_transfer(history, png_path, title, rows_per_step):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    h = _thinned(history)
+    h = thinned(history)
     t = h["t_s"].to_numpy()
     truth = f"mu_error_{MU_AXES[0]}_arcmin" in h
     fig = Figure(figsize=(11, 10))
     FigureCanvasAgg(fig)
     ax = fig.subplots(4, 1, sharex=True)
     for a, axis in zip(ax, MU_AXES):
-        sigma = h[f"sigma_mu_{axis}_arcmin"].to_numpy()
-        centre = (h[f"mu_error_{axis}_arcmin"] if truth else h[f"mu_{axis}_arcmin"]).to_numpy()
-        band = (0.0, 0.0) if truth else (centre, centre)
-        a.fill_between(t, band[0] - 3.0 * sigma, band[1] + 3.0 * sigma, alpha=0.25,
-                       label="±3σ of the filter")
-        a.plot(t, centre, lw=1.0, label="error against the truth" if truth else "estimate")
-        a.set_ylabel(f"μ_{axis} {'error ' if truth else ''}[arcmin]")
-        if truth:
-            # Zoom on the band's end: the start's 3σ (the prior) would hide the rest.
-            late = slice(len(t) // 5, None)
-            lim = 1.5 * max(np.max(3.0 * sigma[late]), np.max(np.abs(centre[late])))
-            a.set_ylim(-lim, lim)
-        a.legend(loc="upper right", fontsize=8)
-    ax[3].semilogy(t, np.maximum(h["nis"].to_numpy(), 1e-6), lw=0.6, label="NIS")
-    ax[3].axhline(rows_per_step, color="k", lw=1.0, ls="--", label=f"expected {rows_per_step}")
-    ax[3].set(ylabel="NIS", xlabel="time [s]")
-    ax[3].legend(loc="upper right", fontsize=8)
-    for a in ax:
-        a.grid(True, alpha=0.3)
-        a.locator_params(axis="x", nbins=8)
-    fig.suptitle(title)
-    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.06, top=0.94, hspace=0.25)
-    fig.savefig(png_path, dpi=90, pil_kwargs={"compress_level": 1})
+        centre = h[f"mu_error_{axis}_arcmin"] if truth else h[f"mu_{axis}_arcmin"]
+        band_panel(a, t, centre.to_numpy(), h[f"sigma_mu_{axis}_arcmin"].to_numpy(), truth,
+                   f"μ_{axis} {'error ' if truth else ''}[arcmin]")
+    nis_panel(ax[3], t, h["nis"].to_numpy(), rows_per_step)
+    finish(fig, ax, title, png_path)
