@@ -35,6 +35,8 @@ FLEXURE_HANDLING = ("none", "noise", "states")
 #: Transfer measurements (sinsalign.transfer.transfer_align).
 MEASUREMENTS = ("average", "sample")
 #: Built-in studies (testbed.campaigns.studies.STUDIES).
+#: Design platforms (testbed.design.candidate.PLATFORMS).
+DESIGN_PLATFORMS = ("737", "A4")
 STUDIES = ("static", "matching", "motion", "vibration", "filter-period", "flexure", "master-error")
 
 
@@ -174,6 +176,49 @@ def _cmd_report(args):
     return 0
 
 
+def _cmd_design(args):
+    from testbed.commands.design import DesignSettings, run_design
+
+    settings = DesignSettings(platform=args.aircraft, slave_grade=args.slave_grade,
+                              target_arcmin=args.target_arcmin, budget=args.budget,
+                              duration_s=args.duration_s, seeds=args.seeds)
+    summary = run_design(settings, args.out, workers=args.workers, cluster=args.cluster)
+    best = summary.get("best")
+    if best:
+        print(f"best: {best['text']}; RMS within {args.target_arcmin:g} arcmin from "
+              f"{best['mc_rms_s']:.3g} s, {best['ratio']:.2f} x the built-in wing rock's time "
+              f"(95 % CI {best['ratio_lo']:.2f}-{best['ratio_hi']:.2f}); 30 % sooner: "
+              f"{summary['verdict_30_percent_sooner']}")
+        print(f"fly it: sins-testbed fly {args.out}/best.toml --out RUN; then sins-testbed "
+              f"transfer RUN {best['transfer_options']} --out ALIGN")
+    else:
+        print("no confirmed candidate reached the target within the record")
+    print(f"wrote {args.out}/report.html and {args.out}/report.pdf")
+    return 0
+
+
+def _add_design(sub):
+    s = sub.add_parser("design", help="search the manoeuvre and filter settings that align "
+                                      "fastest (resumable)")
+    s.add_argument("--aircraft", default="737", choices=DESIGN_PLATFORMS,
+                   help="platform: the 737's wing or the A-4's pylon")
+    s.add_argument("--slave-grade", default="tactical", choices=GRADES, help="slave IMU grade")
+    s.add_argument("--target-arcmin", type=float, default=1.0,
+                   help="accuracy every mounting-misalignment axis must reach [arcmin]")
+    s.add_argument("--budget", type=int, default=60,
+                   help="candidates screened by covariance analysis")
+    s.add_argument("--duration-s", type=float, default=300.0,
+                   help="record length of every candidate flight [s]")
+    s.add_argument("--seeds", type=int, default=10,
+                   help="Monte-Carlo seeds of the confirmation")
+    s.add_argument("--out", required=True, help="design directory (reused to resume)")
+    s.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: all cores)")
+    s.add_argument("--cluster", default=None, metavar="ADDR",
+                   help="run on the Dask scheduler at ADDR (e.g. tcp://host:8786)")
+    s.set_defaults(func=_cmd_design)
+
+
 def _add_align(sub):
     s = sub.add_parser("align", help="static-base alignment of an IMU file")
     s.add_argument("imu", help="IMU file (.csv or .parquet; format: docs/conventions.md)")
@@ -295,6 +340,7 @@ def build_parser():
     s.set_defaults(func=_cmd_list)
     _add_align(sub)
     _add_transfer(sub)
+    _add_design(sub)
 
     s = sub.add_parser("fly", help="fly a scenario and synthesise its IMU data")
     s.add_argument("scenario", help="TOML file or built-in name (see `list`)")

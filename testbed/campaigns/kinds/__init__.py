@@ -10,7 +10,8 @@ is reproduced exactly by its parameters and seed.
 Kinds, one module each: ``static`` (self-alignment on a static, swaying or
 two-position base), ``observability`` (the static / two-position observability
 analysis; deterministic, so it ignores the seed), ``transfer`` (transfer alignment
-on a JSBSim flight) and ``probe`` (a synthetic load for the runner). To add a kind:
+on a JSBSim flight), ``design`` (a manoeuvre-design candidate flown and aligned) and
+``probe`` (a synthetic load for the runner). To add a kind:
 write its module (a :class:`KindParams` model and a run function), register it in
 :data:`KINDS` and give it a :data:`KIND_VERSION`.
 """
@@ -22,17 +23,18 @@ from typing import Callable
 
 from sinsalign.errors import InputError
 from testbed.campaigns.kinds.base import KindParams, RunOutput
+from testbed.campaigns.kinds.design import DesignParams, run_design_kind
 from testbed.campaigns.kinds.observability import ObservabilityParams, run_observability
 from testbed.campaigns.kinds.probe import ProbeParams, run_probe
 from testbed.campaigns.kinds.static import StaticParams, run_static
 from testbed.campaigns.kinds.transfer import TransferParams, run_transfer_kind
 
-__all__ = ["KIND_VERSION", "KINDS", "KindParams", "ObservabilityParams", "ProbeParams",
+__all__ = ["KIND_VERSION", "KINDS", "DesignParams", "KindParams", "ObservabilityParams", "ProbeParams",
            "RunKind", "RunOutput", "StaticParams", "TransferParams", "get_kind"]
 
 #: Output schema version of the run kinds' results; part of every run id, so
 #: bumping it after a change of what a kind computes invalidates stored runs.
-KIND_VERSION = {"static": 2, "observability": 2, "probe": 1, "transfer": 3}
+KIND_VERSION = {"design": 1, "static": 2, "observability": 2, "probe": 1, "transfer": 3}
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,7 @@ KINDS = {k.name: k for k in (
     RunKind("observability", ObservabilityParams, run_observability, seeded=False),
     RunKind("transfer", TransferParams, run_transfer_kind),
     RunKind("probe", ProbeParams, run_probe),
+    RunKind("design", DesignParams, run_design_kind),
 )}
 
 
