@@ -30,6 +30,9 @@ def test_parser_choices_are_the_librarys():
     assert cli.STUDIES == tuple(STUDIES)
     assert cli.FLEXURE_HANDLING == FLEXURE_HANDLING
     assert cli.GRAVITY_MODELS == tuple(earth.GRAVITY_MODELS)
+    from testbed.design.candidate import PLATFORMS
+
+    assert cli.DESIGN_PLATFORMS == tuple(PLATFORMS)
 
 
 def test_building_the_parser_loads_no_numerical_library():
