@@ -11,10 +11,11 @@ transfer-alignment studies of course notes 7.4 -- ``matching`` (7.4.2),
 ``flexure`` (7.4.6) -- each a campaign of the ``transfer`` run kind, on the 737's
 wing. The matching study also flies the fighter: the A-4 with the slave on its wing
 pylon, the scenario's own lever arm, flexure and vibration (:data:`FIGHTER_PYLON`). Every
-transfer study has a quick size (60 s flights, a few seeds -- the fighter's 2 and its
-wing rock only --, about a minute on two cores) and a full size (120 s flights, 20-30 seeds).
+transfer study has a quick size (60 s flights, a few seeds -- the fighter's 3, its wing rock
+and own vibration only --, about a minute on two cores) and a full size (120 s flights,
+20-30 seeds).
 ``master-error`` checks the filter's sigma on 600 s records against the master INS's own
-slowly varying errors (2 seeds quick, 50 full).
+slowly varying errors (quick: 300 s, 2 seeds; full: 50 seeds).
 """
 
 from __future__ import annotations
@@ -51,22 +52,32 @@ class Study:
 
 def static_campaigns(quick):
     """Course notes 7.2: coarse vs parameter identification vs Kalman, the physical
-    limit, two-position and forward-backward alignment, and the observability behind them."""
-    seeds, duration_s = (4, 300.0) if quick else (20, 600.0)
+    limit, two-position and forward-backward alignment, and the observability behind them.
+
+    Both sizes align 600 s records, so that they answer the same question (how close to
+    the limit a 600 s alignment comes, and when); the quick size runs 6 seeds -- the fewest
+    for which a median time has a finite 95 % interval -- of the configurations the findings
+    compare (navigation grade: coarse, PI, Kalman, 3 passes, two-position, Kalman on a swaying
+    base), the full size 20 seeds of every configuration (also the tactical grade, PI and
+    coarse on the swaying base, two-position with 3 passes)."""
+    grid = [{"method": ["coarse", "pi", "kf"], "grade": ["navigation"]},
+            {"method": ["kf"], "passes": [3]},
+            {"method": ["kf"], "two_position": [True]},
+            {"method": ["kf"], "sway": [True]}]
+    if not quick:
+        grid += [{"method": ["coarse", "pi", "kf"], "grade": ["tactical"]},
+                 {"method": ["kf"], "two_position": [True], "passes": [3]},
+                 {"method": ["coarse", "pi"], "sway": [True]}]
+    duration_s = 600.0
     monte_carlo = parse_campaign({
         "name": "static-alignment",
         "kind": "static",
         "description": "static-base self-alignment, Monte-Carlo over instruments and noise",
         "seed": 7201,
-        "seeds": seeds,
+        "seeds": 6 if quick else 20,
         "fixed": {"duration_s": duration_s, "lat_deg": 34.0, "lon_deg": 108.0, "h_m": 400.0,
-                  "attitude_deg": [1.0, -2.0, 30.0], "conv_tol_arcmin": [0.1, 0.1, 2.0]},
-        "grid": [
-            {"method": ["coarse", "pi", "kf"], "grade": ["navigation", "tactical"]},
-            {"method": ["kf"], "passes": [3]},
-            {"method": ["kf"], "two_position": [True], "passes": [1, 3]},
-            {"method": ["coarse", "pi", "kf"], "sway": [True]},
-        ],
+                  "attitude_deg": [1.0, -2.0, 30.0]},
+        "grid": grid,
     }, "study static")
     observability = parse_campaign({
         "name": "static-observability",
@@ -106,27 +117,33 @@ FIGHTER_PYLON = {"lever_arm_m": OWN, "flexure": OWN}
 #: Vibration levels on the fighter: its pylon's own (the reports' reference), none, and the
 #: 737 wing's strong preset (about twice the pylon's).
 FIGHTER_VIBRATION = [OWN, "none", "strong"]
+#: Seeds of the fighter's matching campaign (quick, full): at quick size 3 seeds on its own
+#: vibration only, to keep ``study all --quick`` short (its vibration claims are judged at
+#: full size; the 737 campaign judges them at both).
+FIGHTER_SEEDS = (3, 20)
 
 
 def _fighter_matching(quick, schemes):
-    """The fighter's matching campaign: every scheme x vibration on its wing rock; at full
-    size also every scheme on its S-turns, whose 2 g banks bend the pylon by several
-    arcmin (quick: wing rock only, 2 seeds, to keep ``study all --quick`` short)."""
-    grid = [{"scenario": ["fighter-wing-rock"], "scheme": schemes,
-             "vibration": FIGHTER_VIBRATION}]
-    if not quick:
-        grid.append({"scenario": ["fighter-s-turn"], "scheme": schemes,
-                     "vibration": [OWN]})
+    """The fighter's matching campaign: every scheme x vibration (its own, none, strong) on
+    its wing rock and every scheme on its S-turns, whose 2 g banks bend the pylon by several
+    arcmin; quick: every scheme on its wing rock with its own vibration only."""
+    if quick:
+        grid = [{"scenario": ["fighter-wing-rock"], "scheme": schemes, "vibration": [OWN]}]
+    else:
+        grid = [{"scenario": ["fighter-wing-rock"], "scheme": schemes,
+                 "vibration": FIGHTER_VIBRATION},
+                {"scenario": ["fighter-s-turn"], "scheme": schemes, "vibration": [OWN]}]
     return _transfer_campaign(
         "matching-fighter", "every matching scheme on the A-4 fighter's wing rock, slave on "
-        "its wing pylon, three vibration levels" + ("" if quick else "; and on its S-turns"),
-        7421, quick, grid, FIGHTER_PYLON, seeds=(2, 20))
+        "its wing pylon, " + ("its own vibration" if quick else
+                              "three vibration levels; and on its S-turns"),
+        7421, quick, grid, FIGHTER_PYLON, seeds=FIGHTER_SEEDS)
 
 
 def matching_campaigns(quick):
     """7.4.2: every matching scheme on the wing-rock flight, without, with nominal and
-    with strong vibration (the notes' vibration-sensitivity claims): on the 737's wing and
-    on the fighter's pylon (:func:`_fighter_matching`)."""
+    with strong vibration (the notes' vibration-sensitivity claims): on the 737's wing (4
+    seeds quick, 30 full) and on the fighter's pylon (:func:`_fighter_matching`)."""
     from sinsalign.transfer import SCHEMES
 
     return [_transfer_campaign(
@@ -136,43 +153,107 @@ def matching_campaigns(quick):
         _fighter_matching(quick, list(SCHEMES))]
 
 
+#: The motion study's sweeps (quick, full): wing-rock amplitude [deg] at
+#: :data:`MOTION_ROCK` 's frequency, frequency [Hz] at 10 deg, S-turn bank [deg] and half
+#: period [s] at :data:`MOTION_S_TURN` 's other value. The 737's envelope bounds them: roll
+#: rate 2 pi f A <= 30 deg/s (20 deg at 0.2 Hz: 25 deg/s; 10 deg at 0.4 Hz, its roll
+#: bandwidth: 25 deg/s), bank <= 45 deg (1.41 g steady, inside its 2 g), and 5 s at bank
+#: after each 10 deg/s roll reversal (half period >= 2 bank / 10 deg/s + 5 s).
+MOTION_SWEEPS = {
+    "wing_rock_deg": ([5.0, 10.0, 20.0], [2.5, 5.0, 10.0, 15.0, 20.0]),
+    "wing_rock_hz": ([0.1, 0.2, 0.4], [0.05, 0.1, 0.2, 0.3, 0.4]),
+    "s_turn_bank_deg": ([15.0, 30.0, 45.0], [10.0, 15.0, 20.0, 30.0, 45.0]),
+    "s_turn_half_period_s": ([15.0, 30.0, 60.0], [12.0, 15.0, 20.0, 30.0, 60.0]),
+}
+#: The reference wing rock and S-turns (the built-ins' own values), flown with every key
+#: scheme; the frequency sweep rocks at 10 deg.
+MOTION_ROCK = {"wing_rock_deg": 20.0, "wing_rock_hz": 0.2}
+MOTION_ROCK_SWEEP_DEG = 10.0
+MOTION_S_TURN = {"s_turn_bank_deg": 30.0, "s_turn_half_period_s": 30.0}
+#: The scheme of the motion study's parameter sweeps.
+MOTION_SCHEME = "velocity+attitude"
+
+
 def motion_campaigns(quick):
-    """7.4.3: key schemes on level flight, S-turns, wing rock and taxi."""
+    """7.4.3: which motion makes mu observable, and how fast. The parameter sweeps of
+    :data:`MOTION_SWEEPS` with :data:`MOTION_SCHEME`; level flight and taxi as references;
+    the key schemes on level flight, taxi and the reference wing rock and S-turns (quick:
+    3 values per parameter, the key schemes but angular rate, whose observability is that
+    of attitude matching, 4 seeds; full: 5 values, every key scheme, 20 seeds)."""
+    sweep = {k: v[0 if quick else 1] for k, v in MOTION_SWEEPS.items()}
+    schemes = list(KEY_SCHEMES[:3] if quick else KEY_SCHEMES)
+    one = lambda value: [value]  # noqa: E731
+    rock, turns = ({k: one(v) for k, v in d.items()} for d in (MOTION_ROCK, MOTION_S_TURN))
+    # Each flight's runs follow each other (the references first: their points with the
+    # sweep's scheme are the same points), so a worker reuses its cached JSBSim flight.
+    grid = [
+        {"scenario": ["wing-rock"], **rock, "scheme": schemes},
+        {"scenario": ["wing-rock"], "wing_rock_hz": rock["wing_rock_hz"],
+         "wing_rock_deg": sweep["wing_rock_deg"], "scheme": [MOTION_SCHEME]},
+        {"scenario": ["wing-rock"], "wing_rock_deg": [MOTION_ROCK_SWEEP_DEG],
+         "wing_rock_hz": sweep["wing_rock_hz"], "scheme": [MOTION_SCHEME]},
+        {"scenario": ["s-turn"], **turns, "scheme": schemes},
+        {"scenario": ["s-turn"], "s_turn_half_period_s": turns["s_turn_half_period_s"],
+         "s_turn_bank_deg": sweep["s_turn_bank_deg"], "scheme": [MOTION_SCHEME]},
+        {"scenario": ["s-turn"], "s_turn_bank_deg": turns["s_turn_bank_deg"],
+         "s_turn_half_period_s": sweep["s_turn_half_period_s"], "scheme": [MOTION_SCHEME]},
+        {"scenario": ["level", "taxi"], "scheme": schemes},
+    ]
     return [_transfer_campaign(
-        "motion", "key schemes x manoeuvre", 7430, quick,
-        {"scenario": ["level", "s-turn", "wing-rock", "taxi"], "scheme": list(KEY_SCHEMES)})]
+        "motion", "wing-rock amplitude and frequency, S-turn bank and half period "
+        f"({MOTION_SCHEME}); key schemes on level flight, taxi, wing rock and S-turns",
+        7430, quick, grid)]
 
 
 def vibration_campaigns(quick):
-    """7.4.4: vibration none / nominal / strong, measurements averaged or sampled."""
+    """7.4.4: vibration none / nominal / strong (quick: none and strong, the comparison the
+    findings judge), measurements averaged or sampled, four schemes."""
+    levels = ["none", "strong"] if quick else ["none", "nominal", "strong"]
     return [_transfer_campaign(
         "vibration", "wing vibration x scheme x measurement window", 7440, quick,
-        {"vibration": ["none", "nominal", "strong"],
+        {"vibration": levels,
          "scheme": ["angular-rate", "attitude-matrix", "velocity", "velocity+attitude"],
          "measurement": ["average", "sample"]}, {"scenario": "wing-rock"})]
 
 
 def filter_period_campaigns(quick):
     """7.4.5: filter periods 0.01 ... 2 s on a 0.4 Hz wing rock, including the quarter
-    (0.625 s) and half (1.25 s) rocking period, averaged and sampled measurements."""
+    (0.625 s) and half (1.25 s) rocking period and the periods either side, averaged and
+    sampled measurements. Quick: the periods from 0.02 s, the two schemes with attitude and
+    velocity rows (velocity+attitude, velocity) and 4 seeds, so paired ratios have 3 degrees of
+    freedom."""
     periods = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 0.625, 1.0, 1.25, 1.5, 2.0]
+    if quick:
+        periods = [0.02, 0.1, 0.5, 0.625, 1.0, 1.25, 1.5, 2.0]
+    schemes = ["velocity+attitude", "velocity"] + ([] if quick else ["attitude"])
     return [_transfer_campaign(
         "filter-period", "filter period x scheme x measurement window, 0.4 Hz wing rock", 7450,
-        quick, {"filter_period_s": periods, "scheme": list(KEY_SCHEMES[:3]),
+        quick, {"filter_period_s": periods, "scheme": schemes,
                 "measurement": ["average", "sample"]},
         {"scenario": "wing-rock", "wing_rock_hz": BEAT_ROCK_HZ, "wing_rock_deg": BEAT_ROCK_DEG},
-        seeds=(3, 20))]
+        seeds=(4, 20))]
+
+
+#: The flexure sweep: scales of the light wing's dynamic std (1.5, 2.5, 1.0 arcmin) and
+#: correlation times [s], quick and full; the heavy wing is about scale 3 at 8 s.
+FLEXURE_SWEEP = {True: ([1.0, 3.0], [0.5, 8.0]), False: ([1.0, 2.0, 4.0], [0.5, 2.0, 8.0])}
 
 
 def flexure_campaigns(quick):
-    """7.4.6: rigid / light / heavy wing x flexure handling none / noise / states."""
-    handling = ["none", "noise", "states"]
-    schemes = ["velocity+attitude", "attitude"]
+    """7.4.6: the light wing's flexure swept in std (x 1 ... 4) and correlation time
+    (0.5 ... 8 s) x flexure handling none / noise / states, and the rigid wing as reference;
+    velocity+attitude matching (quick: 2 x 2 points, 6 seeds: the fewest with an
+    order-statistic interval of the median time)."""
+    scales, taus = FLEXURE_SWEEP[quick]
     return [_transfer_campaign(
-        "flexure", "flexure level x flexure handling", 7460, quick,
-        [{"flexure": ["rigid"], "flexure_handling": ["none"], "scheme": schemes},
-         {"flexure": ["light", "heavy"], "flexure_handling": handling, "scheme": schemes}],
-        {"scenario": "wing-rock"}, seeds=(5, 30))]
+        "flexure", "flexure std and correlation time x flexure handling", 7460, quick,
+        # The rigid wing carries the first sweep point too (its std is 0 at any scale), so no
+        # run of the study leaves the sweep's columns empty.
+        [{"flexure": ["rigid"], "flexure_handling": ["none"], "flexure_sigma_scale": scales[:1],
+          "flexure_tau_s": taus[:1]},
+         {"flexure": ["light"], "flexure_sigma_scale": scales, "flexure_tau_s": taus,
+          "flexure_handling": ["none", "noise", "states"]}],
+        {"scenario": "wing-rock", "scheme": "velocity+attitude"}, seeds=(6, 20))]
 
 
 def master_error_campaigns(quick):
@@ -180,19 +261,23 @@ def master_error_campaigns(quick):
     states (the run's own master statistics) against the former white-noise model, with its
     former 0.5' / 2 cm/s / 1 m and told the master's own statistics, on the 600 s 737 wing
     rock then S-turns; a navigation-grade master and, to show what white noise claims of a
-    master that drifts, a tactical-grade one (quick: 2 seeds, which cannot settle coverage)."""
+    master that drifts, a tactical-grade one. Quick: the first 300 s (the wing rock), own
+    against white only, 2 seeds (which cannot settle coverage; the report checks a tenth, half
+    and all of the record)."""
+    models = ["own", "white"] if quick else ["own", "white", "white-own"]
+    duration_s = 300.0 if quick else 600.0
     return [parse_campaign({
-        "name": "master-error-600s", "kind": "transfer",
-        "description": "600 s 737 wing rock then S-turns, navigation-grade master INS with its "
-                       "own errors, tactical slave, light flexure: the master's error as "
-                       "Gauss-Markov states (own) vs the former white-noise model (white) and "
-                       "that model told the master's own statistics (white-own); also with a "
-                       "tactical-grade master",
+        "name": f"master-error-{duration_s:.0f}s", "kind": "transfer",
+        "description": "600 s 737 wing rock then S-turns (quick: its first 300 s), "
+                       "navigation-grade master INS with its own errors, tactical slave, light "
+                       "flexure: the master's error as Gauss-Markov states (own) vs the former "
+                       "white-noise model (white) and that model told the master's own "
+                       "statistics (white-own, full size); also with a tactical-grade master",
         "seed": 9600, "seeds": 2 if quick else 50,
-        "fixed": {"scenario": "wing-rock-s-turn", "duration_s": 600.0, "history_step_s": 10.0,
-                  "flight_step_s": 1.0},
-        "grid": [{"master_error": ["own", "white", "white-own"]},
-                 {"master_grade": ["tactical"], "master_error": ["own", "white", "white-own"]}]},
+        "fixed": {"scenario": "wing-rock-s-turn", "duration_s": duration_s,
+                  "history_step_s": 10.0, "flight_step_s": 1.0},
+        "grid": [{"master_error": models},
+                 {"master_grade": ["tactical"], "master_error": models}]},
         "study master-error")]
 
 

@@ -34,7 +34,7 @@ __all__ = ["KIND_VERSION", "KINDS", "DesignParams", "KindParams", "Observability
 
 #: Output schema version of the run kinds' results; part of every run id, so
 #: bumping it after a change of what a kind computes invalidates stored runs.
-KIND_VERSION = {"design": 1, "static": 2, "observability": 2, "probe": 1, "transfer": 3}
+KIND_VERSION = {"design": 1, "static": 3, "observability": 2, "probe": 1, "transfer": 3}
 
 
 @dataclass(frozen=True)
