@@ -75,13 +75,20 @@ def build_report(directory):
 def write_report(directory):
     """Write ``report.html``, ``report.pdf`` and ``tables/`` into ``directory``; returns the
     paths of the HTML and the PDF."""
+    # Every figure stays open until it is drawn (a combined report has ~100).
+    with plt.rc_context({"figure.max_open_warning": 0}):
+        report = build_report(Path(directory))
+    return write_document(report, directory)
+
+
+def write_document(report, directory):
+    """Write a :class:`~reports.document.Report` as ``report.html``, ``report.pdf`` and
+    ``tables/`` into ``directory`` (any report: a study's, a design's); closes its figures.
+    Returns the paths of the HTML and the PDF."""
     from reports.html import page, write_html
     from reports.pdf import write_pdf
 
     d = Path(directory)
-    # Every figure stays open until it is drawn (a combined report has ~100).
-    with plt.rc_context({"figure.max_open_warning": 0}):
-        report = build_report(d)
     try:
         view = page(report)   # every figure drawn once, for both files
         html = write_html(report, d / "report.html", view)

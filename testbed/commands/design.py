@@ -41,8 +41,7 @@ def _transfer_options(c):
 
 def run_design(settings, out_dir, workers=None, cluster=None):
     """Screen, confirm, summarise and report a design; returns the ``design.json`` dict."""
-    from reports.html import write_html
-    from reports.pdf import write_pdf
+    from reports import write_document
     from testbed.design.candidate import candidate_scenario, scenario_toml
     from testbed.design.outcome import pareto_front, summarise
     from testbed.design.report import design_report
@@ -85,6 +84,5 @@ def run_design(settings, out_dir, workers=None, cluster=None):
     fronts = {cost: pareto_front(screened, cost)
               for cost in ("peak_load_factor_g", "peak_roll_rate_dps")}
     report = design_report(settings, screened, fronts, outcome, "best.toml")
-    write_html(report, out / "report.html")
-    write_pdf(report, out / "report.pdf")
+    write_document(report, out)
     return summary

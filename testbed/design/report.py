@@ -8,6 +8,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from reports.document import Figure, Report, Section, Table
+from testbed.design.outcome import FASTER
 
 __all__ = ["design_report"]
 
@@ -84,13 +85,19 @@ def design_report(settings, screened, fronts, outcome, toml_name):
                       f"({_fmt_time(ref['mc_rms_s'])}). Raise --budget or --duration-s.")
     else:
         b = c[c["role"] == "best"].iloc[0]
+        censored = not np.isfinite(ref["mc_rms_s"])
+        against = (f"while the built-in wing rock with the same filter does not get there "
+                   f"within the {settings.duration_s:g} s record" if censored else
+                   f"against {_fmt_time(ref['mc_rms_s'])} for the built-in wing rock with the "
+                   f"same filter")
+        ratio = (f"{b['ratio']:.2f} (95 % CI {b['ratio_lo']:.2f} to {b['ratio_hi']:.2f}, seeds "
+                 f"resampled in pairs" + (", the reference's time taken as the record length: "
+                                          "an upper bound)" if censored else ")"))
         answer.append(
             f"Fly {outcome.best.text()}: the RMS over {int(b['seeds'])} seeds of the μ error "
             f"is within {target:g} arcmin on every axis from {_fmt_time(b['mc_rms_s'])}, "
-            f"against {_fmt_time(ref['mc_rms_s'])} for the built-in wing rock with the same "
-            f"filter: a time ratio of {b['ratio']:.2f} (95 % CI {b['ratio_lo']:.2f} to "
-            f"{b['ratio_hi']:.2f}, seeds resampled in pairs). The claim 'at least "
-            f"{100 * (1 - 0.7):.0f} % sooner' is {outcome.verdict}. Its peak load factor "
+            f"{against}. The time ratio is {ratio}; the claim 'at least "
+            f"{100 * (1 - FASTER):.0f} % sooner' is {outcome.verdict}. Its peak load factor "
             f"is {b['peak_load_factor_g']:.2f} g; it is written as {toml_name}.")
     answer.append(f"The covariance screening ({len(screened)} candidates, one error-free "
                   f"flight each) ranks the confirmed candidates as the Monte-Carlo does with "
