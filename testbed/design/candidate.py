@@ -71,10 +71,9 @@ class Candidate(BaseModel):
     @field_validator("scheme")
     @classmethod
     def _known_scheme(cls, value):
-        from sinsalign.transfer import SCHEMES
+        from sinsalign.transfer import parse_scheme
 
-        if value not in SCHEMES:
-            raise ValueError(f"unknown matching scheme {value!r}; use one of {', '.join(SCHEMES)}")
+        parse_scheme(value)          # an InputError (a ValueError) names the schemes
         return value
 
     def text(self):

@@ -7,7 +7,6 @@ import pandas as pd
 import pytest
 
 from testbed.campaigns.spec import expand
-from testbed.design.candidate import Candidate
 from testbed.design.outcome import pareto_front
 from testbed.design.search import (DesignSettings, bootstrap_ratio, rms_time, screen,
                                    screening_index)
