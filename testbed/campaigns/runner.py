@@ -226,6 +226,12 @@ def _run_dask(specs, address, on_done):
             client.cancel(futures.futures)
 
 
+def cluster_threads(address):
+    """How many runs the Dask cluster at ``address`` runs at once (its worker threads)."""
+    with _connect(address) as client:
+        return max(1, sum(client.nthreads().values()))
+
+
 def default_workers():
     """The cores this process may use."""
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()

@@ -86,6 +86,13 @@ def _runner(workers, cluster, run):
                                                   progress=False))
 
 
+def _parallel_runs(workers, cluster):
+    """How many runs go at once: the cluster's worker threads, or the local workers."""
+    from testbed.campaigns.runner import cluster_threads, default_workers
+
+    return cluster_threads(cluster) if cluster else max(1, workers or default_workers())
+
+
 def screen(settings, out_dir, workers, cluster=None, run=None):
     """Let the optimiser propose ``settings.budget`` candidates, screening them in batches.
 
@@ -107,7 +114,7 @@ def screen(settings, out_dir, workers, cluster=None, run=None):
                                          n_startup_trials=min(16, settings.budget))
     study = optuna.create_study(direction="minimize", sampler=sampler)
     out = Path(out_dir) / "screening"
-    batch = max(1, BATCH_PER_WORKER * (workers or 2))
+    batch = BATCH_PER_WORKER * _parallel_runs(workers, cluster)
     seen = []
     while len(seen) < settings.budget:
         trials = [study.ask() for _ in range(min(batch, settings.budget - len(seen)))]

@@ -48,6 +48,27 @@ def test_screening_finds_the_known_optimum_and_is_repeatable():
     assert (index["objective_s"].diff().dropna() >= 0).all()
 
 
+def test_screening_batches_follow_the_parallel_runs():
+    """Four candidates per run that can go at once: 3 local workers -> batches of 12."""
+    batches = []
+
+    def run(campaign, out):
+        batches.append(len(campaign.grid))
+        return _fake_run([])(campaign, out)
+
+    screen(DesignSettings(budget=30, duration_s=300.0), "/unused", workers=3, run=run)
+    assert batches == [12, 12, 6]
+
+
+def test_a_dask_cluster_counts_its_worker_threads():
+    distributed = pytest.importorskip("dask.distributed")
+    from testbed.campaigns.runner import cluster_threads
+
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=3, processes=False,
+                                  dashboard_address=None) as cluster:
+        assert cluster_threads(cluster.scheduler_address) == 6
+
+
 def _hist(err_xyz, t):
     return pd.DataFrame({"t_s": t, **{f"mu_err_{a}_arcmin": e for a, e in zip("xyz", err_xyz)}})
 
