@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from testbed.design.candidate import Candidate
-from testbed.design.search import bootstrap_ratio, histories_of, rms_time
+from testbed.design.search import bootstrap_ratio, candidate_rows, histories_of, rms_time
 
 __all__ = ["FASTER", "Outcome", "pareto_front", "summarise"]
 
@@ -54,13 +54,6 @@ class Outcome:
     histories: dict
 
 
-def _rows(index, candidate):
-    rows = index[index["status"] == "ok"]
-    for k, v in candidate.model_dump(mode="json").items():
-        rows = rows[rows[k] == v]
-    return rows
-
-
 def summarise(screened, conf_index, conf_dir, roles, reference, settings):
     """The :class:`Outcome` of a design (``roles``: list of (role, Candidate), reference
     included)."""
@@ -68,20 +61,21 @@ def summarise(screened, conf_index, conf_dir, roles, reference, settings):
 
     from reports.stats import Estimate, verdict
 
+    ok = conf_index[conf_index["status"] == "ok"]
     ref_h = histories_of(conf_dir, conf_index, reference)
     record = float(ref_h[0]["t_s"].iloc[-1])
     screening = {row["candidate"]: row["objective_s"] for _, row in screened.iterrows()}
     rows, hist = [], {"reference": ref_h}
     for role, cand in roles:
         h = histories_of(conf_dir, conf_index, cand)
+        runs = candidate_rows(ok, cand)
         est = bootstrap_ratio(h, ref_h, settings.target_arcmin)
         rows.append({"role": role, "candidate": cand.text(),
                      "screening_s": screening.get(cand.text(), np.nan),
                      "mc_rms_s": rms_time(h, settings.target_arcmin), "ratio": est.value,
                      "ratio_lo": est.lo, "ratio_hi": est.hi, "seeds": est.n,
-                     "flyable_all_seeds": bool(_rows(conf_index, cand)["flyable"].all()),
-                     "peak_load_factor_g": float(_rows(conf_index, cand)["peak_load_factor_g"]
-                                                 .max())})
+                     "flyable_all_seeds": bool(runs["flyable"].all()),
+                     "peak_load_factor_g": float(runs["peak_load_factor_g"].max())})
         hist[cand.text()] = h
     table = pd.DataFrame(rows)
     pool = [(r, c) for (r, c), row in zip(roles, rows)

@@ -26,11 +26,12 @@ import numpy as np
 import pandas as pd
 
 from testbed.campaigns.spec import parse_campaign
+from testbed.campaigns.storage import RUNS_DIR
 from testbed.design.candidate import Candidate
 from testbed.design.space import space_for, suggest
 
 __all__ = ["DesignSettings", "screen", "screening_index", "confirm", "confirmation_candidates", "reference_candidate",
-           "rms_time", "bootstrap_ratio", "histories_of"]
+           "rms_time", "bootstrap_ratio", "histories_of", "candidate_rows"]
 
 #: Screening runs proposed per optimiser batch, per worker (more: fewer pool start-ups, less
 #: adaptive proposals).
@@ -72,11 +73,12 @@ def _objective(row, settings):
     return settings.duration_s * max(worst / settings.target_arcmin, 1.0) + settings.duration_s
 
 
-def _row_of(index, candidate):
+def candidate_rows(index, candidate):
+    """The index rows of one candidate's runs (every seed), whatever their status."""
     sel = index
     for k, v in candidate.model_dump(mode="json").items():
         sel = sel[sel[k] == v]
-    return sel.iloc[0]
+    return sel
 
 
 def _runner(workers, cluster, run):
@@ -121,7 +123,7 @@ def screen(settings, out_dir, workers, cluster=None, run=None):
         candidates = [suggest(t, space) for t in trials]
         index = run(_campaign("screening", settings, candidates, 1, False), out).index
         for trial, cand in zip(trials, candidates):
-            row = _row_of(index, cand)
+            row = candidate_rows(index, cand).iloc[0]
             ok = row["status"] == "ok" and bool(row["flyable"])
             trial.set_constraint("flyable", 0.0 if ok else 1.0)
             study.tell(trial, _objective(row, settings) if row["status"] == "ok" else 1e9)
@@ -228,9 +230,6 @@ def bootstrap_ratio(hist_a, hist_b, target_arcmin, n_boot=400, seed=0):
 
 def histories_of(campaign_dir, index, candidate):
     """The per-seed error histories of one candidate in a confirmation campaign."""
-    rows = index[index["status"] == "ok"]
-    for k, v in candidate.model_dump(mode="json").items():
-        rows = rows[rows[k] == v]
-    rows = rows.sort_values("seed_index")
-    return [pd.read_parquet(Path(campaign_dir) / "runs" / r / "history.parquet")
+    rows = candidate_rows(index[index["status"] == "ok"], candidate).sort_values("seed_index")
+    return [pd.read_parquet(Path(campaign_dir) / RUNS_DIR / r / "history.parquet")
             for r in rows["run_id"]]

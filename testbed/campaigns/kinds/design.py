@@ -46,8 +46,9 @@ def _cached_flight(candidate_json):
 
 def _history(res):
     """μ error and σ per axis [arcmin] every :data:`HISTORY_STEP_S`."""
-    k = np.unique(np.searchsorted(res.t, np.arange(res.t[0], res.t[-1], HISTORY_STEP_S)))
-    k = np.unique(np.append(k, len(res.t) - 1))
+    from testbed.campaigns.kinds.transfer import thin
+
+    k = thin(res.t, HISTORY_STEP_S)
     table = {"t_s": res.t[k]}
     for i, a in enumerate(MU_AXES):
         table[f"mu_err_{a}_arcmin"] = res.mu_error[k, i] / ARCMIN

@@ -214,7 +214,7 @@ def _cached_flight(scenario, overrides):
     return fly_truth(apply_overrides(load_scenario(scenario), list(overrides)))
 
 
-def _thin(t, step_s):
+def thin(t, step_s):
     """Indices of the samples of t nearest to every multiple of step_s (and the last)."""
     k = np.unique(np.searchsorted(t, np.arange(t[0], t[-1], step_s) - 1e-9))
     return np.unique(np.append(k, len(t) - 1))
@@ -223,7 +223,7 @@ def _thin(t, step_s):
 def _transfer_history(res, step_s):
     """mu and phi errors and sigmas [arcmin] and NIS every ``step_s``, as a table
     (time since the start of the record)."""
-    k = _thin(res.t, step_s)
+    k = thin(res.t, step_s)
     table = pd.DataFrame({"t_s": res.t[k], "nis": res.nis[k], "nees_mu": res.nees_mu[k]})
     for i, a in enumerate(MU_AXES):
         table[f"mu_err_{a}_arcmin"] = res.mu_error[k, i] / ARCMIN
@@ -239,7 +239,7 @@ def _flight_table(products, step_s):
     from sinsalign import earth
     from sinsalign.rotations import wrap_pi
     tm = products.truth_master
-    k = _thin(tm.t, step_s)
+    k = thin(tm.t, step_s)
     R_M, R_N = earth.radii(tm.lat[0])
     table = pd.DataFrame({
         "t_s": tm.t[k],
