@@ -11,7 +11,7 @@ from reports.tables import stats_table
 
 #: Index columns that are bookkeeping, not parameters or metrics.
 BOOKKEEPING = ("run_id", "point_id", "kind", "status", "error", "seed_index", "elapsed_s",
-               "worker", "code_hash", "git_revision", "git_dirty")
+               "cpu_s", "worker", "code_hash", "git_revision", "git_dirty")
 
 
 def code_text(index):
@@ -53,7 +53,8 @@ def failed_section(data):
     failed = idx[idx["status"] != "ok"]
     text = [f"{len(idx) - len(failed)} of {data.meta['n_runs']} runs succeeded, "
             f"{len(failed)} failed, {data.meta['n_runs'] - len(idx)} not run yet; "
-            f"total compute time {idx['elapsed_s'].sum():.3g} s.", code_text(idx)]
+            f"total compute time {idx['elapsed_s'].sum():.3g} s "
+            f"({idx['cpu_s'].sum():.3g} s of CPU).", code_text(idx)]
     if not len(failed):
         return Section(f"Runs of {name}", text)
     table = pd.DataFrame({"run": failed["run_id"],

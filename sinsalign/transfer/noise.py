@@ -105,17 +105,26 @@ def mean_gm2_rate_var(sigma, beta, n, dt):
     return np.einsum("ml,mli->mi", weight, R) / n[:, None] ** 2
 
 
+def _per_distinct(fn, *columns):
+    """fn(*columns) evaluated once per distinct row: a segment's windows share a few lengths
+    and spacings, and the vibration kernels cost a sum over every mode and band point."""
+    rows = np.round(np.column_stack(columns), 12)     # spacings differ in their last bits
+    distinct, inverse = np.unique(rows, axis=0, return_inverse=True)
+    return fn(*distinct.T)[inverse.ravel()]
+
+
 def vib_sample_var(seg, w0, w1, vibration, what):
     """Window-mean (of samples) variance (m,) of the vibration's angle or velocity."""
     if vibration is None:
         return np.zeros(len(w1))
     n, dt = window_spacing(seg, w0, w1)
-    return getattr(vibration, what)(n, dt)
+    return _per_distinct(getattr(vibration, what), n, dt)
 
 
 def vib_increment_var(T, vibration, what):
     """Window-mean (of increments over T) variance (m,) of the vibration's rate or accel."""
-    return np.zeros(len(T)) if vibration is None else getattr(vibration, what)(T)
+    return (np.zeros(len(T)) if vibration is None
+            else _per_distinct(getattr(vibration, what), T))
 
 
 def window_increment_noise(seg, w0, w1, white, extra_var):

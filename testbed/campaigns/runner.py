@@ -66,6 +66,7 @@ class Outcome:
     status: str                       # "ok" or "failed"
     elapsed_s: float
     worker: str
+    cpu_s: float = float("nan")       # the worker's CPU time: wall time means little under load
     metrics: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     tables: dict = field(default_factory=dict)
@@ -104,16 +105,17 @@ def execute(spec):
     kind = get_kind(spec.kind)
     worker = f"{socket.gethostname()}:{os.getpid()}"
     code = code_stamp()                # the code this worker imported made the result
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         out = kind.run(kind.params.model_validate(spec.params), spec.rng())
         _check_output(out)
     except Exception as exc:  # recorded, and the campaign carries on
         return Outcome(spec.run_id, "failed", time.perf_counter() - t0, worker,
-                       error=_one_line(exc), traceback=traceback.format_exc(), code=code)
+                       time.process_time() - c0, error=_one_line(exc),
+                       traceback=traceback.format_exc(), code=code)
     metrics = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in out.metrics.items()}
-    return Outcome(spec.run_id, "ok", time.perf_counter() - t0, worker, metrics,
-                   out.info, out.tables, code=code)
+    return Outcome(spec.run_id, "ok", time.perf_counter() - t0, worker,
+                   time.process_time() - c0, metrics, out.info, out.tables, code=code)
 
 
 def _result_record(spec, outcome):
@@ -123,7 +125,7 @@ def _result_record(spec, outcome):
         "kind_version": get_kind(spec.kind).version, "status": outcome.status,
         "error": outcome.error, "params": spec.params, "seed": spec.seed_dict(),
         "metrics": outcome.metrics, "info": outcome.info, "tables": sorted(outcome.tables),
-        "elapsed_s": outcome.elapsed_s, "worker": outcome.worker,
+        "elapsed_s": outcome.elapsed_s, "cpu_s": outcome.cpu_s, "worker": outcome.worker,
         "finished_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "traceback": outcome.traceback, "code": outcome.code,
     }

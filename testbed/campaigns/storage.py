@@ -124,7 +124,8 @@ def build_index(out_dir, specs):
             continue
         row = {"run_id": spec.run_id, "point_id": spec.point_id, "kind": spec.kind,
                "status": res["status"], "error": res["error"], "seed_index": spec.seed_index,
-               "elapsed_s": res["elapsed_s"], "worker": res["worker"],
+               "elapsed_s": res["elapsed_s"], "cpu_s": res.get("cpu_s", float("nan")),
+               "worker": res["worker"],
                **_code_columns(res.get("code") or {})}
         row.update({k: _param_value(v) for k, v in spec.params.items()})
         row.update(res["metrics"])

@@ -13,9 +13,10 @@ wing. The matching study also flies the fighter: the A-4 with the slave on its w
 pylon, the scenario's own lever arm, flexure and vibration (:data:`FIGHTER_PYLON`). Every
 transfer study has a quick size (60 s flights, a few seeds -- the fighter's 3, its wing rock
 and own vibration only --, about a minute on two cores) and a full size (120 s flights,
-20-30 seeds).
+20 seeds).
 ``master-error`` checks the filter's sigma on 600 s records against the master INS's own
-slowly varying errors (quick: 300 s, 2 seeds; full: 50 seeds).
+slowly varying errors (quick: 300 s, 2 seeds; full: 30 seeds, 90 axis errors per check, whose
+Clopper-Pearson interval on a share of 90/90 still reaches below 99.7 %).
 """
 
 from __future__ import annotations
@@ -143,13 +144,13 @@ def _fighter_matching(quick, schemes):
 def matching_campaigns(quick):
     """7.4.2: every matching scheme on the wing-rock flight, without, with nominal and
     with strong vibration (the notes' vibration-sensitivity claims): on the 737's wing (4
-    seeds quick, 30 full) and on the fighter's pylon (:func:`_fighter_matching`)."""
+    seeds quick, 20 full) and on the fighter's pylon (:func:`_fighter_matching`)."""
     from sinsalign.transfer import SCHEMES
 
     return [_transfer_campaign(
         "matching", "every matching scheme, wing rock, three vibration levels", 7420, quick,
         {"scheme": list(SCHEMES), "vibration": ["none", "nominal", "strong"]},
-        {"scenario": "wing-rock"}, seeds=(4, 30)),
+        {"scenario": "wing-rock"}, seeds=(4, 20)),
         _fighter_matching(quick, list(SCHEMES))]
 
 
@@ -273,7 +274,7 @@ def master_error_campaigns(quick):
                        "flexure: the master's error as Gauss-Markov states (own) vs the former "
                        "white-noise model (white) and that model told the master's own "
                        "statistics (white-own, full size); also with a tactical-grade master",
-        "seed": 9600, "seeds": 2 if quick else 50,
+        "seed": 9600, "seeds": 2 if quick else 30,
         "fixed": {"scenario": "wing-rock-s-turn", "duration_s": duration_s,
                   "history_step_s": 10.0, "flight_step_s": 1.0},
         "grid": [{"master_error": models},

@@ -63,7 +63,7 @@ def test_dask_local_cluster_gives_the_pool_results(tmp_path):
         dask = run_campaign(c, tmp_path / "dask", cluster=cluster.scheduler_address,
                             progress=False).index
     metrics = [col for col in pool.columns if col.endswith(("_arcmin", "_s", "_dph", "_ug"))
-               and col not in ("elapsed_s", "duration_s", "filter_period_s")]
+               and col not in ("elapsed_s", "cpu_s", "duration_s", "filter_period_s")]
     assert len(metrics) > 20 and (pool["status"] == "ok").all()
     key = ["run_id"]
     pd.testing.assert_frame_equal(pool.sort_values(key)[key + metrics].reset_index(drop=True),
