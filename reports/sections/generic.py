@@ -51,10 +51,11 @@ def failed_section(data):
     if not len(idx):
         return Section(f"Runs of {name}", ["No runs are stored yet."])
     failed = idx[idx["status"] != "ok"]
+    # Indices written before runs recorded their CPU time have no "cpu_s".
+    cpu = f" ({idx['cpu_s'].sum():.3g} s of CPU)" if "cpu_s" in idx else ""
     text = [f"{len(idx) - len(failed)} of {data.meta['n_runs']} runs succeeded, "
             f"{len(failed)} failed, {data.meta['n_runs'] - len(idx)} not run yet; "
-            f"total compute time {idx['elapsed_s'].sum():.3g} s "
-            f"({idx['cpu_s'].sum():.3g} s of CPU).", code_text(idx)]
+            f"total compute time {idx['elapsed_s'].sum():.3g} s{cpu}.", code_text(idx)]
     if not len(failed):
         return Section(f"Runs of {name}", text)
     table = pd.DataFrame({"run": failed["run_id"],
