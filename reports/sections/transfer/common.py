@@ -17,15 +17,14 @@ import pandas as pd
 
 from reports.figures import COLORS
 from reports.stats import NOT_WITHIN
-from sinsalign.convergence import time_within
 from testbed.campaigns.storage import MU_AXES
 from testbed.campaigns.kinds import TransferParams
 from testbed.campaigns.kinds.transfer import OWN
 
-__all__ = ["FACTORS", "at_value", "TIME_METRICS", "SETTLE_FACTOR", "RATIO_RANGE", "value_text",
+__all__ = ["FACTORS", "at_value", "TIME_METRICS", "RATIO_RANGE", "value_text",
            "varying",
            "reference", "label_runs", "reference_slice", "inf_nan", "within3", "run_info",
-           "list_text", "history", "common_time", "stack", "settling_time", "settle_text",
+           "list_text", "history", "common_time", "stack",
            "time_text", "record_length", "by_seed", "geomean_others", "categorical_axis",
            "ci_points", "log_y", "time_axis", "grouped_ci", "forest"]
 
@@ -39,10 +38,6 @@ FACTORS = {name: TransferParams.model_fields[name].default for name in (
 #: Times to reach and keep a fixed accuracy on every μ axis (error-based; index metric per
 #: accuracy, per axis with ``_{x,y,z}`` before ``_s``): what the reports call convergence.
 TIME_METRICS = {"1′": "t_1arcmin_err_s", "1 mrad": "t_1mrad_err_s"}
-#: The former settling time (the RMS |μ error| stays below this times its *own* final level):
-#: it flatters a scheme that plateaus early at a poor level. Kept for :func:`settling_time`
-#: until no section uses it.
-SETTLE_FACTOR = 1.5
 
 
 def value_text(factor, value):
@@ -161,33 +156,9 @@ def stack(data, runs, column, t):
                       (history(data, r) for r in runs["run_id"])])
 
 
-def settling_time(data, runs, factor=SETTLE_FACTOR):
-    """When the RMS over seeds of |μ error| settles [s] (superseded by :data:`TIME_METRICS`:
-    no conclusion, rank or claim uses it any more).
-
-    The first time after which the RMS stays at or below ``factor`` times its mean over the
-    last tenth of the record (:func:`sinsalign.convergence.time_within`).
-
-    Returns
-    -------
-    float
-        The settling time [s]; NaN when the RMS is above the bound at the last sample: it has
-        not settled within the record (shown as such by :func:`settle_text`).
-    """
-    t = common_time(data, runs)
-    rms = np.sqrt(sum(stack(data, runs, f"mu_err_{a}_arcmin", t) ** 2
-                      for a in MU_AXES).mean(axis=0))
-    final = rms[t >= t[0] + 0.9 * (t[-1] - t[0])].mean()
-    return time_within(t, ~(rms > factor * final))
-
-
 def time_text(t):
     """A time as text: ``12.3 s`` or ``not within the record`` (NaN or inf)."""
     return NOT_WITHIN if not np.isfinite(t) else f"{t:.3g} s"
-
-
-#: The former name of :func:`time_text`.
-settle_text = time_text
 
 
 def record_length(ok):
