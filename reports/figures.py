@@ -1,9 +1,12 @@
-"""Figures of the reports (matplotlib, Agg backend): every axis labelled with its unit."""
+"""Figures of the reports (matplotlib, Agg backend): every axis labelled with its unit.
+
+A figure has no title of its own: the report's numbered figure title
+(:class:`reports.document.Figure`) is its one title.
+"""
 
 from __future__ import annotations
 
 import matplotlib
-import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
@@ -28,12 +31,68 @@ def _tall(n_panels):
     return (FIGSIZE[0], min(9.0, max(FIGSIZE[1], 0.9 + 2.1 * n_panels)))
 
 
-def envelopes(title, t, panels, xlabel="time since start [s]"):
-    """Error vs time across seeds: each seed thin, the mean, and mean +- 3 std across seeds.
+#: Bins along a history's time axis: a drawn history keeps each bin's extremes (see
+#: :func:`thin_line`), so the figure shows every peak with a few hundred path vertices.
+MAX_POINTS = 200
+
+
+def _blocks(x, n):
+    """``x`` (m,) in ``ceil(m / k)`` rows of ``k = ceil(m / n)`` samples (the last row
+    padded with its last value)."""
+    x = np.asarray(x, dtype=float)
+    k = -(-len(x) // n)
+    rows = -(-len(x) // k)
+    return np.pad(x, (0, rows * k - len(x)), mode="edge").reshape(rows, k)
+
+
+def thin_line(t, y, n=MAX_POINTS):
+    """A curve thinned to each of ``n`` bins' lowest and highest sample, in time order,
+    with the first and last samples: drawn, it covers the same extremes as every sample
+    (a min/max decimation; a curve of at most ``2 n`` samples is returned as it is).
 
     Parameters
     ----------
-    title : str
+    t, y : ndarray, shape (m,)
+
+    Returns
+    -------
+    t, y : ndarray, shape (<= 2 n + 2,)
+    """
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    if len(t) <= 2 * n:
+        return t, y
+    b = _blocks(y, n)
+    start = np.arange(len(b))[:, None] * b.shape[1]
+    idx = np.sort(np.c_[b.argmin(axis=1), b.argmax(axis=1)], axis=1) + start
+    idx = np.unique(np.r_[0, np.minimum(idx.ravel(), len(t) - 1), len(t) - 1])
+    return t[idx], y[idx]
+
+
+def thin_band(t, lo, hi, n=MAX_POINTS):
+    """A band between ``lo`` and ``hi`` on ``n`` bins: per bin the lowest ``lo`` and the
+    highest ``hi`` at the bin's mean time (never narrower than the whole band; one of at most
+    ``2 n`` samples is returned as it is).
+
+    Returns
+    -------
+    t, lo, hi : ndarray, shape (<= n,)
+    """
+    t = np.asarray(t, dtype=float)
+    if len(t) <= 2 * n:
+        return t, np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    tb = _blocks(t, n).mean(axis=1)
+    tb[0], tb[-1] = t[0], t[-1]
+    return tb, _blocks(lo, n).min(axis=1), _blocks(hi, n).max(axis=1)
+
+
+def envelopes(t, panels, xlabel="time since start [s]"):
+    """Error vs time across seeds: the seeds' range, mean +- 3 std across seeds, the mean.
+
+    Each history is drawn on :data:`MAX_POINTS` bins that keep its extremes
+    (:func:`thin_line`, :func:`thin_band`).
+
+    Parameters
+    ----------
     t : ndarray, shape (m,)
         Common time axis.
     panels : list of dict
@@ -49,18 +108,19 @@ def envelopes(title, t, panels, xlabel="time since start [s]"):
     for ax, panel in zip(axes[:, 0], panels):
         for color, (label, Y, *S) in zip(COLORS, panel["curves"]):
             mean, std = Y.mean(axis=0), Y.std(axis=0, ddof=1) if len(Y) > 1 else 0.0 * Y[0]
-            ax.plot(t, Y.T, color=color, lw=0.5, alpha=0.3)
-            ax.fill_between(t, mean - 3 * std, mean + 3 * std, color=color, alpha=0.2,
-                            label=f"{label}: mean ± 3σ over {len(Y)} seeds")
-            ax.plot(t, mean, color=color, lw=1.5)
+            ax.fill_between(*thin_band(t, Y.min(axis=0), Y.max(axis=0)), color=color,
+                            alpha=0.12, lw=0)
+            ax.fill_between(*thin_band(t, mean - 3 * std, mean + 3 * std), color=color,
+                            alpha=0.25, lw=0, label=f"{label}: mean ± 3σ over {len(Y)} seeds")
+            ax.plot(*thin_line(t, mean), color=color, lw=1.5)
             if S:  # explained by the caption: one legend entry per curve
-                s3 = 3 * S[0].mean(axis=0)
-                ax.plot(t, s3, color=color, ls="--", lw=0.9)
-                ax.plot(t, -s3, color=color, ls="--", lw=0.9)
+                tb, lo, hi = thin_band(t, -3 * S[0].mean(axis=0), 3 * S[0].mean(axis=0))
+                ax.plot(tb, hi, color=color, ls="--", lw=0.9)
+                ax.plot(tb, lo, color=color, ls="--", lw=0.9)
         if panel.get("sigma") is not None:
-            s = 3 * panel["sigma"]
-            ax.plot(t, s, "k--", lw=1.0, label="filter ± 3σ (mean over seeds)")
-            ax.plot(t, -s, "k--", lw=1.0)
+            tb, lo, hi = thin_band(t, -3 * panel["sigma"], 3 * panel["sigma"])
+            ax.plot(tb, hi, "k--", lw=1.0, label="filter ± 3σ (mean over seeds)")
+            ax.plot(tb, lo, "k--", lw=1.0)
         if panel.get("band") is not None:
             ax.axhspan(-panel["band"], panel["band"], color="0.5", alpha=0.15,
                        label=f"tolerance ± {panel['band']:g}")
@@ -69,7 +129,6 @@ def envelopes(title, t, panels, xlabel="time since start [s]"):
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=7, loc="upper right", ncol=2 if len(panel["curves"]) > 2 else 1)
     axes[-1, 0].set_xlabel(xlabel)
-    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
@@ -87,55 +146,7 @@ def _robust_ylim(ax, t, arrays, panel, skip=0.05):
         ax.set_ylim(-top, top)
 
 
-def boxes(title, panels):
-    """Box plots of final errors, one subplot per panel.
-
-    Parameters
-    ----------
-    panels : list of dict
-        ``title``, ``ylabel``, ``groups``: dict label -> values (seeds).
-    """
-    fig, axes = plt.subplots(1, len(panels), figsize=FIGSIZE, squeeze=False)
-    for ax, panel in zip(axes[0], panels):
-        labels = list(panel["groups"])
-        data = [np.asarray(panel["groups"][k], dtype=float) for k in labels]
-        ax.boxplot(data, whis=(5, 95))
-        ax.set_xticks(range(1, len(labels) + 1), labels, rotation=30, ha="right", fontsize=8)
-        for i, values in enumerate(data, start=1):
-            ax.plot(np.full(len(values), i), values, ".", color=COLORS[0], alpha=0.5, ms=3)
-        ax.axhline(0.0, color="0.5", lw=0.8)
-        ax.set_ylabel(panel["ylabel"])
-        ax.set_title(panel["title"])
-        ax.grid(True, axis="y", alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    return fig
-
-
-def grouped_bars(title, names, series, ylabel, log=True):
-    """Bars per state name for each series (dict label -> values), log scale by default."""
-    fig, ax = plt.subplots(figsize=FIGSIZE)
-    x = np.arange(len(names))
-    width = 0.8 / len(series)
-    for i, (label, values) in enumerate(series.items()):
-        values = np.asarray(values, dtype=float)
-        # Zero or negative degrees cannot be drawn on a log axis; show them at the floor.
-        shown = np.where(values > 0, values, np.nan) if log else values
-        ax.bar(x + (i - (len(series) - 1) / 2) * width, shown, width, label=label,
-               color=COLORS[i])
-    if log:
-        ax.set_yscale("log")
-    ax.set_xticks(x, names, rotation=45, ha="right")
-    ax.set_ylabel(ylabel)
-    ax.set_xlabel("state")
-    ax.grid(True, axis="y", alpha=0.3)
-    ax.legend()
-    fig.suptitle(title)
-    fig.tight_layout()
-    return fig
-
-
-def histories(title, panels, xlabel="time since start [s]"):
+def histories(panels, xlabel="time since start [s]"):
     """Plain curves vs time: panels of ``ylabel`` and ``curves`` [(label, t, y)]."""
     fig, axes = plt.subplots(len(panels), 1, figsize=FIGSIZE, sharex=True, squeeze=False)
     for ax, panel in zip(axes[:, 0], panels):
@@ -147,12 +158,11 @@ def histories(title, panels, xlabel="time since start [s]"):
         ax.grid(True, alpha=0.3)
         ax.legend()
     axes[-1, 0].set_xlabel(xlabel)
-    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
 
-def log_norms(title, panels, xlabel="time since start [s]"):
+def log_norms(panels, xlabel="time since start [s]"):
     """Error and sigma magnitudes vs time on a log axis, one subplot per panel.
 
     Parameters
@@ -167,8 +177,8 @@ def log_norms(title, panels, xlabel="time since start [s]"):
     for ax, panel in zip(axes[:, 0], panels):
         for i, (label, t, err, sig) in enumerate(panel["curves"]):
             color = COLORS[i % len(COLORS)]
-            ax.plot(t, err, color=color, lw=1.2, label=label)
-            ax.plot(t, sig, color=color, lw=0.9, ls="--")
+            ax.plot(*thin_line(t, err), color=color, lw=1.2, label=label)
+            ax.plot(*thin_line(t, sig), color=color, lw=0.9, ls="--")
         for j, (label, level) in enumerate(panel.get("lines", {}).items()):
             ax.axhline(level, color="0.4", lw=0.8, ls=(0, (1, 2 + 2 * j)))
             ax.annotate(label, (1.0, level), xycoords=("axes fraction", "data"), fontsize=7,
@@ -179,53 +189,11 @@ def log_norms(title, panels, xlabel="time since start [s]"):
         ax.grid(True, which="both", alpha=0.25)
     axes[0, 0].legend(fontsize=6.5, ncol=3, loc="upper right")
     axes[-1, 0].set_xlabel(xlabel)
-    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
 
-def versus(title, panels, xlabel, xlog=False):
-    """Curves of a statistic against a parameter, one subplot per panel.
-
-    Parameters
-    ----------
-    panels : list of dict
-        ``ylabel``; ``curves``: list of ``(label, x, y)`` (NaN or inf y: not
-        drawn; an inf is marked with an 'x' at the top of the axis);
-        ``vlines``: list of ``(x, label)`` drawn as dotted vertical lines;
-        optional ``log`` for a log y axis.
-    """
-    fig, axes = plt.subplots(len(panels), 1, figsize=_tall(len(panels)), sharex=True,
-                             squeeze=False)
-    for ax, panel in zip(axes[:, 0], panels):
-        for i, (label, x, y) in enumerate(panel["curves"]):
-            y = np.asarray(y, dtype=float)
-            shown = np.where(np.isfinite(y), y, np.nan)
-            ax.plot(x, shown, "o-", ms=3, color=COLORS[i % len(COLORS)], label=label)
-            never = np.isinf(y)  # one row of markers per curve along the top edge
-            ax.plot(np.asarray(x)[never], np.full(never.sum(), 1.0 - 0.035 * i), "x", ms=5,
-                    color=COLORS[i % len(COLORS)], transform=ax.get_xaxis_transform())
-        if panel.get("log"):
-            ax.set_yscale("log")
-            ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
-            ax.yaxis.set_minor_formatter(matplotlib.ticker.LogFormatterSciNotation(
-                labelOnlyBase=False, minor_thresholds=(2, 0.4)))
-        for x, label in panel.get("vlines", []):
-            ax.axvline(x, color="0.3", ls=":", lw=1.0)
-            ax.annotate(label, (x, 0.02), xycoords=("data", "axes fraction"), fontsize=6.5,
-                        rotation=90, ha="right", va="bottom", color="0.3")
-        if xlog:
-            ax.set_xscale("log")
-        ax.set_ylabel(panel["ylabel"])
-        ax.grid(True, which="both", alpha=0.25)
-    axes[0, 0].legend(fontsize=6.5, ncol=2)
-    axes[-1, 0].set_xlabel(xlabel)
-    fig.suptitle(title)
-    fig.tight_layout()
-    return fig
-
-
-def flight(title, table):
+def flight(table):
     """One flight: ground track, height, pitch and roll, heading, load factor, flexure.
 
     Parameters
@@ -262,7 +230,6 @@ def flight(title, table):
     for a in ax.flat:
         a.grid(True, alpha=0.3)
         a.title.set_fontsize(9)
-    fig.suptitle(title)
     fig.tight_layout()
     return fig
 
@@ -271,12 +238,11 @@ def flight(title, table):
 TEXT_WIDTH_IN = 6.5
 
 
-def intervals(title, categories, panels):
+def intervals(categories, panels):
     """Estimates with their confidence intervals per category, one subplot per panel.
 
     Parameters
     ----------
-    title : str
     categories : list of str
         The x-axis labels (e.g. alignment methods).
     panels : list of dict
@@ -306,13 +272,12 @@ def intervals(title, categories, panels):
         ax.grid(True, which="both", axis="y", alpha=0.25)
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, fontsize=6.5, ncol=len(labels), loc="upper center",
-               bbox_to_anchor=(0.5, 0.93), frameon=False)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.88))
+               bbox_to_anchor=(0.5, 1.0), frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
     return fig
 
 
-def reached_share(title, panels, t_end_s, xlabel="time since start [s]"):
+def reached_share(panels, t_end_s, xlabel="time since start [s]"):
     """Share of seeds that have reached an accuracy and stay within it, against time.
 
     A seed that never gets there within the record never counts, so a curve that ends
@@ -320,7 +285,6 @@ def reached_share(title, panels, t_end_s, xlabel="time since start [s]"):
 
     Parameters
     ----------
-    title : str
     panels : list of dict
         ``title``; ``curves``: list of ``(label, times)`` with ``times`` shape (n_seeds,)
         [s], NaN or inf: not within the record.
@@ -346,12 +310,11 @@ def reached_share(title, panels, t_end_s, xlabel="time since start [s]"):
         ax.grid(True, alpha=0.25)
         ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.25), frameon=False)
         ax.set_ylabel("share of seeds within [-]", fontsize=8)
-    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
 
 
-def degree_bars(title, names, panels):
+def degree_bars(names, panels):
     """Degrees of observability per state, one log-scale subplot per degree.
 
     Parameters
@@ -379,8 +342,7 @@ def degree_bars(title, names, panels):
         ax.tick_params(labelsize=7)
         ax.grid(True, axis="y", which="both", alpha=0.25)
     fig.legend(*axes[0, 0].get_legend_handles_labels(), fontsize=7, ncol=4,
-               loc="upper center", bbox_to_anchor=(0.5, 0.94), frameon=False)
+               loc="upper center", bbox_to_anchor=(0.5, 1.0), frameon=False)
     axes[-1, 0].set_xticks(x, names, rotation=45, ha="right")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.92))
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
     return fig

@@ -101,14 +101,14 @@ def _kf_figures(data, ref, two_pos):
                            "curves": [("error - physical limit", (Y - limit) * k)]})
     name = label(ref.iloc[0])
     out = [
-        Figure("Kalman attitude error vs time",
-               figures.envelopes(f"Kalman filter, {name}: attitude error", t, panels_err),
-               "Thin lines: seeds; band: mean ± 3σ across seeds; dashed: the filter's own ± 3σ "
-               "(mean over seeds), which keeps the unobservable bias part."),
-        Figure("Kalman error minus the physical limit vs time",
-               figures.envelopes(f"Kalman filter, {name}: error - physical limit", t,
-                                 panels_dev),
-               "Per seed, the error minus that seed's physical limit (from its drawn biases)."),
+        Figure(f"Kalman attitude error vs time: {name}", figures.envelopes(t, panels_err),
+               "Light band: the range of the seeds; darker band: mean ± 3σ across seeds; "
+               "line: the mean; dashed: the filter's own ± 3σ (mean over seeds), which keeps "
+               "the unobservable bias part."),
+        Figure(f"Kalman error minus the physical limit vs time: {name}",
+               figures.envelopes(t, panels_dev),
+               "Per seed, the error minus that seed's physical limit (from its drawn biases); "
+               "bands as in the figure before."),
     ]
     if two_pos is not None:
         panels = []
@@ -120,9 +120,8 @@ def _kf_figures(data, ref, two_pos):
             if len(t2) == len(t):
                 panels.append({"ylabel": f"φ{a} [{UNIT[a]}]", "curves": curves})
         if panels:
-            out.append(Figure("Static vs two-position Kalman alignment",
-                              figures.envelopes("Kalman filter: static vs two-position "
-                                                "(180 deg turn mid-record)", t, panels),
+            out.append(Figure("Static vs two-position Kalman alignment (180 deg turn "
+                              "mid-record)", figures.envelopes(t, panels),
                               "The turn makes the horizontal biases and the east gyro bias "
                               "observable; the error leaves the static floor after it."))
     return out

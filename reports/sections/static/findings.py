@@ -287,9 +287,9 @@ def limit_figure(runs):
         ]
         panels.append({"ylabel": f"φ{a} RMS over seeds [{SYMBOL[a]}]", "series": series,
                        "lines": [("physical limit (RMS)", rms(ref[f"limit_{a}_arcmin"]) * k)]})
-    fig = figures.intervals(f"Final error against the physical limit, navigation grade, "
-                            f"{len(ref)} seeds", names, panels)
-    return Figure("Final error against the physical limit", fig,
+    fig = figures.intervals(names, panels)
+    return Figure(f"Final error against the physical limit, navigation grade, {len(ref)} seeds",
+                  fig,
                   "RMS over seeds with 95 % chi-square intervals of the final attitude error "
                   "against the truth and of its deviation from the seed's physical limit "
                   "(single position only: a two-position record has no static floor); "
@@ -313,9 +313,8 @@ def times_figure(ok, runs):
         curves += [(name, rows[f"t_{tag}_{a}_s"]) for name, rows, a in sets
                    if not (tag == "2limit" and rows["two_position"].iloc[0])]
         panels.append({"title": f"within {text}", "curves": curves})
-    fig = figures.reached_share("Kalman filter: seeds within a fixed accuracy, to the end",
-                                panels, float(kf["duration_s"].max()))
-    return Figure("Time to reach and stay within a fixed accuracy", fig,
+    fig = figures.reached_share(panels, float(kf["duration_s"].max()))
+    return Figure("Kalman filter: time to reach and stay within a fixed accuracy", fig,
                   "Share of seeds whose error (first forward pass) has reached the accuracy and "
                   "stays within it to the end of the record; a curve ending below 1 counts the "
                   "seeds not within the record. Level: the later of φE and φN. "
@@ -331,10 +330,10 @@ def observability_figure(obs):
     # The analysis's own rank threshold decides what is unobservable (numerical zeros).
     svd = {c: s["sv_degree"].where(s["observable"]) for c, s in states.items()}
     fig = figures.degree_bars(
-        "Degrees of observability of the real filter's model", names,
+        names,
         [{"ylabel": "SVD degree [-]", "series": svd},
          {"ylabel": "σ0 / σend [-]", "series": {c: s["eta_cov"] for c, s in states.items()}}])
-    return Figure("Degrees of observability", fig,
+    return Figure("Degrees of observability of the real filter's model", fig,
                   "Top: normalised singular value of the total observability matrix (x: "
                   "below the rank threshold, unobservable); bottom: prior over final σ of the covariance run (1: the "
                   "measurements taught the filter nothing about the state).")

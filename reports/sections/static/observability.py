@@ -36,10 +36,10 @@ def observability_sections(data):
     items = [Table("Rank of the total observability matrix (velocity measurement)",
                    formatted(rank)),
              Figure("Heading sigma, static vs two-position",
-                    figures.histories("Covariance run: heading 1σ",
-                                      [{"ylabel": "σ φU [arcmin]", "curves": curves,
+                    figures.histories([{"ylabel": "σ φU [arcmin]", "curves": curves,
                                         "log": True}]),
-                    "Kalman covariance recursion of the observability model.")]
+                    "Heading 1σ of the Kalman covariance recursion of the observability "
+                    "model (covariance run).")]
     table = pd.DataFrame({"state": list(next(iter(states.values()))["state"])})
     for case, st in states.items():
         table[f"SVD degree, {case}"] = st["sv_degree"].to_numpy()

@@ -54,10 +54,10 @@ def envelope_figure(data, runs, primary, title):
             curves.append(("all" if v is None else value_text(primary, v), Y, S))
         panels.append({"ylabel": f"μ{a} error [arcmin]", "curves": curves})
     return Figure(f"Mounting-misalignment error vs time: {title}",
-                  figures.envelopes(f"μ error: {title}", t, panels),
-                  "Thin lines: seeds; shaded: mean ± 3σ of the error across seeds; dashed: the "
-                  "filter's own ± 3σ (mean over seeds). The y axis is scaled to the part "
-                  "after the first 5 % of the record.")
+                  figures.envelopes(t, panels),
+                  "Light band: the range of the seeds; darker band: mean ± 3σ of the error "
+                  "across seeds; line: the mean; dashed: the filter's own ± 3σ (mean over "
+                  "seeds). The y axis is scaled to the part after the first 5 % of the record.")
 
 
 def _groups(ok, primary):
@@ -95,10 +95,10 @@ def _norm_figure(data, ok, primary):
         panels.append({"title": value_text(second, sv) if second else "all runs",
                        "ylabel": "|μ error| [arcmin]", "curves": curves,
                        "lines": {"1 mrad": MRAD_ARCMIN, "1 arcmin": 1.0}})
-    return Figure("Convergence of every configuration", figures.log_norms(
-        "Mounting misalignment: RMS over seeds of |μ error| (solid) and mean filter |σ| (dashed)",
-        panels), "Log scale; grey lines: 1 mrad and 1 arcmin. Other factors at their "
-                 "reference values.")
+    return Figure("Convergence of every configuration", figures.log_norms(panels),
+                  "RMS over seeds of the mounting misalignment's |μ error| (solid) and mean "
+                  "filter |σ| (dashed), log scale; grey lines: 1 mrad and 1 arcmin. Other "
+                  "factors at their reference values.")
 
 
 def history_section(data, ok):

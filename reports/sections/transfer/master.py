@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from reports.document import Figure, Section, Table
-from reports.figures import COLORS
+from reports.figures import COLORS, thin_line
 from reports.sections.transfer.common import common_time, history, stack, value_text
 from reports.sections.transfer.period import (ci_curve, log_x_axis, panel_row,
                                               transfer_campaign)
@@ -139,8 +139,8 @@ def _history_figure(data, ok):
             for col, ls, label in (("mu_err", "-", value_text("master_error", m)),
                                    ("sigma_mu", "--", None)):
                 sq = sum(stack(data, sel, f"{col}_{a}_arcmin", t) ** 2 for a in MU_AXES)
-                ax.plot(t, np.sqrt(sq.mean(axis=0)), ls=ls, color=COLORS[i], lw=1.1,
-                        label=label)
+                ax.plot(*thin_line(t, np.sqrt(sq.mean(axis=0))), ls=ls, color=COLORS[i],
+                        lw=1.1, label=label)
         ax.set_yscale("log")
         ax.set_xlabel("time since the start of the record [s]")
         ax.set_title(value_text("master_grade", grade), fontsize=9)

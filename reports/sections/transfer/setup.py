@@ -109,9 +109,8 @@ def _flight_figures(data, ok):
     for name, g in ok.groupby("scenario", sort=False):
         row = g.sort_values("seed_index").iloc[0]
         table = data.table(row["run_id"], "flight")
-        out.append(Figure(f"Flight: {name}", figures.flight(
-            f"{name}: {scenario_text(run_info(data, g))}", table),
-            f"JSBSim flight of the master IMU; flexure angle of the run {row['run_id']} "
+        out.append(Figure(f"Flight: {name}", figures.flight(table),
+            f"{scenario_text(run_info(data, g))}. JSBSim flight of the master IMU; flexure angle of the run {row['run_id']} "
             f"({value_text('flexure', row['flexure'])}, {value_text('vibration', row['vibration'])}"
             "), including the angular vibration."))
     return out

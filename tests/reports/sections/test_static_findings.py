@@ -122,7 +122,7 @@ def test_times_not_within_the_record_rank_last_and_propagate_to_the_level(known)
 
 
 def test_reached_share_never_counts_a_seed_not_within_the_record():
-    fig = figures.reached_share("t", [{"title": "x", "curves": [
+    fig = figures.reached_share([{"title": "x", "curves": [
         ("a", np.array([10.0, np.nan, 30.0, np.inf]))]}], 100.0)
     line = fig.axes[0].lines[0]
     assert list(line.get_xdata()) == [0.0, 10.0, 30.0, 100.0]
