@@ -64,3 +64,29 @@ def stats_table(frame, group, columns, scale=None):
             rows.append({"configuration": label, "quantity": shown,
                          **stats(sub[col].to_numpy(dtype=float) * scale.get(col, 1.0))})
     return formatted(pd.DataFrame(rows, columns=["configuration", "quantity", *STAT_COLUMNS]))
+
+
+def spread_table(frame, group, columns):
+    """One row per group: for each column, the count, ``mean ± std`` and ``p5 / p50 / p95``
+    of its finite values (:func:`stats`) as text, three cells per column ('-' when none;
+    the mean alone for one value).
+
+    Parameters
+    ----------
+    frame : DataFrame
+    group : str
+        Column holding the configuration label.
+    columns : dict of str -> str
+        Column name -> displayed quantity (with its unit).
+    """
+    rows = []
+    for label, sub in frame.groupby(group, sort=False):
+        row = {"configuration": label}
+        for col, shown in columns.items():
+            s = stats(sub[col].to_numpy(dtype=float))
+            row[f"{shown}: n"] = str(s["n"])
+            row[f"{shown}: mean ± std"] = (f"{fmt(s['mean'])} ± {fmt(s['std'])}" if s["n"] > 1
+                                           else fmt(s["mean"]))
+            row[f"{shown}: p5 / p50 / p95"] = " / ".join(fmt(s[k]) for k in ("p5", "p50", "p95"))
+        rows.append(row)
+    return pd.DataFrame(rows)

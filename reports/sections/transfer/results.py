@@ -1,6 +1,6 @@
 """The appendix of a transfer campaign: final errors, filter honesty and times to a fixed
-accuracy of every configuration, each table with its whole raw frame (written beside the
-report as CSV and Parquet)."""
+accuracy of every configuration in one table, their spread across seeds in another, each with
+its whole raw frame (written beside the report as CSV and Parquet: the per-run index too)."""
 
 from __future__ import annotations
 
@@ -11,27 +11,13 @@ from reports.document import Section, Table
 from reports.sections.transfer.common import (TIME_METRICS, inf_nan, label_runs, value_text,
                                               varying, within3)
 from reports.stats import proportion_ci
-from reports.tables import fmt, formatted, rms, stats_table
+from reports.tables import fmt, formatted, rms, spread_table
 from testbed.campaigns.storage import MU_AXES
 
-__all__ = ["summary", "results_section", "honesty_sentence", "ERROR_HEADERS",
-           "HONESTY_HEADERS"]
+__all__ = ["summary", "summary_table", "results_section", "honesty_sentence"]
 
-#: Displayed headers of the two summary tables (newlines keep the PDF columns narrow).
-ERROR_HEADERS = {"configuration": "configuration", "seeds": "seeds",
-                 **{f"err_{a}": f"RMS err μ{a}\n[arcmin]" for a in MU_AXES},
-                 **{f"sigma_{a}": f"mean σ μ{a}\n[arcmin]" for a in MU_AXES}}
-HONESTY_HEADERS = {"configuration": "configuration", "err_norm": "RMS |err|\n[arcmin]",
-                   "within3": "|err| ≤ 3σ\n[%]", "nees": "mean NEES μ\n(3: honest)",
-                   **{f"t_{k}": f"median t to\n{name} [s]" for name, k in
-                      (("1′", "1arcmin"), ("1 mrad", "1mrad"))},
-                   **{f"reached_{k}": f"reached\n{name}" for name, k in
-                      (("1′", "1arcmin"), ("1 mrad", "1mrad"))},
-                   "nis": "mean NIS"}
 #: Summary key of each accuracy of :data:`~.common.TIME_METRICS`.
 _KEYS = {"1′": "1arcmin", "1 mrad": "1mrad"}
-AXIS_HEADERS = {f"t_{key}_{a}": f"μ{a} to\n{name} [s]" for name, key in _KEYS.items()
-                for a in MU_AXES}
 
 
 def _axis_metric(metric, axis):
@@ -72,30 +58,42 @@ def summary(ok, group="configuration"):
     return pd.DataFrame(rows)
 
 
-def _summary_tables(frame):
-    shown = formatted(frame)
-    for key in _KEYS.values():
-        for col in (f"t_{key}", *(f"t_{key}_{a}" for a in MU_AXES)):
-            shown[col] = [("never" if np.isinf(v) else fmt(v)) for v in frame[col]]
-        shown[f"reached_{key}"] = [f"{r}/{n}" for r, n in
-                                   zip(frame[f"reached_{key}"], frame["seeds"])]
-    return [Table("Final mounting-misalignment error and filter sigma per configuration",
-                  shown[list(ERROR_HEADERS)].rename(columns=ERROR_HEADERS),
-                  "RMS over seeds of the final error per axis; mean over seeds of the final "
-                  "filter sigma.", data=frame),
-            Table("Error size, filter honesty and convergence per configuration",
-                  shown[list(HONESTY_HEADERS)].rename(columns=HONESTY_HEADERS),
-                  "|err| ≤ 3σ: share of axis errors inside the filter's ± 3σ; NEES: (err/σ)² "
-                  "summed over the axes, mean over seeds; time to 1′ / 1 mrad: after which "
-                  "every axis's error stays within that accuracy to the end of the record "
-                  "(median over seeds; never: the median seed does not get there; reached: "
-                  "the seeds that get there); NIS: normalised innovation squared, mean over "
-                  "the record and the seeds.", data=frame),
-            Table("Time to 1′ and 1 mrad per μ axis and configuration",
-                  shown[["configuration", *AXIS_HEADERS]].rename(columns=AXIS_HEADERS),
-                  "Median over seeds of the time after which that axis's error stays within "
-                  "the accuracy to the end of the record [s]; never: the median seed does "
-                  "not get there.", data=frame)]
+def _time(value):
+    return "never" if np.isinf(value) else fmt(value)
+
+
+def _per_axis(frame, pattern, shown=fmt):
+    """Cells ``x / y / z`` of the summary columns ``pattern.format(axis)``."""
+    return [" / ".join(shown(v) for v in row) for row in
+            frame[[pattern.format(a) for a in MU_AXES]].itertuples(index=False)]
+
+
+def summary_table(frame):
+    """The :func:`summary` of every configuration as one table, per-axis values in one cell
+    (``x / y / z``): one row per configuration, its whole frame as the data."""
+    shown = {"configuration": list(frame["configuration"]),
+             "seeds": [str(n) for n in frame["seeds"]],
+             "RMS error μx / μy / μz [arcmin]": _per_axis(frame, "err_{}"),
+             "mean σ μx / μy / μz [arcmin]": _per_axis(frame, "sigma_{}"),
+             "RMS |error| [arcmin]": [fmt(v) for v in frame["err_norm"]],
+             "|error| ≤ 3σ [%]": [fmt(v) for v in frame["within3"]],
+             "mean NEES μ (3: honest)": [fmt(v) for v in frame["nees"]]}
+    for name, key in _KEYS.items():
+        shown[f"median t to {name} [s] (reached)"] = [
+            f"{_time(t)} ({r}/{n})" for t, r, n in
+            zip(frame[f"t_{key}"], frame[f"reached_{key}"], frame["seeds"])]
+        shown[f"μx / μy / μz to {name} [s]"] = _per_axis(frame, f"t_{key}_{{}}", _time)
+    shown["mean NIS"] = [fmt(v) for v in frame["nis"]]
+    return Table("Final error, filter honesty and convergence per configuration",
+                 pd.DataFrame(shown),
+                 "RMS over seeds of the final error per axis and of its norm; mean over seeds "
+                 "of the final filter sigma; |error| ≤ 3σ: share of axis errors inside the "
+                 "filter's ± 3σ; NEES: (err/σ)² summed over the axes, mean over seeds; time "
+                 "to 1′ / 1 mrad: after which every axis's error (or, per axis, that axis's) "
+                 "stays within that accuracy to the end of the record, median over seeds "
+                 "(never: the median seed does not get there; reached: the seeds that get "
+                 "there); NIS: normalised innovation squared, mean over the record and the "
+                 "seeds.", data=frame)
 
 
 def _pivots(ok):
@@ -124,11 +122,11 @@ def _pivots(ok):
 def results_section(data, ok):
     """Appendix: the per-configuration tables and the statistics across seeds, with the
     whole per-run index behind the latter."""
-    items = _summary_tables(summary(ok))
+    items = [summary_table(summary(ok))]
     cols = {"mu_err_norm_arcmin": "|μ error| [arcmin]", TIME_METRICS["1′"]: "t to 1′ [s]"}
     items.append(Table("Final |μ error| and time to 1′ (error-based) across seeds; seeds "
                        "that never get there are left out of the time statistics (n counts "
-                       "the rest)", stats_table(ok, "configuration", cols),
+                       "the rest)", spread_table(ok, "configuration", cols),
                        "Its data file holds every run of the campaign.",
                        data=ok.reset_index(drop=True)))
     return Section(f"Appendix: {data.spec['name']}, every configuration", [], items + _pivots(ok),
