@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import base64
 import io
+import re
 import textwrap
 from pathlib import Path
 
@@ -47,6 +48,33 @@ def fit_title(fig):
         fig.tight_layout()
 
 
+#: An SVG group's opening or closing tag (figures' text is escaped: no "<" inside).
+_GROUP_TAG = re.compile(r"<g\b([^>]*?)(/?)>|</g>")
+#: Attributes of a group that does nothing: none, or its id only.
+_INERT = re.compile(r'\s*(id="[^"]*")?\s*')
+
+
+def flatten_groups(text):
+    """The SVG without the groups that carry no attribute but an id nobody references
+    (matplotlib wraps every tick, line and label in two or three of them): the same
+    drawing with about a third fewer elements, which the PDF renderer walks one by one."""
+    out, keep, last = [], [], 0
+    for m in _GROUP_TAG.finditer(text):
+        if m.group(0) == "</g>":
+            drop = not keep.pop()
+        else:
+            ident = re.search(r'id="([^"]*)"', m.group(1))
+            drop = (_INERT.fullmatch(m.group(1)) is not None
+                    and (ident is None or f"#{ident.group(1)}" not in text))
+            if not m.group(2):           # not an empty <g .../>: its </g> comes later
+                keep.append(not drop)
+        if drop:
+            out.append(text[last:m.start()])
+            last = m.end()
+    out.append(text[last:])
+    return "".join(out)
+
+
 def svg(fig, salt):
     """The figure as an ``<svg>`` element; ``salt`` makes its element ids unique in the
     page (several figures share one HTML document) and repeatable."""
@@ -55,7 +83,7 @@ def svg(fig, salt):
     with plt.rc_context({**SVG_STYLE, "svg.hashsalt": salt}):
         fig.savefig(buf, format="svg", metadata={"Date": None})
     text = buf.getvalue()
-    return text[text.index("<svg"):]
+    return flatten_groups(text[text.index("<svg"):])
 
 
 def column_widths(frame):

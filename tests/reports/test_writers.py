@@ -4,6 +4,7 @@ figures are vector and numbered, tables numbered and exported whole, the content
 import re
 import shutil
 import subprocess
+import xml.etree.ElementTree as ET
 import zlib
 
 import matplotlib.pyplot as plt
@@ -12,7 +13,8 @@ import pandas as pd
 import pytest
 
 from reports.document import Figure, Report, Section, Table, arrange, flat, outline
-from reports.html import column_widths, page, render_html, svg, text_columns, write_html
+from reports.html import (column_widths, flatten_groups, page, render_html, svg, text_columns,
+                          write_html)
 from reports.pdf import write_pdf
 from reports.tables import formatted, rms
 
@@ -190,3 +192,23 @@ def test_a_failed_write_keeps_the_old_file(tmp_path):
 def test_rms_of_the_finite_values():
     assert rms([3.0, 4.0, float("nan")]) == pytest.approx(12.5 ** 0.5, rel=1e-15)
     assert rms([float("nan")]) != rms([float("nan")])  # NaN when there is none
+
+
+def test_flatten_groups_drops_only_groups_that_do_nothing():
+    """matplotlib's id-only wrappers go; a group with a transform, a style or an id that
+    something references stays, with its content; the figure's SVG stays well formed."""
+    text = ('<svg><g id="figure_1"><g id="patch_1"><path d="M 0 0"/></g>'
+            '<g id="axes_1" transform="scale(2)"><g><use xlink:href="#m1"/></g><g id="e"/>'
+            '<g id="m1"><path d="M 1 1"/></g></g></g></svg>')
+    assert flatten_groups(text) == ('<svg><path d="M 0 0"/><g id="axes_1" transform="scale(2)">'
+                                    '<use xlink:href="#m1"/><g id="m1"><path d="M 1 1"/></g>'
+                                    '</g></svg>')
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 2], "o-")
+    ax.set_yscale("log")
+    raw = svg(fig, "t")
+    root = ET.fromstring(raw)
+    plt.close(fig)
+    groups = [e for e in root.iter() if e.tag.endswith("}g")]
+    assert groups and all(set(e.attrib) - {"id"} for e in groups)   # every one does something
+    assert sum(e.tag.endswith("}use") for e in root.iter()) >= 4    # tick marks and markers
