@@ -4,7 +4,9 @@ Each study directory given on the command line is copied to a temporary director
 (the stored results are only read) and its report written there 3 times; prints the
 median wall time of each step and of the whole, and the median CPU time of the whole
 (the wall time on a machine shared with other work is longer). The target is <= 10 s
-per study.
+per study. A ``study all`` directory's studies get their own reports first, untimed, as
+``study all`` writes them before its summary (which reuses their findings); then the
+summary report is timed.
 
 Run: ``MPLBACKEND=Agg .venv/bin/python benchmarks/report_render.py DIR [DIR ...]``
 """
@@ -18,8 +20,9 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from reports import build_report
-from reports.document import figures_of
+from reports import build_report, write_report
+from reports.data import study_dirs
+from reports.document import close_figures
 from reports.html import page, write_html
 from reports.pdf import write_pdf
 
@@ -39,8 +42,7 @@ def _once(d):
     written = time.perf_counter()
     write_pdf(report, d / "report.pdf", view)
     done = time.perf_counter()
-    for item in figures_of(report):
-        plt.close(item.figure)
+    close_figures(report)
     return built - tic, written - built, done - written, time.process_time() - cpu
 
 
@@ -49,6 +51,8 @@ def main(dirs):
         with tempfile.TemporaryDirectory(prefix="render-bench-") as tmp:
             d = Path(tmp) / Path(name).name
             shutil.copytree(name, d, ignore=shutil.ignore_patterns("report.*", "tables"))
+            for study in study_dirs(d):
+                write_report(study)
             steps = np.array([_once(d) for _ in range(RUNS)])
             total = steps[:, :3].sum(axis=1)
             build, html, pdf, cpu = np.median(steps, axis=0)

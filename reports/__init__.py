@@ -6,8 +6,8 @@ registered for its name in :data:`FINDINGS`), builds the sections of each campai
 with the builder registered for its run kind in :data:`SECTION_BUILDERS` (falling
 back to a per-metric statistics table) and writes ``DIR/report.html``,
 ``DIR/report.pdf`` and the raw data of its tables in ``DIR/tables/``. A ``study all``
-directory gets one report of all its studies, one part per study. Nothing here flies
-or simulates anything.
+directory gets one report of all its studies, one part per study, with the findings each
+study's report saved (:mod:`reports.reuse`). Nothing here flies or simulates anything.
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from reports.data import load, study_dirs
-from reports.document import Report, Section, arrange, figures_of
+from reports.document import Report, Section, arrange, close_figures
+from reports.reuse import findings_key, load_findings, save_findings
 from reports.sections.generic import failed_section, generic_sections
 from reports.sections.static import observability_sections, static_findings, static_sections
 from reports.sections.transfer import transfer_sections
@@ -29,6 +30,7 @@ from reports.sections.transfer.matching import matching_findings
 from reports.sections.transfer.motion import motion_findings
 from reports.sections.transfer.period import period_findings
 from reports.sections.transfer.vibration import vibration_findings
+from testbed.campaigns.storage import STUDY_FILE
 
 #: Run kind -> function(CampaignData) -> list of Section.
 SECTION_BUILDERS = {"static": static_sections, "observability": observability_sections,
@@ -57,15 +59,19 @@ def _provenance(campaigns):
 
 
 def _findings_part(directory):
-    """A study's part of a ``study all`` report: its findings and provenance; its whole
-    report (every table and figure) is the study directory's own."""
+    """A study's part of a ``study all`` report: its findings (as its own report saved
+    them, when they are still those of its results and of this code) and provenance; its
+    whole report (every table and figure) is the study directory's own."""
     title, meta, campaigns = load(directory)
     d = Path(directory)
+    findings = load_findings(d, findings_key(d, campaigns))
+    if findings is None:
+        findings = _findings(meta, campaigns)
     pointer = Section("The whole study", [
         f"Every table and figure of this study is in its own report: {d.name}/report.html "
         f"and {d.name}/report.pdf, with the tables' whole data in {d.name}/tables/."])
     return Report(title, _subtitle(meta),
-                  arrange(_findings(meta, campaigns) + [pointer] + _provenance(campaigns)))
+                  arrange(findings + [pointer] + _provenance(campaigns)))
 
 
 def _subtitle(meta):
@@ -96,18 +102,24 @@ def build_report(directory):
 
 
 def write_report(directory):
-    """Write ``report.html``, ``report.pdf`` and ``tables/`` into ``directory``; returns the
+    """Write ``report.html``, ``report.pdf`` and ``tables/`` into ``directory`` (a study's
+    also its findings for ``study all``, :data:`reports.reuse.FINDINGS_FILE`); returns the
     paths of the HTML and the PDF."""
+    d = Path(directory)
     # Every figure stays open until it is drawn (a combined report has ~100).
     with plt.rc_context({"figure.max_open_warning": 0}):
-        report = build_report(Path(directory))
-    return write_document(report, directory)
+        report = build_report(d)
+    key = None
+    if not study_dirs(d) and (d / STUDY_FILE).exists():
+        key = findings_key(d, load(d)[2])
+    return write_document(report, d, findings=key)
 
 
-def write_document(report, directory):
+def write_document(report, directory, findings=None):
     """Write a :class:`~reports.document.Report` as ``report.html``, ``report.pdf`` and
     ``tables/`` into ``directory`` (any report: a study's, a design's); closes its figures.
-    Returns the paths of the HTML and the PDF."""
+    ``findings``: the key under which to save its findings sections with their drawn
+    figures (:func:`reports.reuse.save_findings`). Returns the paths of the HTML and the PDF."""
     from reports.html import page, write_html
     from reports.pdf import write_pdf
 
@@ -116,7 +128,8 @@ def write_document(report, directory):
         view = page(report)   # every figure drawn once, for both files
         html = write_html(report, d / "report.html", view)
         pdf = write_pdf(report, d / "report.pdf", view)
+        if findings is not None:
+            save_findings(report, view, d, findings)
     finally:
-        for item in figures_of(report):
-            plt.close(item.figure)
+        close_figures(report)
     return html, pdf

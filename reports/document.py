@@ -35,7 +35,11 @@ class Table:
 
 @dataclass
 class Figure:
-    """A matplotlib figure with a caption (the writers draw the title and number)."""
+    """A matplotlib figure with a caption (the writers draw the title and number).
+
+    ``figure`` may also be the SVG text of a figure drawn for another report (a study's
+    findings in the ``study all`` report, :mod:`reports.reuse`).
+    """
 
     title: str
     figure: object
@@ -82,6 +86,15 @@ def arrange(sections):
 def figures_of(report):
     """Every :class:`Figure` of the report, parts included, in reading order."""
     return [i for s in _all_sections(report) for i in s.items if isinstance(i, Figure)]
+
+
+def close_figures(report):
+    """Close the report's matplotlib figures (those given as SVG text have none)."""
+    import matplotlib.pyplot as plt
+
+    for item in figures_of(report):
+        if not isinstance(item.figure, str):
+            plt.close(item.figure)
 
 
 def _all_sections(report):

@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 from matplotlib.layout_engine import ConstrainedLayoutEngine
 
 from reports.document import Table, export_tables, outline
+from reports.reuse import resalt
 from sinsalign.io import atomic_path
 
 TEMPLATES = Path(__file__).with_name("templates")
@@ -124,8 +125,11 @@ def _block(block):
                 "widths": column_widths(item.frame), "text": text_columns(item.frame),
                 "rows": item.frame.astype(str).values.tolist(),
                 "wide": len(item.frame.columns) > WIDE_COLUMNS}
+    salt = f"fig{block.number}"
+    drawn = (resalt(item.figure, salt) if isinstance(item.figure, str)
+             else svg(item.figure, salt))
     return {"kind": "figure", "number": block.number, "title": item.title,
-            "caption": item.caption, "svg": svg(item.figure, f"fig{block.number}")}
+            "caption": item.caption, "svg": drawn}
 
 
 def page(report):

@@ -194,3 +194,37 @@ def test_study_all_directory_gets_one_report_of_every_study(study_dir, tmp_path)
     assert "first/report.html" in text and "second/report.pdf" in text
     assert text.count("<svg") == 2 * _findings_figures(single) > 0
     assert pdf.read_bytes().startswith(b"%PDF")
+
+
+def test_study_all_reuses_the_findings_each_study_report_saved(study_dir, tmp_path,
+                                                               monkeypatch):
+    """The saved findings (figures as drawn SVG) come back while the study's results and
+    the report code are unchanged -- no builder runs -- with ids unique in the page; a
+    changed index makes the study-all report build them afresh."""
+    import shutil
+
+    from reports.reuse import FINDINGS_FILE
+
+    assert (study_dir / FINDINGS_FILE).exists()
+    for name in ("first", "second"):
+        shutil.copytree(study_dir, tmp_path / name)
+    (tmp_path / "studies.json").write_text(json.dumps({"studies": ["first", "second"]}))
+
+    def fail(campaigns):
+        raise AssertionError("the findings were built again")
+
+    monkeypatch.setitem(FINDINGS, "static", fail)
+    html, _ = write_report(tmp_path)
+    text = html.read_text()
+    single = (study_dir / "report.html").read_text()
+    assert text.count("<svg") == 2 * _findings_figures(single) > 0
+    ids = re.findall(r'\bid="([^"]+)"', text)
+    assert len(ids) == len(set(ids))                        # two copies, no id twice
+    refs = set(re.findall(r'(?:url\(#|href="#)([^")]+)', text))
+    assert refs <= set(ids)                                 # every reference resolves
+    # New results in one study: its findings are computed again (here: the failing stub).
+    idx = pd.read_parquet(tmp_path / "second" / "obs" / "index.parquet")
+    idx.iloc[::-1].to_parquet(tmp_path / "second" / "obs" / "index.parquet")
+    with pytest.raises(AssertionError, match="built again"):
+        build_report(tmp_path)
+    plt.close("all")
