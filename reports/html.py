@@ -52,7 +52,9 @@ def fit_title(fig):
 #: An SVG group's opening or closing tag (figures' text is escaped: no "<" inside).
 _GROUP_TAG = re.compile(r"<g\b([^>]*?)(/?)>|</g>")
 #: Attributes of a group that does nothing: none, or its id only.
-_INERT = re.compile(r'\s*(id="[^"]*")?\s*')
+_INERT = re.compile(r'\s*(id="([^"]*)")?\s*')
+#: A reference to an element id.
+_REFERENCE = re.compile(r'(?:url\(#|href="#)([^")]+)')
 
 
 def flatten_groups(text):
@@ -60,13 +62,13 @@ def flatten_groups(text):
     (matplotlib wraps every tick, line and label in two or three of them): the same
     drawing with about a third fewer elements, which the PDF renderer walks one by one."""
     out, keep, last = [], [], 0
+    referenced = set(_REFERENCE.findall(text))
     for m in _GROUP_TAG.finditer(text):
         if m.group(0) == "</g>":
             drop = not keep.pop()
         else:
-            ident = re.search(r'id="([^"]*)"', m.group(1))
-            drop = (_INERT.fullmatch(m.group(1)) is not None
-                    and (ident is None or f"#{ident.group(1)}" not in text))
+            inert = _INERT.fullmatch(m.group(1))
+            drop = inert is not None and inert.group(2) not in referenced
             if not m.group(2):           # not an empty <g .../>: its </g> comes later
                 keep.append(not drop)
         if drop:
@@ -141,7 +143,37 @@ def page(report):
     return {"title": report.title, "subtitle": report.subtitle, "headings": headings}
 
 
+#: An element's tag with its ``style`` attribute.
+_STYLED_TAG = re.compile(r'<[a-zA-Z][^>]*?\sstyle="[^"]*"[^>]*>')
+
+
+def _style_to_attributes(match):
+    tag = match.group(0)
+    style = re.search(r'\sstyle="([^"]*)"', tag)
+    present = set(re.findall(r'\s([\w:-]+)="', tag))
+    attrs, kept = [], []
+    for declaration in style.group(1).split(";"):
+        name, _, value = (x.strip() for x in declaration.partition(":"))
+        if not name:
+            continue
+        (kept if name in present else attrs).append((name, value))
+    text = "".join(f' {k}="{v}"' for k, v in attrs)
+    if kept:
+        text += ' style="' + "; ".join(f"{k}: {v}" for k, v in kept) + '"'
+    return tag[:style.start()] + text + tag[style.end():]
+
+
+def presentation_attributes(svg_text):
+    """The SVG with each ``style="a: b; c: d"`` as the presentation attributes ``a="b"
+    c="d"`` (the same drawing: matplotlib writes only properties that are also
+    attributes). WeasyPrint reads attributes as they are but runs its CSS tokenizer over
+    every style attribute: a sixth of its time on a report's figures."""
+    return _STYLED_TAG.sub(_style_to_attributes, svg_text)
+
+
 def _data_uri(svg_text):
+    """The PDF's image of a figure (see :func:`presentation_attributes`)."""
+    svg_text = presentation_attributes(svg_text)
     return "data:image/svg+xml;base64," + base64.b64encode(svg_text.encode()).decode("ascii")
 
 

@@ -69,15 +69,8 @@ def stats_table(frame, group, columns, scale=None):
 def spread_table(frame, group, columns):
     """One row per group: for each column, the count, ``mean ± std`` and ``p5 / p50 / p95``
     of its finite values (:func:`stats`) as text, three cells per column ('-' when none;
-    the mean alone for one value).
-
-    Parameters
-    ----------
-    frame : DataFrame
-    group : str
-        Column holding the configuration label.
-    columns : dict of str -> str
-        Column name -> displayed quantity (with its unit).
+    the mean alone for one value). ``frame``, ``group``, ``columns``: as for
+    :func:`stats_table`.
     """
     rows = []
     for label, sub in frame.groupby(group, sort=False):

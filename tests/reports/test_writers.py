@@ -13,8 +13,8 @@ import pandas as pd
 import pytest
 
 from reports.document import Figure, Report, Section, Table, arrange, flat, outline
-from reports.html import (column_widths, flatten_groups, page, render_html, svg, text_columns,
-                          write_html)
+from reports.html import (column_widths, flatten_groups, page, presentation_attributes,
+                          render_html, svg, text_columns, write_html)
 from reports.pdf import write_pdf
 from reports.tables import formatted, rms
 
@@ -212,3 +212,24 @@ def test_flatten_groups_drops_only_groups_that_do_nothing():
     groups = [e for e in root.iter() if e.tag.endswith("}g")]
     assert groups and all(set(e.attrib) - {"id"} for e in groups)   # every one does something
     assert sum(e.tag.endswith("}use") for e in root.iter()) >= 4    # tick marks and markers
+
+
+def test_the_pdf_figures_carry_their_style_as_attributes():
+    """Each style declaration becomes the attribute of the same name (one the element has
+    already stays in its style): the same drawing, well formed, no style attribute left."""
+    tag = '<path d="M 0 0" fill="red" style="fill: none; stroke: #1f77b4; stroke-width: 1.5"/>'
+    assert presentation_attributes(tag) == ('<path d="M 0 0" fill="red" stroke="#1f77b4" '
+                                            'stroke-width="1.5" style="fill: none"/>')
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 2], "o--", label="a")
+    ax.legend()
+    ax.set_xlabel("t [s]")
+    raw = svg(fig, "s")
+    plt.close(fig)
+    out = presentation_attributes(raw)
+    styles = re.findall(r'\sstyle="([^"]*)"', raw)
+    assert styles and 'style="' not in out
+    before = ET.fromstring(raw).iter()
+    for a, b in zip(before, ET.fromstring(out).iter()):
+        declared = dict(d.split(": ", 1) for d in a.attrib.pop("style", "").split("; ") if d)
+        assert b.attrib == {**a.attrib, **declared}
