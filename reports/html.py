@@ -26,6 +26,10 @@ TEMPLATES = Path(__file__).with_name("templates")
 WIDE_COLUMNS = 7
 #: Longer cells wrap: a column is given at most this many characters of width.
 CELL_CHARS = 28
+#: A cell's padding (left and right) in characters: a narrow column still holds its word.
+PAD_CHARS = 2
+#: A column is wide enough for its header on this many lines.
+HEADER_LINES = 3
 #: SVG output: text as text (small files, searchable, fonts embedded by the PDF renderer;
 #: path simplification is part of the figures' style, reports.figures.STYLE).
 SVG_STYLE = {"svg.fonttype": "none"}
@@ -91,15 +95,18 @@ def svg(fig, salt):
 
 def column_widths(frame):
     """Column widths [% of the table] from the text they hold: the longest cell (up to
-    :data:`CELL_CHARS`, longer ones wrap) or the header's longest word. Given to the
+    :data:`CELL_CHARS`, longer ones wrap) or its header (on up to :data:`HEADER_LINES`
+    lines, no word broken), plus the padding. Given to the
     table as a fixed layout, they make every table fit the page width, and WeasyPrint
     need not measure every cell to choose them."""
     chars = []
     for col in frame.columns:
         cells = frame[col].astype(str)
         longest = int(cells.str.len().max()) if len(cells) else 0
-        word = max((len(w) for w in str(col).split()), default=1)
-        chars.append(max(3, word, min(longest, CELL_CHARS)))
+        # the header on at most HEADER_LINES lines, none of its words broken
+        head = max(max((len(w) for w in str(col).split()), default=1),
+                   -(-len(str(col)) // HEADER_LINES))
+        chars.append(max(3, head, min(longest, CELL_CHARS)) + PAD_CHARS)
     total = sum(chars)
     return [round(100 * c / total, 2) for c in chars]
 

@@ -171,7 +171,10 @@ def test_a_long_figure_title_is_wrapped_to_the_figure_width_above_the_panels():
 
 def test_column_widths_follow_the_text_and_cap_long_cells():
     frame = pd.DataFrame({"configuration": ["x" * 100], "n": ["3"]})
-    assert column_widths(frame) == pytest.approx([100 * 28 / 31, 100 * 3 / 31], abs=0.01)
+    assert column_widths(frame) == pytest.approx([100 * 30 / 35, 100 * 5 / 35], abs=0.01)
+    # a long header of short values: room for it on three lines
+    frame = pd.DataFrame({"a": ["x" * 10], "time to 1 mrad, mean ± std": ["-"]})
+    assert column_widths(frame) == pytest.approx([100 * 12 / 23, 100 * 11 / 23], abs=0.01)
 
 
 def test_text_columns_are_told_from_number_columns():

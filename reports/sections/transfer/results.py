@@ -1,6 +1,6 @@
-"""The appendix of a transfer campaign: final errors, filter honesty and times to a fixed
-accuracy of every configuration in one table, their spread across seeds in another, each with
-its whole raw frame (written beside the report as CSV and Parquet: the per-run index too)."""
+"""The appendix of a transfer campaign: final errors and filter honesty, then times to a
+fixed accuracy, one row per configuration, and their spread across seeds; each table with its
+raw frame (written beside the report as CSV and Parquet: the per-run index too)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from reports.stats import proportion_ci
 from reports.tables import fmt, formatted, rms, spread_table
 from testbed.campaigns.storage import MU_AXES
 
-__all__ = ["summary", "summary_table", "results_section", "honesty_sentence"]
+__all__ = ["summary", "summary_tables", "results_section", "honesty_sentence"]
 
 #: Summary key of each accuracy of :data:`~.common.TIME_METRICS`.
 _KEYS = {"1′": "1arcmin", "1 mrad": "1mrad"}
@@ -68,32 +68,36 @@ def _per_axis(frame, pattern, shown=fmt):
             frame[[pattern.format(a) for a in MU_AXES]].itertuples(index=False)]
 
 
-def summary_table(frame):
-    """The :func:`summary` of every configuration as one table, per-axis values in one cell
-    (``x / y / z``): one row per configuration, its whole frame as the data."""
-    shown = {"configuration": list(frame["configuration"]),
-             "seeds": [str(n) for n in frame["seeds"]],
-             "RMS error μx / μy / μz [arcmin]": _per_axis(frame, "err_{}"),
-             "mean σ μx / μy / μz [arcmin]": _per_axis(frame, "sigma_{}"),
-             "RMS |error| [arcmin]": [fmt(v) for v in frame["err_norm"]],
-             "|error| ≤ 3σ [%]": [fmt(v) for v in frame["within3"]],
-             "mean NEES μ (3: honest)": [fmt(v) for v in frame["nees"]]}
+def summary_tables(frame):
+    """The :func:`summary` of every configuration as two tables, one row per configuration
+    and per-axis values in one cell (``x / y / z``): the final errors and the filter's
+    honesty, then the times to 1′ and 1 mrad; each with its columns of the frame as data."""
+    accuracy = {"configuration": list(frame["configuration"]),
+                "seeds": [str(n) for n in frame["seeds"]],
+                "RMS error μx / μy / μz [arcmin]": _per_axis(frame, "err_{}"),
+                "mean σ μx / μy / μz [arcmin]": _per_axis(frame, "sigma_{}"),
+                "RMS |error| [arcmin]": [fmt(v) for v in frame["err_norm"]],
+                "|error| ≤ 3σ [%]": [fmt(v) for v in frame["within3"]],
+                "mean NEES μ (3: honest)": [fmt(v) for v in frame["nees"]],
+                "mean NIS": [fmt(v) for v in frame["nis"]]}
+    times = {"configuration": accuracy["configuration"]}
     for name, key in _KEYS.items():
-        shown[f"median t to {name} [s] (reached)"] = [
+        times[f"median t to {name} [s] (reached)"] = [
             f"{_time(t)} ({r}/{n})" for t, r, n in
             zip(frame[f"t_{key}"], frame[f"reached_{key}"], frame["seeds"])]
-        shown[f"μx / μy / μz to {name} [s]"] = _per_axis(frame, f"t_{key}_{{}}", _time)
-    shown["mean NIS"] = [fmt(v) for v in frame["nis"]]
-    return Table("Final error, filter honesty and convergence per configuration",
-                 pd.DataFrame(shown),
-                 "RMS over seeds of the final error per axis and of its norm; mean over seeds "
-                 "of the final filter sigma; |error| ≤ 3σ: share of axis errors inside the "
-                 "filter's ± 3σ; NEES: (err/σ)² summed over the axes, mean over seeds; time "
-                 "to 1′ / 1 mrad: after which every axis's error (or, per axis, that axis's) "
-                 "stays within that accuracy to the end of the record, median over seeds "
-                 "(never: the median seed does not get there; reached: the seeds that get "
-                 "there); NIS: normalised innovation squared, mean over the record and the "
-                 "seeds.", data=frame)
+        times[f"μx / μy / μz to {name} [s]"] = _per_axis(frame, f"t_{key}_{{}}", _time)
+    time_cols = [c for c in frame.columns if c.startswith(("t_", "reached_"))]
+    return [Table("Final error and filter honesty per configuration", pd.DataFrame(accuracy),
+                  "RMS over seeds of the final error per axis and of its norm; mean over "
+                  "seeds of the final filter sigma; |error| ≤ 3σ: share of axis errors inside "
+                  "the filter's ± 3σ; NEES: (err/σ)² summed over the axes, mean over seeds; "
+                  "NIS: normalised innovation squared, mean over the record and the seeds.",
+                  data=frame.drop(columns=time_cols)),
+            Table("Time to 1′ and 1 mrad per configuration", pd.DataFrame(times),
+                  "Median over seeds of the time after which every axis's error (per axis: "
+                  "that axis's) stays within the accuracy to the end of the record [s]; "
+                  "never: the median seed does not get there; reached: the seeds that get "
+                  "there.", data=frame[["configuration", "seeds", *time_cols]])]
 
 
 def _pivots(ok):
@@ -122,7 +126,7 @@ def _pivots(ok):
 def results_section(data, ok):
     """Appendix: the per-configuration tables and the statistics across seeds, with the
     whole per-run index behind the latter."""
-    items = [summary_table(summary(ok))]
+    items = summary_tables(summary(ok))
     cols = {"mu_err_norm_arcmin": "|μ error| [arcmin]", TIME_METRICS["1′"]: "t to 1′ [s]"}
     items.append(Table("Final |μ error| and time to 1′ (error-based) across seeds; seeds "
                        "that never get there are left out of the time statistics (n counts "

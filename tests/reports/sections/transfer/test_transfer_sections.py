@@ -77,23 +77,25 @@ def test_summary_times_to_fixed_accuracies():
     assert np.isinf(s.loc["b", "t_1arcmin_y"])
 
 
-def test_results_are_an_appendix_of_two_compact_tables_with_the_raw_frames():
-    """One row per configuration in each table: the summary (per-axis values in one
-    ``x / y / z`` cell, times with their reached count) and the spread across seeds, whose
-    data file carries every run."""
+def test_results_are_an_appendix_of_compact_tables_with_the_raw_frames():
+    """One row per configuration in each table: the final errors (per-axis values in one
+    ``x / y / z`` cell), the times with their reached count, and the spread across seeds,
+    whose data file carries every run."""
     class Spec:
         spec = {"name": "c"}
 
     ok = _index()
     section = results_section(Spec(), ok)
     assert section.kind == "appendix" and section.title.startswith("Appendix: c")
-    assert len(section.items) == 2 and all(t.data is not None for t in section.items)
-    shown, spread = (t.frame for t in section.items)
-    assert shown.shape == (2, 12) and spread.shape == (2, 7)
-    assert list(shown["median t to 1′ [s] (reached)"]) == ["20 (2/3)", "never (0/3)"]
-    assert list(shown["μx / μy / μz to 1′ [s]"]) == ["19 / 20 / 1", "never / never / 1"]
-    assert list(shown["RMS error μx / μy / μz [arcmin]"]) == ["1 / 1 / 1"] * 2
-    assert len(section.items[0].data) == 2 and len(section.items[1].data) == len(ok)
+    assert len(section.items) == 3 and all(t.data is not None for t in section.items)
+    accuracy, times, spread = (t.frame for t in section.items)
+    assert accuracy.shape == (2, 8) and times.shape == (2, 5) and spread.shape == (2, 7)
+    assert list(accuracy["RMS error μx / μy / μz [arcmin]"]) == ["1 / 1 / 1"] * 2
+    assert list(times["median t to 1′ [s] (reached)"]) == ["20 (2/3)", "never (0/3)"]
+    assert list(times["μx / μy / μz to 1′ [s]"]) == ["19 / 20 / 1", "never / never / 1"]
+    # each table's data: its own columns of the summary; the spread's: every run
+    assert "t_1arcmin" not in section.items[0].data and "err_x" not in section.items[1].data
+    assert len(section.items[1].data) == 2 and len(section.items[2].data) == len(ok)
     # seeds that never get there are left out of the time statistics, and counted
     assert list(spread["t to 1′ [s]: n"]) == ["2", "0"]
     assert list(spread["t to 1′ [s]: mean ± std"]) == ["15 ± 7.07", "-"]
