@@ -174,7 +174,7 @@ def presentation_attributes(svg_text):
     """The SVG with each ``style="a: b; c: d"`` as the presentation attributes ``a="b"
     c="d"`` (the same drawing: matplotlib writes only properties that are also
     attributes). WeasyPrint reads attributes as they are but runs its CSS tokenizer over
-    every style attribute: a sixth of its time on a report's figures."""
+    every style attribute (about a tenth of the PDF time of the quick matching study)."""
     return _STYLED_TAG.sub(_style_to_attributes, svg_text)
 
 
