@@ -41,7 +41,8 @@ IMPORT_FORMATS = ("psins-imu", "psins-mat", "ulog", "csv")
 #: Built-in studies (testbed.campaigns.studies.STUDIES).
 #: Design platforms (testbed.design.candidate.PLATFORMS).
 DESIGN_PLATFORMS = ("737", "A4")
-STUDIES = ("static", "matching", "motion", "vibration", "filter-period", "flexure", "master-error")
+STUDIES = ("static", "matching", "motion", "vibration", "filter-period", "flexure", "master-error",
+           "design")
 
 
 class _HelpFormatter(argparse.HelpFormatter):
@@ -260,8 +261,10 @@ def _cmd_study(args):
 
 def _cmd_report(args):
     from reports import write_report
+    from testbed.design.study import is_design_study, write_design_study_report
 
-    html, pdf = write_report(args.dir)
+    write = write_design_study_report if is_design_study(args.dir) else write_report
+    html, pdf = write(args.dir)
     print(f"wrote {html} and {pdf}")
     return 0
 
@@ -428,7 +431,8 @@ def _add_campaign_commands(sub):
 
     s = sub.add_parser("study", help="run a built-in study and write its report")
     # Listed, not argparse choices: the study module names the choices when it refuses one.
-    s.add_argument("name", metavar="NAME", help=f"study name: {', '.join(STUDIES)}, or all")
+    s.add_argument("name", metavar="NAME", help=f"study name: {', '.join(STUDIES)}, or all (every study "
+                                                "but design)")
     s.add_argument("--quick", action="store_true", help="small size (seconds, not minutes)")
     execution(s)
     s.set_defaults(func=_cmd_study)

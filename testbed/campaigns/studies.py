@@ -17,6 +17,9 @@ and own vibration only --, about a minute on two cores) and a full size (120 s f
 ``master-error`` checks the filter's sigma on 600 s records against the master INS's own
 slowly varying errors (quick: 300 s, 2 seeds; full: 30 seeds, 90 axis errors per check, whose
 Clopper-Pearson interval on a share of 90/90 still reaches below 99.7 %).
+``design`` (:mod:`testbed.design.study`) searches the fastest flyable manoeuvre and filter
+settings on the 737 and the A-4 for a tactical and a MEMS slave; being a search of several
+minutes even at quick size, ``study all`` leaves it out.
 """
 
 from __future__ import annotations
@@ -44,11 +47,18 @@ class Study:
     campaigns : callable
         ``campaigns(quick) -> list of Campaign``; ``quick`` gives a size that
         runs in about a minute or two on two cores.
+    run : callable, optional
+        ``run(out_dir, quick, workers, cluster, reuse_older)``: a study that is not a set of
+        campaigns with a report (the design search), run instead of ``campaigns``.
+    in_all : bool
+        Whether ``study all`` runs it.
     """
 
     name: str
     title: str
-    campaigns: Callable
+    campaigns: Callable = lambda quick: []  # noqa: E731 (a study that runs no campaign)
+    run: Callable | None = None
+    in_all: bool = True
 
 
 def static_campaigns(quick):
@@ -282,6 +292,13 @@ def master_error_campaigns(quick):
         "study master-error")]
 
 
+def _design_study(out_dir, quick, workers, cluster, reuse_older):
+    """The ``design`` study (:mod:`testbed.design.study`): four designs and their report."""
+    from testbed.design.study import run_design_study
+
+    run_design_study(out_dir, quick, workers, cluster, reuse_older)
+
+
 STUDIES = {s.name: s for s in (
     Study("static", "Static-base initial alignment (course notes 7.2)", static_campaigns),
     Study("matching", "Transfer alignment: matching schemes (course notes 7.4.2)",
@@ -296,6 +313,9 @@ STUDIES = {s.name: s for s in (
           flexure_campaigns),
     Study("master-error", "Transfer alignment on long records: the master INS's own errors",
           master_error_campaigns),
+    # A search of four designs (minutes quick, half an hour full on two cores): on its own.
+    Study("design", "Manoeuvre and filter design: the fastest flyable alignment",
+          run=_design_study, in_all=False),
 )}
 
 
@@ -304,7 +324,7 @@ def get_study(name):
         return STUDIES[name]
     except KeyError:
         raise InputError(f"unknown study {name!r}; use one of {', '.join(STUDIES)} "
-                         f"or 'all'") from None
+                         f"or 'all' (every study but design)") from None
 
 
 def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=True,
@@ -319,7 +339,8 @@ def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=T
     """
     from reports import write_report
 
-    studies = list(STUDIES.values()) if name == "all" else [get_study(name)]
+    studies = ([s for s in STUDIES.values() if s.in_all] if name == "all"
+               else [get_study(name)])
     out = Path(out_dir)
     written = []
     for study in studies:
@@ -329,6 +350,10 @@ def run_study(name, out_dir, quick=False, workers=None, cluster=None, progress=T
         write_json({"study": study.name, "title": study.title, "quick": quick,
                     "campaigns": [c.name for c in campaigns], **provenance()},
                    sdir / STUDY_FILE, indent=1)
+        if study.run is not None:
+            study.run(sdir, quick, workers, cluster, reuse_older)
+            written.append(sdir)
+            continue
         for campaign in campaigns:
             run_campaign(campaign, sdir / campaign.name, workers=workers, cluster=cluster,
                          progress=progress, reuse_older=reuse_older)

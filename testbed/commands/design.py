@@ -39,33 +39,35 @@ def _transfer_options(c):
             f"--flexure {c.flexure_handling}")
 
 
-def run_design(settings, out_dir, workers=None, cluster=None):
-    """Screen, confirm, summarise and report a design; returns the ``design.json`` dict."""
+def run_design(settings, out_dir, workers=None, cluster=None, reuse_older=False):
+    """Screen, confirm, summarise and report a design; returns the ``design.json`` dict.
+    Stored runs of other code are rerun unless ``reuse_older``."""
     from reports import write_document
     from testbed.design.candidate import candidate_scenario, scenario_toml
     from testbed.design.outcome import pareto_front, summarise
     from testbed.design.report import design_report
-    from testbed.design.search import (confirm, confirmation_candidates, reference_candidate,
-                                       screen, screening_index)
+    from testbed.design.search import (campaign_runner, confirm, confirmation_candidates,
+                                       reference_candidate, screen, screening_index)
     from testbed.manifest import provenance
 
     _check(settings)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    proposed = screen(settings, out, workers, cluster)
+    run = campaign_runner(workers, cluster, reuse_older=reuse_older)
+    proposed = screen(settings, out, workers, cluster, run)
     top, sample = confirmation_candidates(
-        screening_index(settings, proposed, out, workers, cluster), settings)
+        screening_index(settings, proposed, out, workers, cluster, run), settings)
     if not top:
         raise InputError(f"none of the {len(proposed)} screened candidates stayed inside the "
                          f"{settings.platform}'s limits; raise --budget")
     reference = reference_candidate(settings, top[0])
     # The reference is screened too: its σ time belongs in the rank comparison and the front.
-    screened = screening_index(settings, proposed + [reference], out, workers, cluster)
+    screened = screening_index(settings, proposed + [reference], out, workers, cluster, run)
     screened.to_parquet(out / "screening.parquet")
     roles = [("top", c) for c in top] + [("sample", c) for c in sample]
     roles = [rc for i, rc in enumerate(roles) if rc[1] not in [c for _, c in roles[:i]]]
     roles.append(("reference", reference))
-    conf_index, conf_dir = confirm(settings, [c for _, c in roles], out, workers, cluster)
+    conf_index, conf_dir = confirm(settings, [c for _, c in roles], out, workers, cluster, run)
     outcome = summarise(screened, conf_index, conf_dir, roles, reference, settings)
     outcome.confirmed.to_parquet(out / "confirmed.parquet")
     summary = {"settings": settings.__dict__, "screened": len(screened),

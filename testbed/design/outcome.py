@@ -90,8 +90,11 @@ def summarise(screened, conf_index, conf_dir, roles, reference, settings):
         table.loc[table["candidate"] == best.text(), "role"] = "best"
         hist["best"] = hist[best.text()]
     others = table[table["role"] != "reference"]
-    rho, p = (sps.spearmanr(others["screening_s"], others["mc_rms_s"].fillna(record * 2))
-              if len(others) >= 3 else (np.nan, np.nan))
+    mc = others["mc_rms_s"].fillna(record * 2)
+    # Undefined when either ranking is all ties (e.g. no candidate got there: all censored).
+    rho, p = (sps.spearmanr(others["screening_s"], mc)
+              if len(others) >= 3 and others["screening_s"].nunique() > 1 and mc.nunique() > 1
+              else (np.nan, np.nan))
     return Outcome(table, best, reference, judged, float(rho), float(p), hist)
 
 

@@ -30,8 +30,9 @@ from testbed.campaigns.storage import RUNS_DIR
 from testbed.design.candidate import Candidate
 from testbed.design.space import space_for, suggest
 
-__all__ = ["DesignSettings", "screen", "screening_index", "confirm", "confirmation_candidates", "reference_candidate",
-           "rms_time", "bootstrap_ratio", "histories_of", "candidate_rows"]
+__all__ = ["DesignSettings", "campaign_runner", "screen", "screening_index", "confirm",
+           "confirmation_candidates", "reference_candidate", "rms_time", "bootstrap_ratio",
+           "histories_of", "candidate_rows"]
 
 #: Screening runs proposed per optimiser batch, per worker (more: fewer pool start-ups, less
 #: adaptive proposals).
@@ -81,11 +82,13 @@ def candidate_rows(index, candidate):
     return sel
 
 
-def _runner(workers, cluster, run):
+def campaign_runner(workers, cluster, run=None, reuse_older=False):
+    """``run(campaign, out_dir)``: ``run`` itself, or the campaign runner with ``workers`` /
+    ``cluster`` (rerunning runs of other code unless ``reuse_older``)."""
     from testbed.campaigns.runner import run_campaign
 
     return run or (lambda camp, out: run_campaign(camp, out, workers=workers, cluster=cluster,
-                                                  progress=False))
+                                                  progress=False, reuse_older=reuse_older))
 
 
 def _parallel_runs(workers, cluster):
@@ -109,7 +112,7 @@ def screen(settings, out_dir, workers, cluster=None, run=None):
     """
     import optuna
 
-    run = _runner(workers, cluster, run)
+    run = campaign_runner(workers, cluster, run)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     space = space_for(settings.platform, settings.duration_s)
     sampler = optuna.samplers.TPESampler(seed=settings.seed, constant_liar=True,
@@ -134,7 +137,7 @@ def screen(settings, out_dir, workers, cluster=None, run=None):
 def screening_index(settings, candidates, out_dir, workers, cluster=None, run=None):
     """The screening runs of ``candidates`` (run if missing) with their objective [s] and
     text, best first."""
-    run = _runner(workers, cluster, run)
+    run = campaign_runner(workers, cluster, run)
     index = run(_campaign("screening", settings, candidates, 1, False),
                 Path(out_dir) / "screening").index
     return _with_objective(index, settings)
@@ -172,7 +175,7 @@ def confirmation_candidates(screened, settings):
 
 def confirm(settings, candidates, out_dir, workers, cluster=None, run=None):
     """Monte-Carlo runs of ``candidates``; returns the campaign's index and its directory."""
-    run = _runner(workers, cluster, run)
+    run = campaign_runner(workers, cluster, run)
     out = Path(out_dir) / "confirmation"
     result = run(_campaign("confirmation", settings, candidates, settings.seeds, True), out)
     return result.index, out
