@@ -198,14 +198,30 @@ def _label(combo, keys):
     return "{" + ", ".join(f"{k}={v!r}" for k, v in zip(keys, combo)) + "}"
 
 
+def _file_digests(params):
+    """SHA-256 of the files a point's parameters name (e.g. a grade file ``FILE.toml``): a
+    run depends on the file's contents, not only on its path."""
+    digests = {}
+    for key, value in params.items():
+        if isinstance(value, str) and value.endswith(".toml") and Path(value).is_file():
+            digests[key] = hashlib.sha256(Path(value).read_bytes()).hexdigest()
+    return digests
+
+
 def expand(campaign, source="campaign"):
-    """All runs of a campaign: grid points x seeds, as :class:`RunSpec` (point-major)."""
+    """All runs of a campaign: grid points x seeds, as :class:`RunSpec` (point-major).
+
+    The run and point ids hash the kind, its version, the parameters and the contents of the
+    files they name (:func:`_file_digests`), so editing a grade file makes new runs."""
     kind = get_kind(campaign.kind)
     n_seeds = campaign.seeds if kind.seeded else 1
     children = np.random.SeedSequence(campaign.seed).spawn(n_seeds)
     specs = []
     for params in _points(campaign, source):
         point = {"kind": kind.name, "version": kind.version, "params": params}
+        files = _file_digests(params)
+        if files:   # only then: the ids of runs without files stay what they were
+            point["files"] = files
         point_id = _hash(point)
         for i, child in enumerate(children):
             seed = [int(child.entropy), list(child.spawn_key)] if kind.seeded else None

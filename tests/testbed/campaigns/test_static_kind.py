@@ -62,3 +62,28 @@ def test_quick_static_study_is_a_subset_of_the_full_one():
     assert set(q_runs) < set(f_runs)
     assert {s.seed_index for s in q_runs.values()} == set(range(6))
     assert {s.params["duration_s"] for s in f_runs.values()} == {600.0}
+
+
+def test_editing_a_grade_file_makes_new_runs(tmp_path):
+    from sinsalign import sensors
+    from sinsalign.sensors.grade_file import write_grade
+    from testbed.campaigns.spec import expand, parse_campaign
+
+    grade = tmp_path / "mine.toml"
+    write_grade(sensors.GRADES["tactical"], grade)
+    data = {"name": "g", "kind": "static", "seeds": 2,
+            "fixed": {"duration_s": 60.0, "lat_deg": 34.0, "method": "kf"},
+            "grid": {"grade": [str(grade)]}}
+    before = [s.run_id for s in expand(parse_campaign(data))]
+    assert before == [s.run_id for s in expand(parse_campaign(data))]   # deterministic
+    write_grade(sensors.GRADES["navigation"], grade)                     # same path, new grade
+    after = [s.run_id for s in expand(parse_campaign(data))]
+    assert not set(before) & set(after)
+    # A preset name names no file: its runs keep the ids they always had (no "files" key).
+    from testbed.campaigns.kinds import get_kind
+    from testbed.campaigns.spec import _hash
+
+    spec = expand(parse_campaign({**data, "grid": {"grade": ["tactical"]}}))[0]
+    seed = [spec.seed_entropy, list(spec.spawn_key)]
+    assert spec.run_id == _hash({"kind": "static", "version": get_kind("static").version,
+                                 "params": spec.params, "seed": seed})
