@@ -37,6 +37,10 @@ from testbed.campaigns.storage import STUDIES_FILE, STUDY_FILE
 from testbed.manifest import provenance
 
 
+def _no_campaigns(quick):
+    return []
+
+
 @dataclass(frozen=True)
 class Study:
     """A built-in study.
@@ -56,7 +60,7 @@ class Study:
 
     name: str
     title: str
-    campaigns: Callable = lambda quick: []  # noqa: E731 (a study that runs no campaign)
+    campaigns: Callable = _no_campaigns
     run: Callable | None = None
     in_all: bool = True
 
