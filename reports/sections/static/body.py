@@ -101,11 +101,11 @@ def _kf_figures(data, ref, two_pos):
                            "curves": [("error - physical limit", (Y - limit) * k)]})
     name = label(ref.iloc[0])
     out = [
-        Figure(f"Kalman attitude error vs time: {name}", figures.envelopes(t, panels_err),
+        Figure(f"Kalman attitude error vs time ({name})", figures.envelopes(t, panels_err),
                "Light band: the range of the seeds; darker band: mean ± 3σ across seeds; "
                "line: the mean; dashed: the filter's own ± 3σ (mean over seeds), which keeps "
                "the unobservable bias part."),
-        Figure(f"Kalman error minus the physical limit vs time: {name}",
+        Figure(f"Kalman error minus the physical limit vs time ({name})",
                figures.envelopes(t, panels_dev),
                "Per seed, the error minus that seed's physical limit (from its drawn biases); "
                "bands as in the figure before."),
