@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import base64
 import io
+import re
 import textwrap
 from pathlib import Path
 
@@ -17,6 +18,7 @@ import matplotlib.pyplot as plt
 from matplotlib.layout_engine import ConstrainedLayoutEngine
 
 from reports.document import Table, export_tables, outline
+from reports.reuse import resalt
 from sinsalign.io import atomic_path
 
 TEMPLATES = Path(__file__).with_name("templates")
@@ -24,6 +26,10 @@ TEMPLATES = Path(__file__).with_name("templates")
 WIDE_COLUMNS = 7
 #: Longer cells wrap: a column is given at most this many characters of width.
 CELL_CHARS = 28
+#: A cell's padding (left and right) in characters: a narrow column still holds its word.
+PAD_CHARS = 2
+#: A column is wide enough for its header on this many lines.
+HEADER_LINES = 3
 #: SVG output: text as text (small files, searchable, fonts embedded by the PDF renderer;
 #: path simplification is part of the figures' style, reports.figures.STYLE).
 SVG_STYLE = {"svg.fonttype": "none"}
@@ -47,6 +53,35 @@ def fit_title(fig):
         fig.tight_layout()
 
 
+#: An SVG group's opening or closing tag (figures' text is escaped: no "<" inside).
+_GROUP_TAG = re.compile(r"<g\b([^>]*?)(/?)>|</g>")
+#: Attributes of a group that does nothing: none, or its id only.
+_INERT = re.compile(r'\s*(id="([^"]*)")?\s*')
+#: A reference to an element id.
+_REFERENCE = re.compile(r'(?:url\(#|href="#)([^")]+)')
+
+
+def flatten_groups(text):
+    """The SVG without the groups that carry no attribute but an id nobody references
+    (matplotlib wraps every tick, line and label in two or three of them): the same
+    drawing with about a third fewer elements, which the PDF renderer walks one by one."""
+    out, keep, last = [], [], 0
+    referenced = set(_REFERENCE.findall(text))
+    for m in _GROUP_TAG.finditer(text):
+        if m.group(0) == "</g>":
+            drop = not keep.pop()
+        else:
+            inert = _INERT.fullmatch(m.group(1))
+            drop = inert is not None and inert.group(2) not in referenced
+            if not m.group(2):           # not an empty <g .../>: its </g> comes later
+                keep.append(not drop)
+        if drop:
+            out.append(text[last:m.start()])
+            last = m.end()
+    out.append(text[last:])
+    return "".join(out)
+
+
 def svg(fig, salt):
     """The figure as an ``<svg>`` element; ``salt`` makes its element ids unique in the
     page (several figures share one HTML document) and repeatable."""
@@ -55,20 +90,23 @@ def svg(fig, salt):
     with plt.rc_context({**SVG_STYLE, "svg.hashsalt": salt}):
         fig.savefig(buf, format="svg", metadata={"Date": None})
     text = buf.getvalue()
-    return text[text.index("<svg"):]
+    return flatten_groups(text[text.index("<svg"):])
 
 
 def column_widths(frame):
     """Column widths [% of the table] from the text they hold: the longest cell (up to
-    :data:`CELL_CHARS`, longer ones wrap) or the header's longest word. Given to the
+    :data:`CELL_CHARS`, longer ones wrap) or its header (on up to :data:`HEADER_LINES`
+    lines, no word broken), plus the padding. Given to the
     table as a fixed layout, they make every table fit the page width, and WeasyPrint
     need not measure every cell to choose them."""
     chars = []
     for col in frame.columns:
         cells = frame[col].astype(str)
         longest = int(cells.str.len().max()) if len(cells) else 0
-        word = max((len(w) for w in str(col).split()), default=1)
-        chars.append(max(3, word, min(longest, CELL_CHARS)))
+        # the header on at most HEADER_LINES lines, none of its words broken
+        head = max(max((len(w) for w in str(col).split()), default=1),
+                   -(-len(str(col)) // HEADER_LINES))
+        chars.append(max(3, head, min(longest, CELL_CHARS)) + PAD_CHARS)
     total = sum(chars)
     return [round(100 * c / total, 2) for c in chars]
 
@@ -96,8 +134,11 @@ def _block(block):
                 "widths": column_widths(item.frame), "text": text_columns(item.frame),
                 "rows": item.frame.astype(str).values.tolist(),
                 "wide": len(item.frame.columns) > WIDE_COLUMNS}
+    salt = f"fig{block.number}"
+    drawn = (resalt(item.figure, salt) if isinstance(item.figure, str)
+             else svg(item.figure, salt))
     return {"kind": "figure", "number": block.number, "title": item.title,
-            "caption": item.caption, "svg": svg(item.figure, f"fig{block.number}")}
+            "caption": item.caption, "svg": drawn}
 
 
 def page(report):
@@ -109,7 +150,37 @@ def page(report):
     return {"title": report.title, "subtitle": report.subtitle, "headings": headings}
 
 
+#: An element's tag with its ``style`` attribute.
+_STYLED_TAG = re.compile(r'<[a-zA-Z][^>]*?\sstyle="[^"]*"[^>]*>')
+
+
+def _style_to_attributes(match):
+    tag = match.group(0)
+    style = re.search(r'\sstyle="([^"]*)"', tag)
+    present = set(re.findall(r'\s([\w:-]+)="', tag))
+    attrs, kept = [], []
+    for declaration in style.group(1).split(";"):
+        name, _, value = (x.strip() for x in declaration.partition(":"))
+        if not name:
+            continue
+        (kept if name in present else attrs).append((name, value))
+    text = "".join(f' {k}="{v}"' for k, v in attrs)
+    if kept:
+        text += ' style="' + "; ".join(f"{k}: {v}" for k, v in kept) + '"'
+    return tag[:style.start()] + text + tag[style.end():]
+
+
+def presentation_attributes(svg_text):
+    """The SVG with each ``style="a: b; c: d"`` as the presentation attributes ``a="b"
+    c="d"`` (the same drawing: matplotlib writes only properties that are also
+    attributes). WeasyPrint reads attributes as they are but runs its CSS tokenizer over
+    every style attribute (about a tenth of the PDF time of the quick matching study)."""
+    return _STYLED_TAG.sub(_style_to_attributes, svg_text)
+
+
 def _data_uri(svg_text):
+    """The PDF's image of a figure (see :func:`presentation_attributes`)."""
+    svg_text = presentation_attributes(svg_text)
     return "data:image/svg+xml;base64," + base64.b64encode(svg_text.encode()).decode("ascii")
 
 

@@ -4,6 +4,7 @@ figures are vector and numbered, tables numbered and exported whole, the content
 import re
 import shutil
 import subprocess
+import xml.etree.ElementTree as ET
 import zlib
 
 import matplotlib.pyplot as plt
@@ -12,7 +13,8 @@ import pandas as pd
 import pytest
 
 from reports.document import Figure, Report, Section, Table, arrange, flat, outline
-from reports.html import column_widths, page, render_html, svg, text_columns, write_html
+from reports.html import (column_widths, flatten_groups, page, presentation_attributes,
+                          render_html, svg, text_columns, write_html)
 from reports.pdf import write_pdf
 from reports.tables import formatted, rms
 
@@ -169,7 +171,10 @@ def test_a_long_figure_title_is_wrapped_to_the_figure_width_above_the_panels():
 
 def test_column_widths_follow_the_text_and_cap_long_cells():
     frame = pd.DataFrame({"configuration": ["x" * 100], "n": ["3"]})
-    assert column_widths(frame) == pytest.approx([100 * 28 / 31, 100 * 3 / 31], abs=0.01)
+    assert column_widths(frame) == pytest.approx([100 * 30 / 35, 100 * 5 / 35], abs=0.01)
+    # a long header of short values: room for it on three lines
+    frame = pd.DataFrame({"a": ["x" * 10], "time to 1 mrad, mean ± std": ["-"]})
+    assert column_widths(frame) == pytest.approx([100 * 12 / 23, 100 * 11 / 23], abs=0.01)
 
 
 def test_text_columns_are_told_from_number_columns():
@@ -190,3 +195,44 @@ def test_a_failed_write_keeps_the_old_file(tmp_path):
 def test_rms_of_the_finite_values():
     assert rms([3.0, 4.0, float("nan")]) == pytest.approx(12.5 ** 0.5, rel=1e-15)
     assert rms([float("nan")]) != rms([float("nan")])  # NaN when there is none
+
+
+def test_flatten_groups_drops_only_groups_that_do_nothing():
+    """matplotlib's id-only wrappers go; a group with a transform, a style or an id that
+    something references stays, with its content; the figure's SVG stays well formed."""
+    text = ('<svg><g id="figure_1"><g id="patch_1"><path d="M 0 0"/></g>'
+            '<g id="axes_1" transform="scale(2)"><g><use xlink:href="#m1"/></g><g id="e"/>'
+            '<g id="m1"><path d="M 1 1"/></g></g></g></svg>')
+    assert flatten_groups(text) == ('<svg><path d="M 0 0"/><g id="axes_1" transform="scale(2)">'
+                                    '<use xlink:href="#m1"/><g id="m1"><path d="M 1 1"/></g>'
+                                    '</g></svg>')
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 2], "o-")
+    ax.set_yscale("log")
+    raw = svg(fig, "t")
+    root = ET.fromstring(raw)
+    plt.close(fig)
+    groups = [e for e in root.iter() if e.tag.endswith("}g")]
+    assert groups and all(set(e.attrib) - {"id"} for e in groups)   # every one does something
+    assert sum(e.tag.endswith("}use") for e in root.iter()) >= 4    # tick marks and markers
+
+
+def test_the_pdf_figures_carry_their_style_as_attributes():
+    """Each style declaration becomes the attribute of the same name (one the element has
+    already stays in its style): the same drawing, well formed, no style attribute left."""
+    tag = '<path d="M 0 0" fill="red" style="fill: none; stroke: #1f77b4; stroke-width: 1.5"/>'
+    assert presentation_attributes(tag) == ('<path d="M 0 0" fill="red" stroke="#1f77b4" '
+                                            'stroke-width="1.5" style="fill: none"/>')
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 2], "o--", label="a")
+    ax.legend()
+    ax.set_xlabel("t [s]")
+    raw = svg(fig, "s")
+    plt.close(fig)
+    out = presentation_attributes(raw)
+    styles = re.findall(r'\sstyle="([^"]*)"', raw)
+    assert styles and 'style="' not in out
+    before = ET.fromstring(raw).iter()
+    for a, b in zip(before, ET.fromstring(out).iter()):
+        declared = dict(d.split(": ", 1) for d in a.attrib.pop("style", "").split("; ") if d)
+        assert b.attrib == {**a.attrib, **declared}
