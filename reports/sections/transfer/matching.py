@@ -107,12 +107,20 @@ def _per_seed(base, metric, censor):
     return np.sqrt(err[complete] * t.fillna(censor)) if metric == "overall" else t
 
 
+def _reached(table, schemes):
+    """'S within 1′ in k of n seeds' for the schemes a speed claim compares: when most seeds
+    never get there, the ratio mostly measures the record length (:data:`CENSORING`)."""
+    return ", ".join(f"{s} within {ACCURACY} in {int(table[s].notna().sum())} of "
+                     f"{len(table)} seeds" for s in schemes)
+
+
 def _judge(claim, ok, base, censor):
-    """(ratio Estimate, what the ratio compares) of one claim; None when it cannot be
-    judged (scheme absent, or no strong and no vibration for a vibration claim)."""
+    """(ratio Estimate, what the ratio compares, how many seeds of the compared schemes reach
+    the accuracy: '' but for speed claims) of one claim; None when it cannot be judged
+    (scheme absent, or no strong and no vibration for a vibration claim)."""
     if claim.metric == "vibration":
         effect = vibration_effects(ok, [claim.scheme]).get(claim.scheme)
-        return None if effect is None else (effect, "|μ error| strong / no vibration")
+        return None if effect is None else (effect, "|μ error| strong / no vibration", "")
     table = _per_seed(base, claim.metric, censor)
     if claim.scheme not in table:
         return None
@@ -120,6 +128,7 @@ def _judge(claim, ok, base, censor):
     if claim.against == "others":
         b = geomean_others(table, claim.scheme, cens)
         what = f"geometric mean of the other {table.shape[1] - 1} schemes"
+        compared = [claim.scheme]
     else:
         # the other scheme's geometric mean over seeds (times censored) picks it
         mean = np.exp(np.log(table if cens is None else table.fillna(cens)).mean())
@@ -127,8 +136,9 @@ def _judge(claim, ok, base, censor):
         other = mean.idxmax() if claim.against == "worst" else mean.idxmin()
         b = table[other].to_numpy(dtype=float)
         what = f"{other} ({'largest' if claim.against == 'worst' else 'smallest'} other)"
+        compared = [claim.scheme, other]
     est = ratio_ci(table[claim.scheme].to_numpy(dtype=float), b, censor=cens)
-    return est, f"{_MEASURE[claim.metric]} / {what}"
+    return est, f"{_MEASURE[claim.metric]} / {what}", _reached(table, compared) if cens else ""
 
 
 def claim_verdicts(ok):
@@ -140,7 +150,8 @@ def claim_verdicts(ok):
     DataFrame
         One row per claim it can judge: ``scheme``, ``claim``, ``ratio`` (what it compares),
         ``side`` (what the claim says of it), ``estimate`` (:class:`reports.stats.Estimate`),
-        ``value``, ``lo``, ``hi``, ``seeds``, ``verdict``.
+        ``value``, ``lo``, ``hi``, ``seeds``, ``verdict``, ``reached`` (speed claims: how
+        many seeds of the compared schemes get within the accuracy, as text; otherwise '').
     """
     if "scheme" not in varying(ok) or ok["scheme"].nunique() < MIN_CLAIM_SCHEMES:
         return pd.DataFrame()
@@ -150,10 +161,11 @@ def claim_verdicts(ok):
         judged = _judge(claim, ok, base, censor)
         if judged is None:
             continue
-        est, what = judged
+        est, what, reached = judged
         rows.append({"scheme": claim.scheme, "claim": claim.words, "ratio": what,
                      "side": claim.side, "estimate": est, "value": est.value, "lo": est.lo,
-                     "hi": est.hi, "seeds": est.n, "verdict": verdict(est, claim.side)})
+                     "hi": est.hi, "seeds": est.n, "verdict": verdict(est, claim.side),
+                     "reached": reached})
     return pd.DataFrame(rows)
 
 
@@ -235,7 +247,8 @@ def _claims_table(table, platform):
         "effect": [f"{v:.3g}" if n else "-" for v, n in zip(table["value"], table["seeds"])],
         "95 % CI": [f"{lo:.3g} to {hi:.3g}" if n else "no seed where either gets there"
                     for lo, hi, n in zip(table["lo"], table["hi"], table["seeds"])],
-        "seeds": table["seeds"].astype(str), "verdict": table["verdict"]})
+        "seeds": table["seeds"].astype(str), "verdict": table["verdict"],
+        "seeds within the accuracy": table["reached"].replace("", "-")})
     return Table(f"Claims and verdicts: {platform}", shown, CLAIM_RULES,
                  data=table.drop(columns="estimate"))
 
@@ -251,8 +264,8 @@ CENSORING = (
 def _claims_text(platform, table):
     judged = table[table["verdict"] != "inconclusive"]
     return f"{platform}: {_counts(table)}" + "".join(
-        f"; {r.scheme} {r.claim} {r.verdict} (ratio {r.estimate.text()})"
-        for r in judged.itertuples())
+        f"; {r.scheme} {r.claim} {r.verdict} (ratio {r.estimate.text()}"
+        + (f"; {r.reached})" if r.reached else ")") for r in judged.itertuples())
 
 
 def _counts(table):

@@ -67,6 +67,8 @@ def test_speed_claims_use_the_time_to_1_arcmin_and_never_flatter():
                                       "position": 20.0, "attitude": 20.0}))
     row = _claim(claim_verdicts(plateau), "angular-rate", "fast")
     assert row["verdict"] == "refuted"
+    # ... and the reader is told the refutation rests on seeds that never get there
+    assert row["reached"] == "angular-rate within 1′ in 0 of 8 seeds"
     # the others' times carry the shared seed factor, the censored one does not
     expected = ratio_ci(np.full(8, 60.0), by_seed(plateau[plateau["scheme"] == "velocity"],
                                                   "scheme", "t_1arcmin_err_s")["velocity"])
@@ -83,6 +85,9 @@ def test_slowest_is_judged_against_the_slowest_other():
     slow = synthetic_index(_configs(errors, {"position": 50.0, "velocity": 10.0, "attitude": 25.0}))
     row = _claim(claim_verdicts(slow), "position", "slowest")
     assert row["verdict"] == "supported" and "attitude (largest other)" in row["ratio"]
+    assert row["reached"] == ("position within 1′ in 8 of 8 seeds, attitude within 1′ in 8 "
+                              "of 8 seeds")
+    assert _claim(claim_verdicts(slow), "velocity", "accurate")["reached"] == ""
     assert row["value"] == pytest.approx(2.0, rel=0.1)
     quick = synthetic_index(_configs(errors, {"position": 5.0, "velocity": 10.0, "attitude": 25.0}))
     assert _claim(claim_verdicts(quick), "position", "slowest")["verdict"] == "refuted"
