@@ -159,7 +159,16 @@ def _case_row(case, summary):
             "30 % sooner": summary["verdict_30_percent_sooner"]}
 
 
-def _case_text(case, summary):
+def _reference_time(case_dir):
+    """The built-in wing rock's Monte-Carlo RMS time [s] in a case (NaN: not within the
+    record)."""
+    import pandas as pd
+
+    confirmed = pd.read_parquet(Path(case_dir) / "confirmed.parquet")
+    return float(confirmed.loc[confirmed["role"] == "reference", "mc_rms_s"].iloc[0])
+
+
+def _case_text(case, summary, case_dir):
     s, best = summary["settings"], summary.get("best")
     rho = summary["rank_correlation"]
     head = (f"{case.platform}, {case.slave_grade} slave, {case.target_arcmin:g} arcmin "
@@ -173,11 +182,14 @@ def _case_text(case, summary):
     if best is None:
         return (head + f"no confirmed candidate's RMS error reached {case.target_arcmin:g} "
                 "arcmin on every axis within the record while flyable on every seed." + rank)
+    t_ref = _reference_time(case_dir)
+    reference = (f"the built-in wing rock's {t_ref:.3g} s" if np.isfinite(t_ref) else
+                 "the time of the built-in wing rock, which does not get there within the "
+                 "record (counted as the record length: the ratio is an upper bound)")
     return (head + f"fly {best['text']}; the RMS error is within the target on every axis "
-            f"from {_time_text(best['mc_rms_s'])}, {best['ratio']:.2f} times the built-in "
-            f"wing rock's time (95 % CI {best['ratio_lo']:.2f} to {best['ratio_hi']:.2f}, "
-            f"paired by seed; a reference that never gets there counts as the record length, "
-            f"so the ratio is then an upper bound); 'at least 30 % sooner': "
+            f"from {_time_text(best['mc_rms_s'])}: {best['ratio']:.2f} (95 % CI "
+            f"{best['ratio_lo']:.2f} to {best['ratio_hi']:.2f}, seeds resampled in pairs) "
+            f"times {reference}; 'at least 30 % sooner': "
             f"{summary['verdict_30_percent_sooner']}." + rank)
 
 
@@ -195,7 +207,7 @@ def design_study_report(out_dir):
                 "wing rock?")
     rows = pd.DataFrame([_case_row(case, summary) for case, summary, _ in found])
     findings = Section("Findings: manoeuvre design", [question] + [
-        _case_text(case, summary) for case, summary, _ in found], [
+        _case_text(case, summary, d) for case, summary, d in found], [
         Figure("Convergence of each designed manoeuvre against the built-in wing rock",
                _convergence_figure(found),
                "Worst axis of the RMS over seeds of the μ error; the line is the target."),
