@@ -169,7 +169,10 @@ def ratio_ci(a, b, censor=None):
         (:func:`paired`). NaN or inf: not within the record.
     censor : float, optional
         Value that replaces NaN/inf (e.g. the record length [s] for times); pairs censored on
-        both sides are dropped. Without it, pairs with a non-finite value are dropped.
+        both sides are dropped. When that leaves half the pairs or fewer, the interval is
+        unbounded: the few seeds in which one side got there cannot say which is faster (two
+        seeds both censored at the same time on one side would otherwise give a zero-width
+        interval). Without it, pairs with a non-finite value are dropped.
 
     Returns
     -------
@@ -198,6 +201,8 @@ def ratio_ci(a, b, censor=None):
     est = mean_ci(np.log(a / b))
     if not est.n:
         return Estimate(np.nan, np.nan, np.nan, 0)
+    if censor is not None and 2 * est.n <= len(keep):
+        return Estimate(float(np.exp(est.value)), 0.0, np.inf, est.n)
     return Estimate(float(np.exp(est.value)), float(np.exp(est.lo)), float(np.exp(est.hi)),
                     est.n)
 

@@ -140,6 +140,23 @@ def test_censoring_at_the_record_length():
     assert ratio_ci(a, b).n == 2                    # without a censor: dropped
 
 
+def test_mostly_censored_pairs_cannot_decide():
+    """The full matching study's 'position slowest': position never within 1' in 20 seeds,
+    angular-rate only in 2, both at 119.7 s of a 120 s record. The 2 identical ratios would
+    give a zero-width interval and a verdict; with 18 of 20 pairs censored on both sides the
+    seeds cannot say which scheme is slower."""
+    position = np.full(20, np.nan)
+    other = np.r_[119.7, 119.7, np.full(18, np.nan)]
+    est = ratio_ci(position, other, censor=120.0)
+    assert est.n == 2 and est.value == pytest.approx(120.0 / 119.7)
+    assert (est.lo, est.hi) == (0.0, np.inf)
+    assert verdict(est, "above") == "inconclusive"
+    # more than half the pairs decided: the t interval as usual
+    decided = ratio_ci(np.r_[30.0, 32.0, 31.0, np.nan], np.r_[60.0, 61.0, 66.0, np.nan],
+                       censor=120.0)
+    assert decided.n == 3 and np.isfinite(decided.hi) and decided.hi < 1.0
+
+
 def test_bad_pairs_are_refused():
     with pytest.raises(ValueError, match="paired"):
         ratio_ci([1.0, 2.0], [1.0])
