@@ -80,7 +80,9 @@ def run_design(settings, out_dir, workers=None, cluster=None, reuse_older=False)
             tmp.write_text(scenario_toml(spec), encoding="utf-8")
         summary["best"] = {**outcome.best.model_dump(mode="json"), "text": outcome.best.text(),
                            "transfer_options": _transfer_options(outcome.best),
-                           **outcome.confirmed[outcome.confirmed["role"] == "best"]
+                           "is_reference": outcome.best_is_reference,
+                           **outcome.confirmed[outcome.confirmed["candidate"] ==
+                                               outcome.best.text()]
                            .iloc[0][["mc_rms_s", "ratio", "ratio_lo", "ratio_hi"]].to_dict()}
     write_json(summary, out / "design.json", indent=1)
     fronts = {cost: pareto_front(screened, cost)

@@ -34,7 +34,8 @@ class Outcome:
         NaN: not within the record), ``ratio``, ``ratio_lo``, ``ratio_hi`` (against the
         reference, paired by seed), ``flyable_all_seeds``.
     best : Candidate or None
-        The confirmed candidate whose RMS gets there first among the flyable ones.
+        The confirmed candidate whose RMS gets there first among the flyable ones, the
+        reference included (then no screened candidate beats it: :attr:`best_is_reference`).
     reference : Candidate
     verdict : str
         Whether the best design beats the reference by :data:`FASTER` (reports.stats wording).
@@ -52,6 +53,10 @@ class Outcome:
     rank_rho: float
     rank_p: float
     histories: dict
+
+    @property
+    def best_is_reference(self):
+        return self.best is not None and self.best == self.reference
 
 
 def summarise(screened, conf_index, conf_dir, roles, reference, settings):
@@ -78,12 +83,18 @@ def summarise(screened, conf_index, conf_dir, roles, reference, settings):
                      "peak_load_factor_g": float(runs["peak_load_factor_g"].max())})
         hist[cand.text()] = h
     table = pd.DataFrame(rows)
+    # The reference competes too: when the built-in wing rock confirms first, no screened
+    # candidate beats it, and the design says so instead of recommending a slower one.
     pool = [(r, c) for (r, c), row in zip(roles, rows)
-            if r != "reference" and row["flyable_all_seeds"] and np.isfinite(row["mc_rms_s"])]
-    best = min(pool, key=lambda rc: table.loc[table["candidate"] == rc[1].text(),
-                                              "mc_rms_s"].iloc[0])[1] if pool else None
+            if row["flyable_all_seeds"] and np.isfinite(row["mc_rms_s"])]
+    best = min(pool, key=lambda rc: (table.loc[table["candidate"] == rc[1].text(),
+                                               "mc_rms_s"].iloc[0], rc[0] != "reference"))[1] \
+        if pool else None
     judged = "inconclusive"
-    if best is not None:
+    if best == reference:
+        judged = "refuted"          # the ratio is 1 by construction: not 30 % sooner
+        hist["best"] = ref_h
+    elif best is not None:
         b = table[table["candidate"] == best.text()].iloc[0]
         judged = verdict(Estimate(b["ratio"] / FASTER, b["ratio_lo"] / FASTER,
                                   b["ratio_hi"] / FASTER, int(b["seeds"])), "below")

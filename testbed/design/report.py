@@ -83,6 +83,16 @@ def design_report(settings, screened, fronts, outcome, toml_name):
                       f"within the {settings.duration_s:g} s record while staying inside the "
                       f"flight limits on every seed; the built-in wing rock "
                       f"({_fmt_time(ref['mc_rms_s'])}). Raise --budget or --duration-s.")
+    elif outcome.best_is_reference:
+        best = c[c["role"] != "reference"].sort_values("mc_rms_s").iloc[0]
+        answer.append(
+            f"No screened candidate beats the built-in wing rock: flown with the best "
+            f"candidate's filter settings ({outcome.reference.text()}), its RMS over "
+            f"{int(ref['seeds'])} seeds of the μ error is within {target:g} arcmin on every "
+            f"axis from {_fmt_time(ref['mc_rms_s'])}, the first of the confirmed candidates; "
+            f"the best screened one ({best['candidate']}) from {_fmt_time(best['mc_rms_s'])}. "
+            f"The claim 'at least {100 * (1 - FASTER):.0f} % sooner' is {outcome.verdict}; "
+            f"the wing rock is written as {toml_name}.")
     else:
         b = c[c["role"] == "best"].iloc[0]
         censored = not np.isfinite(ref["mc_rms_s"])

@@ -153,7 +153,9 @@ def _case_row(case, summary):
         return {**row, "best design": "none reached the target", "RMS time": "-",
                 "ratio to wing rock (95 % CI)": "-", "30 % sooner": summary[
                     "verdict_30_percent_sooner"]}
-    return {**row, "best design": best["text"], "RMS time": _time_text(best["mc_rms_s"]),
+    named = best["text"] + (" (the built-in wing rock: no candidate beats it)"
+                            if best.get("is_reference") else "")
+    return {**row, "best design": named, "RMS time": _time_text(best["mc_rms_s"]),
             "ratio to wing rock (95 % CI)":
                 f"{best['ratio']:.2f} ({best['ratio_lo']:.2f}-{best['ratio_hi']:.2f})",
             "30 % sooner": summary["verdict_30_percent_sooner"]}
@@ -182,6 +184,11 @@ def _case_text(case, summary, case_dir):
     if best is None:
         return (head + f"no confirmed candidate's RMS error reached {case.target_arcmin:g} "
                 "arcmin on every axis within the record while flyable on every seed." + rank)
+    if best.get("is_reference"):
+        return (head + f"no screened candidate beats the built-in wing rock, which (with "
+                f"{best['scheme']} matching every {best['filter_period_s']:g} s) gets within "
+                f"the target on every axis first, from {_time_text(best['mc_rms_s'])}; 'at "
+                f"least 30 % sooner': {summary['verdict_30_percent_sooner']}." + rank)
     t_ref = _reference_time(case_dir)
     reference = (f"the built-in wing rock's {t_ref:.3g} s" if np.isfinite(t_ref) else
                  "the time of the built-in wing rock, which does not get there within the "
