@@ -9,6 +9,7 @@ import numpy as np
 
 from reports.document import Figure, Report, Section, Table
 from testbed.design.outcome import FASTER
+from testbed.design.search import rms_over_seeds
 
 __all__ = ["design_report"]
 
@@ -39,9 +40,7 @@ def _convergence_figure(outcome, target):
         hist = outcome.histories.get(key)
         if not hist:
             continue
-        t = hist[0]["t_s"].to_numpy()
-        err = np.stack([[h[f"mu_err_{a}_arcmin"].to_numpy() for a in "xyz"] for h in hist])
-        rms = np.sqrt(np.mean(err**2, axis=0))
+        t, rms = rms_over_seeds(hist)
         for i, style in enumerate(("-", "--", ":")):
             ax.plot(t, rms[i], style, c=colour, lw=1,
                     label=f"{label}, axis {'xyz'[i]}")

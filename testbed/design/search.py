@@ -31,7 +31,8 @@ from testbed.design.candidate import Candidate
 from testbed.design.space import space_for, suggest
 
 __all__ = ["DesignSettings", "campaign_runner", "screen", "screening_index", "confirm",
-           "confirmation_candidates", "reference_candidate", "rms_time", "bootstrap_ratio",
+           "confirmation_candidates", "reference_candidate", "rms_time", "rms_over_seeds",
+           "bootstrap_ratio",
            "histories_of", "candidate_rows"]
 
 #: Screening runs proposed per optimiser batch, per worker (more: fewer pool start-ups, less
@@ -197,10 +198,15 @@ def rms_time(histories, target_arcmin):
     """
     from sinsalign.convergence import time_within
 
-    t = histories[0]["t_s"].to_numpy()
-    err = np.stack([[h[f"mu_err_{a}_arcmin"].to_numpy() for a in "xyz"] for h in histories])
-    rms = np.sqrt(np.mean(err**2, axis=0))                # (3, m)
+    t, rms = rms_over_seeds(histories)
     return time_within(t, (rms <= target_arcmin).all(axis=0))
+
+
+def rms_over_seeds(histories):
+    """Times [s] (m,) and RMS over seeds of the μ error per axis [arcmin] (3, m) of per-seed
+    error histories on the same times."""
+    err = np.stack([[h[f"mu_err_{a}_arcmin"].to_numpy() for a in "xyz"] for h in histories])
+    return histories[0]["t_s"].to_numpy(), np.sqrt(np.mean(err**2, axis=0))
 
 
 def bootstrap_ratio(hist_a, hist_b, target_arcmin, n_boot=400, seed=0):

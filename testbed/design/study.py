@@ -99,7 +99,7 @@ def _rms_curves(case_dir, summary):
     import pandas as pd
 
     from testbed.design.candidate import Candidate
-    from testbed.design.search import histories_of
+    from testbed.design.search import histories_of, rms_over_seeds
 
     conf = Path(case_dir) / "confirmation"
     index = pd.read_parquet(conf / "index.parquet")
@@ -108,17 +108,16 @@ def _rms_curves(case_dir, summary):
         if role not in summary:
             continue
         fields = {k: summary[role][k] for k in Candidate.model_fields}
-        hist = histories_of(conf, index, Candidate(**fields))
-        err = np.stack([[h[f"mu_err_{a}_arcmin"].to_numpy() for a in "xyz"] for h in hist])
-        curves[role] = (hist[0]["t_s"].to_numpy(), np.sqrt(np.mean(err**2, axis=0)))
+        curves[role] = rms_over_seeds(histories_of(conf, index, Candidate(**fields)))
     return curves
 
 
 def _convergence_figure(found):
     fig, axes = plt.subplots(2, 2, figsize=(6.5, 4.6), sharex=False)
     for ax, (case, summary, d) in zip(axes.ravel(), found):
+        curves = _rms_curves(d, summary)       # the case's histories, read once
         for role, colour in (("best", "tab:blue"), ("reference", "tab:orange")):
-            curve = _rms_curves(d, summary).get(role)
+            curve = curves.get(role)
             if curve is None:
                 continue
             t, rms = curve
